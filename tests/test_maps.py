@@ -34,6 +34,10 @@ def test_analyse_equals_chain_jacobians_and_singularity(robot):
     assert np.array_equal(a.condition[ok], s.platform_to_joint_condition[ok])
     assert np.array_equal(a.kind[ok], s.kind[ok])
     assert np.all(a.kind[~ok] == "not computed") and np.all(np.isnan(a.theta1[~ok]))
+    # The codes behind the names: 0 none, 1 inverse, 2 direct, 3 combined, 255 failed.
+    names = np.array(["none", "inverse", "direct", "combined"])
+    assert a.kind_code.dtype == np.uint8 and np.all(a.kind_code[~ok] == 255)
+    assert np.array_equal(names[a.kind_code[ok]], s.kind[ok])
 
 
 def test_threads_give_the_same_bits(robot):

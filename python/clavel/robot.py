@@ -42,6 +42,8 @@ ArrayLike = Union[np.ndarray, Sequence[float], Sequence[Sequence[float]]]
 
 _KNEES = ("out", "in")
 _KINDS = ("none", "inverse", "direct", "combined")
+#: The names of the kind codes, and "not computed" for a failed pose (code 255).
+_KIND_NAMES = np.array(_KINDS + ("not computed",))
 
 
 def branch_index(branch: BranchLike) -> int:
@@ -286,8 +288,8 @@ class Analysis:
     ``theta1``, ``theta2``, ``theta3``: ``(..., 3)`` rad. Per pose ``(...)``: ``det_direct``
     (det J_p), ``det_inverse`` (det J_theta, m^3), ``condition`` (2-norm condition number of
     J = J_theta^-1 J_p, infinite at type 1), ``leg_measure_min`` (the smallest |sin theta2
-    sin theta3|), ``kind`` (``"none"``, ``"inverse"``, ``"direct"``, ``"combined"``, or
-    ``"not computed"`` where the pose failed), ``status`` (uint8). Failed poses are NaN.
+    sin theta3|), ``kind_code`` (uint8: 0 none, 1 inverse, 2 direct, 3 combined, 255 where the
+    pose failed), ``status`` (uint8). Failed poses are NaN. ``kind`` gives the class names.
     """
 
     theta1: np.ndarray
@@ -297,8 +299,15 @@ class Analysis:
     det_inverse: np.ndarray
     condition: np.ndarray
     leg_measure_min: np.ndarray
-    kind: np.ndarray
+    kind_code: np.ndarray
     status: np.ndarray
+
+    @property
+    def kind(self) -> np.ndarray:
+        """The class of each pose by name: ``"none"``, ``"inverse"``, ``"direct"``,
+        ``"combined"``, or ``"not computed"`` where the pose failed (built from ``kind_code`` on
+        each access)."""
+        return _KIND_NAMES[np.minimum(self.kind_code, len(_KINDS))]
 
     @property
     def ok(self) -> np.ndarray:
@@ -638,13 +647,11 @@ class Delta:
         :meth:`singularity`."""
         flat, lead = _prepare(p, "p")
         d = _core.analyse(self._g, flat, branch_index(branch), _tolerance(tol))
-        names = np.array(_KINDS + ("not computed",))
-        kind = names[np.minimum(d["kind"], 4)].reshape(lead)
         return Analysis(
             theta1=d["theta1"].reshape(lead + (3,)), theta2=d["theta2"].reshape(lead + (3,)),
             theta3=d["theta3"].reshape(lead + (3,)), det_direct=d["det_direct"].reshape(lead),
             det_inverse=d["det_inverse"].reshape(lead), condition=d["condition"].reshape(lead),
-            leg_measure_min=d["leg_measure_min"].reshape(lead), kind=kind,
+            leg_measure_min=d["leg_measure_min"].reshape(lead), kind_code=d["kind"].reshape(lead),
             status=d["status"].reshape(lead))
 
     def map_grid(self, x: tuple[float, float, int], y: tuple[float, float, int], z: tuple[float, float, int],

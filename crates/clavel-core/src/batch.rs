@@ -10,7 +10,7 @@
 //! at whole poses). The chunk loops are written without closures, so that a caller compiled for
 //! a wider instruction set inlines and widens all of them.
 
-use crate::chain::{forearm_direction, PROJECTION_EPS};
+use crate::chain::{forearm_direction, inverse_jacobian, leg_measure, PROJECTION_EPS};
 use crate::error::Reason;
 use crate::fk::{self, Assembly};
 use crate::geometry::Geometry;
@@ -280,40 +280,43 @@ pub fn analyse(g: &Geometry, branch: Branch, tol: f64, p: &[f64], out: Analysis<
         status,
     } = out;
     let n = status.len().min(p.len() / 3);
-    let (a, b) = (g.upper_arm(), g.forearm());
+    let b = g.forearm();
+    // Scratch, reused by every chunk: each lane is written before it is read.
+    let mut xyz = [[0.0; CHUNK]; 3];
+    let mut st = [0u8; CHUNK];
+    let (mut t1, mut t2, mut t3) = ([[0.0; CHUNK]; 3], [[0.0; CHUNK]; 3], [[0.0; CHUNK]; 3]);
+    // Per leg: the forearm direction (3 lanes, row i of J_p) and J_theta_ii.
+    let mut dir = [[[0.0; CHUNK]; 3]; 3];
+    let mut jt = [[0.0; CHUNK]; 3];
+    let mut raw = [[0.0; CHUNK]; 10];
+    let (mut det_p, mut det_t, mut cond, mut measure) =
+        ([0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK]);
+    let mut kinds = [0u8; CHUNK];
+    let mut redo = [false; CHUNK];
+    let tiny = 4.0 * f64::EPSILON * g.upper_arm();
     let mut start = 0;
     while start < n {
         let m = CHUNK.min(n - start);
-        let mut xyz = [[0.0; CHUNK]; 3];
-        let mut st = [0u8; CHUNK];
         load(p, start, m, &mut xyz, &mut st);
-        let (mut t1, mut t2, mut t3) = ([[0.0; CHUNK]; 3], [[0.0; CHUNK]; 3], [[0.0; CHUNK]; 3]);
-        // Per leg: the forearm direction (3 lanes) and J_theta_ii.
-        let mut dir = [[[0.0; CHUNK]; 3]; 3];
-        let mut jt = [[0.0; CHUNK]; 3];
-        let mut raw = [[0.0; CHUNK]; 10];
         for leg in 0..3 {
             ik_leg_chunk(g, leg, knee_sign(branch.0[leg]), &xyz, m, &mut raw, &mut st);
             leg_angles(b, &raw, m, &mut t1[leg], &mut t2[leg], &mut t3[leg]);
             for i in 0..m {
                 let w = [raw[5][i], raw[6][i], raw[7][i]];
                 let d = forearm_direction(g, leg, w, raw[0][i], raw[1][i]);
-                for k in 0..3 {
-                    dir[leg][k][i] = d[k];
-                }
-                jt[leg][i] = a * raw[3][i] / b;
+                dir[leg][0][i] = d[0];
+                dir[leg][1][i] = d[1];
+                dir[leg][2][i] = d[2];
+                jt[leg][i] = inverse_jacobian(g, raw[3][i]);
             }
         }
-        let (mut det_p, mut det_t, mut cond, mut measure) =
-            ([0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK]);
-        let mut kinds = [0u8; CHUNK];
         for i in 0..m {
-            let rows = [0, 1, 2].map(|leg| [dir[leg][0][i], dir[leg][1][i], dir[leg][2][i]]);
+            let rows = rows_of(&dir, i);
             det_p[i] = linalg::det(&rows);
             det_t[i] = jt[0][i] * jt[1][i] * jt[2][i];
-            let m0 = (jt[0][i] / a).abs();
-            let m1 = (jt[1][i] / a).abs();
-            let m2 = (jt[2][i] / a).abs();
+            let m0 = leg_measure(g, jt[0][i]);
+            let m1 = leg_measure(g, jt[1][i]);
+            let m2 = leg_measure(g, jt[2][i]);
             measure[i] = m0.min(m1).min(m2);
             let inverse = m0 <= tol || m1 <= tol || m2 <= tol;
             let direct = det_p[i].abs() <= tol;
@@ -324,16 +327,26 @@ pub fn analyse(g: &Geometry, branch: Branch, tol: f64, p: &[f64], out: Analysis<
                 (true, true) => Kind::Combined as u8,
             };
         }
-        // The condition number of J = J_theta^-1 J_p, as Jacobians::platform_to_joint_condition
-        // computes it (rows divided by J_theta_ii; infinite where J_theta is singular), over
-        // every lane without a branch.
-        let tiny = 4.0 * f64::EPSILON * a;
+        // The condition number of J = J_theta^-1 J_p as Jacobians::platform_to_joint_condition
+        // computes it (infinite where J_theta is singular): the closed form over every lane
+        // without a branch, then Jacobi for the rare lanes where the closed form is not accurate.
+        let mut any_redo = false;
         for i in 0..m {
-            let rows = [0, 1, 2].map(|leg| [0, 1, 2].map(|k| dir[leg][k][i] / jt[leg][i]));
-            let singular =
-                jt[0][i].abs() <= tiny || jt[1][i].abs() <= tiny || jt[2][i].abs() <= tiny;
-            let c = linalg::condition_number(&rows);
+            let rows = rows_of(&dir, i);
+            let d = [jt[0][i], jt[1][i], jt[2][i]];
+            let singular = d[0].abs() <= tiny || d[1].abs() <= tiny || d[2].abs() <= tiny;
+            let (c, accurate) = linalg::row_scaled_condition_closed_form(&rows, d);
             cond[i] = if singular { f64::INFINITY } else { c };
+            redo[i] = !singular && !accurate && st[i] == 0;
+            any_redo |= redo[i];
+        }
+        if any_redo {
+            for i in 0..m {
+                if redo[i] {
+                    let d = [jt[0][i], jt[1][i], jt[2][i]];
+                    cond[i] = linalg::row_scaled_condition_jacobi(&rows_of(&dir, i), d);
+                }
+            }
         }
         store(&t1, &st, start, m, theta1);
         store(&t2, &st, start, m, theta2);
@@ -348,4 +361,14 @@ pub fn analyse(g: &Geometry, branch: Branch, tol: f64, p: &[f64], out: Analysis<
         status[start..start + m].copy_from_slice(&st[..m]);
         start += m;
     }
+}
+
+/// J_p of lane `i`: its rows are the forearm directions.
+#[inline(always)]
+fn rows_of(dir: &[[Lanes; 3]; 3], i: usize) -> [[f64; 3]; 3] {
+    [
+        [dir[0][0][i], dir[0][1][i], dir[0][2][i]],
+        [dir[1][0][i], dir[1][1][i], dir[1][2][i]],
+        [dir[2][0][i], dir[2][1][i], dir[2][2][i]],
+    ]
 }

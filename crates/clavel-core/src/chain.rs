@@ -129,8 +129,7 @@ pub(crate) fn leg_from_actuated(
         knee: if sin2_rho > 0.0 { Knee::In } else { Knee::Out },
         elbow,
         forearm_dir,
-        // b_hat . a (-sin theta1 x_i + cos theta1 z) = (a / b) rho sin theta2.
-        inverse_jacobian: a * sin2_rho / b,
+        inverse_jacobian: inverse_jacobian(g, sin2_rho),
     }
 }
 
@@ -149,6 +148,20 @@ pub(crate) fn forearm_direction(g: &Geometry, leg: usize, w: Vec3, cos1: f64, si
         inv_b * (fx * u[1] + w[1] * v[1]),
         inv_b * fz,
     ]
+}
+
+/// J_theta_ii = b_hat . a (-sin theta1 x_i + cos theta1 z) = (a / b) rho sin theta2 (m), from
+/// rho sin theta2.
+#[inline(always)]
+pub(crate) fn inverse_jacobian(g: &Geometry, sin2_rho: f64) -> f64 {
+    g.upper_arm() * sin2_rho * (1.0 / g.forearm())
+}
+
+/// The leg's measure |sin theta2 sin theta3| of the distance to an inverse singularity, from
+/// J_theta_ii.
+#[inline(always)]
+pub(crate) fn leg_measure(g: &Geometry, inverse_jacobian: f64) -> f64 {
+    (inverse_jacobian * (1.0 / g.upper_arm())).abs()
 }
 
 /// The chain of a pose given both its actuated angles and its platform position, e.g. from the

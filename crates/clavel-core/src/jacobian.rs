@@ -151,9 +151,10 @@ impl Jacobians {
     /// 2-norm condition number of J = J_theta^-1 J_p, infinite where J_theta is singular.
     #[inline]
     pub fn platform_to_joint_condition(&self) -> f64 {
-        match self.platform_to_joint() {
-            Ok(m) => linalg::condition_number(&m),
-            Err(_) => f64::INFINITY,
+        if self.inverse_is_singular() {
+            f64::INFINITY
+        } else {
+            linalg::row_scaled_condition(&self.direct, self.inverse)
         }
     }
 }

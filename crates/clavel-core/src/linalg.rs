@@ -2,7 +2,7 @@
 //! singular values by one-sided Jacobi rotations (accurate to high relative precision, also for
 //! the smallest singular value, unlike the eigenvalues of M^T M).
 
-use crate::math::{atan2, cross, dot, sin_cos_reduced, sqrt, Mat3, Vec3};
+use crate::math::{cross, dot, sqrt, Mat3, Vec3};
 
 /// Determinant, by the rule of Sarrus on rows.
 #[inline]
@@ -142,37 +142,102 @@ pub fn singular_values(m: &Mat3) -> [f64; 3] {
     s
 }
 
-/// The largest eigenvalue of a symmetric positive semi-definite 3x3 matrix, in closed form:
-/// with q = tr(G)/3, p = |G - q I|_F / sqrt 6 and r = det((G - q I)/p)/2 in [-1, 1],
-/// lambda_max = q + 2 p cos(acos(r)/3). The largest eigenvalue is well-conditioned, so this is
-/// accurate to a few ulps of lambda_max. Branch-free.
+/// cos(2/3 acos u) on 0 <= u <= 1 as sum c_k x^k, x = 2u - 1: the degree-20 Chebyshev
+/// interpolant (tools/atan_coefficients.py), relative error 3e-17 in exact arithmetic. The
+/// function is analytic on the interval (its nearest singularity is at u = -1).
+const COS_THIRD_ACOS: [f64; 21] = [
+    0.766044443118978,
+    0.24740906632285303,
+    -0.015509188436485825,
+    0.0024663528150873242,
+    -0.000504124691144835,
+    0.00011642545293501027,
+    -2.8919936186960174e-05,
+    7.541078638709973e-06,
+    -2.035870616467407e-06,
+    5.641509722645278e-07,
+    -1.5953922925486088e-07,
+    4.586040644274523e-08,
+    -1.3359161232354601e-08,
+    3.929497315277594e-09,
+    -1.1683704946540772e-09,
+    3.5747834782780854e-10,
+    -1.0797992429714718e-10,
+    2.705229436148835e-11,
+    -8.231560284516019e-12,
+    5.079248309590645e-12,
+    -1.571481703728569e-12,
+];
+
+/// cos(2/3 acos u) for 0 <= u <= 1 ([`COS_THIRD_ACOS`] by Estrin's scheme), branch-free.
 #[inline(always)]
-pub fn largest_eigenvalue_psd(g: &Mat3) -> f64 {
-    let off = g[0][1] * g[0][1] + g[0][2] * g[0][2] + g[1][2] * g[1][2];
-    let q = (g[0][0] + g[1][1] + g[2][2]) / 3.0;
-    let (d0, d1, d2) = (g[0][0] - q, g[1][1] - q, g[2][2] - q);
-    let p2 = d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off;
-    let p = sqrt(p2 / 6.0);
-    let inv_p = if p > 0.0 { 1.0 / p } else { 0.0 };
-    let b = [
-        [d0 * inv_p, g[0][1] * inv_p, g[0][2] * inv_p],
-        [g[1][0] * inv_p, d1 * inv_p, g[1][2] * inv_p],
-        [g[2][0] * inv_p, g[2][1] * inv_p, d2 * inv_p],
-    ];
-    let r = (0.5 * det(&b)).clamp(-1.0, 1.0);
-    let phi = atan2(sqrt((1.0 - r) * (1.0 + r)), r) / 3.0;
-    q + 2.0 * p * sin_cos_reduced(phi).1
+fn cos_two_thirds_acos(u: f64) -> f64 {
+    let c = &COS_THIRD_ACOS;
+    let x = 2.0 * u - 1.0;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let x16 = x8 * x8;
+    let mut q = [0.0; 10];
+    for (k, qk) in q.iter_mut().enumerate() {
+        *qk = c[2 * k] + c[2 * k + 1] * x;
+    }
+    let r0 = q[0] + q[1] * x2;
+    let r1 = q[2] + q[3] * x2;
+    let r2 = q[4] + q[5] * x2;
+    let r3 = q[6] + q[7] * x2;
+    let r4 = q[8] + q[9] * x2;
+    let t0 = r0 + r1 * x4;
+    let t1 = r2 + r3 * x4;
+    let t2 = r4 + c[20] * x4;
+    (t0 + t1 * x8) + t2 * x16
 }
 
-/// `m^T m`.
+/// Below this 1 + r (see [`largest_eigenvalue_psd`]) the two largest eigenvalues nearly
+/// coincide and the closed form loses digits: an error of eps in r moves lambda_max by about
+/// eps p / sqrt(2 (1 + r)), i.e. 2e-15 lambda_max at the threshold. Random poses of a Delta
+/// come this close about once in 4000; poses on a symmetric robot's axis always do.
+const CLOSE_TOP: f64 = 1e-3;
+
+/// A symmetric 3x3 matrix by its upper triangle: `[s00, s11, s22, s01, s02, s12]`.
+pub type Sym3 = [f64; 6];
+
+/// The largest eigenvalue of a symmetric positive semi-definite 3x3 matrix, in closed form, and
+/// whether the closed form is accurate there.
+///
+/// With q = tr(S)/3, p = |S - q I|_F / sqrt 6 and r = det(S - q I) / (2 p^3) in [-1, 1],
+/// lambda_max = q + 2 p cos(acos(r)/3) = q + 2 p cos(2/3 acos(u)), u = sqrt((1 + r)/2)
+/// (3 phi / 2 is in [0, pi/2], so u = cos(3 phi / 2)). Branch-free, one square root and one
+/// division. Accurate to a few ulps of lambda_max except where the two largest eigenvalues
+/// nearly coincide (1 + r < [`CLOSE_TOP`]): the flag is then false (and for non-finite
+/// input), and [`singular_values`] is the route.
 #[inline(always)]
-fn gram(m: &Mat3) -> Mat3 {
-    let c = transpose(m);
-    [
-        [dot(c[0], c[0]), dot(c[0], c[1]), dot(c[0], c[2])],
-        [dot(c[1], c[0]), dot(c[1], c[1]), dot(c[1], c[2])],
-        [dot(c[2], c[0]), dot(c[2], c[1]), dot(c[2], c[2])],
-    ]
+pub fn largest_eigenvalue_psd(s: &Sym3) -> (f64, bool) {
+    const THIRD: f64 = 1.0 / 3.0;
+    const SIXTH: f64 = 1.0 / 6.0;
+    let [s00, s11, s22, s01, s02, s12] = *s;
+    let q = (s00 + s11 + s22) * THIRD;
+    let (d0, d1, d2) = (s00 - q, s11 - q, s22 - q);
+    let off = s01 * s01 + s02 * s02 + s12 * s12;
+    let p2 = (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off) * SIXTH;
+    let p = sqrt(p2);
+    let det =
+        d0 * (d1 * d2 - s12 * s12) - s01 * (s01 * d2 - s12 * s02) + s02 * (s01 * s12 - d1 * s02);
+    let p3 = p * p2;
+    // p = 0: S = q I, every eigenvalue is q.
+    let isotropic = p3 == 0.0;
+    let r_raw = 0.5 * det / p3;
+    // clamp keeps a NaN, which the flag below catches.
+    let r = if isotropic {
+        0.0
+    } else {
+        r_raw.clamp(-1.0, 1.0)
+    };
+    let u = sqrt((1.0 + r) * 0.5);
+    let lambda = q + 2.0 * p * cos_two_thirds_acos(u);
+    // NaN fails the comparison: non-finite input is flagged too.
+    let accurate = (isotropic || 1.0 + r >= CLOSE_TOP) && lambda.is_finite();
+    (lambda, accurate)
 }
 
 /// The adjugate (transposed cofactor matrix): `m adj(m) = det(m) I`.
@@ -183,22 +248,69 @@ pub fn adjugate(m: &Mat3) -> Mat3 {
     transpose(&[cross(r1, r2), cross(r2, r0), cross(r0, r1)])
 }
 
-/// The 2-norm condition number |m| |m^-1| (infinite when det m = 0).
+/// The 2-norm condition number of J = diag(d)^-1 m (row i of m divided by d_i) in closed form,
+/// without forming J, and whether the closed form is accurate there (see
+/// [`row_scaled_condition`], which falls back when it is not).
 ///
-/// Each norm is the square root of the largest eigenvalue of a Gram matrix
-/// ([`largest_eigenvalue_psd`]), the inverse is adj(m) / det(m): relative accuracy of order
-/// eps times the condition number itself, no iteration, no branch, so batch loops vectorise.
-/// [`singular_values`] (Jacobi) is the accurate route to each singular value.
+/// With D = diag(d), E = diag((d_1 d_2)^2, (d_0 d_2)^2, (d_0 d_1)^2) and c_j the columns of
+/// adj(m) (cross products of rows): (d_0 d_1 d_2)^2 J^T J = m^T E m and
+/// det(m)^2 J^-1 J^-T has the eigenvalues of D C D, C_jk = c_j . c_k. So
+/// kappa = sqrt(lambda_max(m^T E m) lambda_max(D C D)) / |d_0 d_1 d_2 det m|: one division,
+/// no iteration, no branch, so batch loops vectorise. Infinite when d_0 d_1 d_2 det m = 0.
 #[inline(always)]
-pub fn condition_number(m: &Mat3) -> f64 {
-    let d = det(m);
-    let inv_d = 1.0 / d;
-    let adj = adjugate(m);
-    let inv = [0, 1, 2].map(|i| [0, 1, 2].map(|j| adj[i][j] * inv_d));
-    let k = sqrt(largest_eigenvalue_psd(&gram(m)) * largest_eigenvalue_psd(&gram(&inv)));
-    if d == 0.0 || !k.is_finite() {
+pub fn row_scaled_condition_closed_form(m: &Mat3, d: Vec3) -> (f64, bool) {
+    let [r0, r1, r2] = *m;
+    let e = [d[1] * d[2], d[0] * d[2], d[0] * d[1]];
+    let e = [e[0] * e[0], e[1] * e[1], e[2] * e[2]];
+    // Column sums sum_i e_i m_ij m_ik.
+    let w = |j: usize, k: usize| e[0] * r0[j] * r0[k] + e[1] * r1[j] * r1[k] + e[2] * r2[j] * r2[k];
+    let normal = [w(0, 0), w(1, 1), w(2, 2), w(0, 1), w(0, 2), w(1, 2)];
+    let c = [cross(r1, r2), cross(r2, r0), cross(r0, r1)];
+    let v = |j: usize, k: usize| d[j] * d[k] * dot(c[j], c[k]);
+    let inverse = [v(0, 0), v(1, 1), v(2, 2), v(0, 1), v(0, 2), v(1, 2)];
+    let (la, ok_a) = largest_eigenvalue_psd(&normal);
+    let (lb, ok_b) = largest_eigenvalue_psd(&inverse);
+    let denom = (d[0] * d[1] * d[2] * dot(r0, c[0])).abs();
+    let k = sqrt(la * lb) / denom;
+    if denom == 0.0 {
+        (f64::INFINITY, true)
+    } else {
+        (k, ok_a && ok_b && k.is_finite())
+    }
+}
+
+/// The 2-norm condition number of J = diag(d)^-1 m by [`singular_values`] of J formed
+/// explicitly: the accurate route where [`row_scaled_condition_closed_form`] is not.
+#[cold]
+#[inline(never)]
+pub fn row_scaled_condition_jacobi(m: &Mat3, d: Vec3) -> f64 {
+    let mut j = *m;
+    for (row, di) in j.iter_mut().zip(d) {
+        for x in row.iter_mut() {
+            *x /= di;
+        }
+    }
+    let s = singular_values(&j);
+    if s[2] == 0.0 {
         f64::INFINITY
     } else {
-        k
+        s[0] / s[2]
     }
+}
+
+/// The 2-norm condition number of J = diag(d)^-1 m (row i of m divided by d_i): the closed
+/// form where it is accurate, Jacobi where it is not. Infinite when J is singular.
+#[inline(always)]
+pub fn row_scaled_condition(m: &Mat3, d: Vec3) -> f64 {
+    match row_scaled_condition_closed_form(m, d) {
+        (k, true) => k,
+        _ => row_scaled_condition_jacobi(m, d),
+    }
+}
+
+/// The 2-norm condition number |m| |m^-1| (infinite when det m = 0): [`row_scaled_condition`]
+/// with unit scales. Relative accuracy of order eps times the condition number itself.
+#[inline(always)]
+pub fn condition_number(m: &Mat3) -> f64 {
+    row_scaled_condition(m, [1.0, 1.0, 1.0])
 }

@@ -111,7 +111,7 @@ pub fn classify(g: &Geometry, chain: &Chain, tol: f64) -> Classification {
     let mut cond18 = [false; 3];
     let mut horizontal = [false; 3];
     for (i, leg) in chain.legs.iter().enumerate() {
-        leg_measure[i] = (leg.inverse_jacobian / g.upper_arm()).abs();
+        leg_measure[i] = crate::chain::leg_measure(g, leg.inverse_jacobian);
         leg_inverse[i] = leg_measure[i] <= tol;
         cond18[i] = leg.sin_theta3 <= tol;
         // theta2 means nothing once the forearm is along y_i: (17) and (20) are then not read.

@@ -105,57 +105,78 @@ fn analysis_kernel_equals_chain_jacobians_and_classification() {
     let mut rng = Rng::new(42);
     for _ in 0..20 {
         let g = random_geometry(&mut rng);
-        let n = 700;
-        let p = positions(&mut rng, &g, n);
+        let p = positions(&mut rng, &g, 700);
         let branch = Branch::from_index((rng.next_u64() % 8) as u8).unwrap();
-        let tol = 1e-6;
-        let (mut t1, mut t2, mut t3) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
-        let (mut dp, mut dt, mut cond, mut lm) =
-            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let (mut kind, mut st) = (vec![0u8; n], vec![0u8; n]);
-        batch::analyse(
-            &g,
-            branch,
-            tol,
-            &p,
-            Analysis {
-                theta: [&mut t1, &mut t2, &mut t3],
-                det_direct: &mut dp,
-                det_inverse: &mut dt,
-                condition: &mut cond,
-                leg_measure_min: &mut lm,
-                kind: &mut kind,
-                status: &mut st,
-            },
-        );
-        for i in 0..n {
-            let q = [p[3 * i], p[3 * i + 1], p[3 * i + 2]];
-            match ik::chain(&g, q, branch) {
-                Ok(c) => {
-                    let j = Jacobians::of(&g, &c);
-                    let s = singularity::classify(&g, &c, tol);
-                    assert_eq!(st[i], 0);
-                    for k in 0..3 {
-                        assert!(
-                            same(t1[3 * i + k], c.legs[k].theta1)
-                                && same(t2[3 * i + k], c.legs[k].theta2)
-                        );
-                        assert!(same(t3[3 * i + k], c.legs[k].theta3));
-                    }
-                    assert!(same(dp[i], j.det_direct()) && same(dp[i], s.det_direct));
-                    assert!(same(dt[i], j.det_inverse()));
-                    assert!(same(cond[i], s.platform_to_joint_condition));
-                    assert!(same(
-                        lm[i],
-                        s.leg_measure.iter().fold(f64::INFINITY, |a, b| a.min(*b))
-                    ));
-                    assert_eq!(kind[i], s.kind as u8);
+        check_analysis(&g, branch, &p);
+    }
+}
+
+#[test]
+fn analysis_kernel_hands_the_same_lanes_to_jacobi_as_the_scalar_path() {
+    // On the axis of a symmetric robot J has a repeated pair of singular values: the closed-form
+    // condition number is not accurate there and both paths take Jacobi's.
+    let g = clavel_core::Geometry::with_default_legs(0.2, 0.05, 0.3, 0.8).unwrap();
+    let mut rng = Rng::new(43);
+    let mut p = positions(&mut rng, &g, 300);
+    for i in (0..300).step_by(3) {
+        p[3 * i] = 0.0;
+        p[3 * i + 1] = 0.0;
+        p[3 * i + 2] = -0.4 - 0.005 * (i % 100) as f64;
+    }
+    check_analysis(&g, Branch::OUT, &p);
+}
+
+/// The analysis kernel against the scalar chain, Jacobians and classification, pose by pose.
+fn check_analysis(g: &clavel_core::Geometry, branch: Branch, p: &[f64]) {
+    let g = *g;
+    let n = p.len() / 3;
+    let tol = 1e-6;
+    let (mut t1, mut t2, mut t3) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
+    let (mut dp, mut dt, mut cond, mut lm) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut kind, mut st) = (vec![0u8; n], vec![0u8; n]);
+    batch::analyse(
+        &g,
+        branch,
+        tol,
+        p,
+        Analysis {
+            theta: [&mut t1, &mut t2, &mut t3],
+            det_direct: &mut dp,
+            det_inverse: &mut dt,
+            condition: &mut cond,
+            leg_measure_min: &mut lm,
+            kind: &mut kind,
+            status: &mut st,
+        },
+    );
+    for i in 0..n {
+        let q = [p[3 * i], p[3 * i + 1], p[3 * i + 2]];
+        match ik::chain(&g, q, branch) {
+            Ok(c) => {
+                let j = Jacobians::of(&g, &c);
+                let s = singularity::classify(&g, &c, tol);
+                assert_eq!(st[i], 0);
+                for k in 0..3 {
+                    assert!(
+                        same(t1[3 * i + k], c.legs[k].theta1)
+                            && same(t2[3 * i + k], c.legs[k].theta2)
+                    );
+                    assert!(same(t3[3 * i + k], c.legs[k].theta3));
                 }
-                Err(e) => {
-                    assert_eq!(st[i], e.code());
-                    assert_eq!(kind[i], 255);
-                    assert!(dp[i].is_nan() && cond[i].is_nan());
-                }
+                assert!(same(dp[i], j.det_direct()) && same(dp[i], s.det_direct));
+                assert!(same(dt[i], j.det_inverse()));
+                assert!(same(cond[i], s.platform_to_joint_condition));
+                assert!(same(
+                    lm[i],
+                    s.leg_measure.iter().fold(f64::INFINITY, |a, b| a.min(*b))
+                ));
+                assert_eq!(kind[i], s.kind as u8);
+            }
+            Err(e) => {
+                assert_eq!(st[i], e.code());
+                assert_eq!(kind[i], 255);
+                assert!(dp[i].is_nan() && cond[i].is_nan());
             }
         }
     }

@@ -273,3 +273,143 @@ fn condition_numbers_agree_with_the_eigenvalues_of_the_normal_matrix() {
         assert!((prod - linalg::det(&m).abs()).abs() < 1e-12 * s[0].powi(3));
     }
 }
+
+/// A random rotation, from a random unit quaternion.
+fn random_rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
+    let q = loop {
+        let q = [0; 4].map(|_| rng.uniform(-1.0, 1.0));
+        let n2: f64 = q.iter().map(|x| x * x).sum();
+        if n2 > 0.01 && n2 < 1.0 {
+            break q.map(|x| x / n2.sqrt());
+        }
+    };
+    let [w, x, y, z] = q;
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
+}
+
+/// U diag(s) V^T.
+fn with_singular_values(u: &[[f64; 3]; 3], s: [f64; 3], v: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut m = [[0.0; 3]; 3];
+    for (i, row) in m.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = (0..3).map(|k| u[i][k] * s[k] * v[j][k]).sum();
+        }
+    }
+    m
+}
+
+#[test]
+fn closed_form_largest_eigenvalue_is_accurate_where_it_says_so() {
+    // S = Q diag(l) Q^T with chosen eigenvalues: distinct, a repeated or nearly repeated top
+    // pair (where the closed form must say it is not accurate, or be accurate anyway), a
+    // repeated bottom pair, all equal.
+    let mut rng = Rng::new(23);
+    let mut flagged = 0;
+    for case in 0..20000 {
+        let top = rng.uniform(0.1, 10.0);
+        let gap = match case % 4 {
+            0 => rng.uniform(0.0, 1.0),
+            1 => 10f64.powf(rng.uniform(-12.0, -1.0)),
+            2 => 0.0,
+            _ => 1.0,
+        };
+        let mut l = [top, top * (1.0 - gap), top * rng.uniform(0.0, 1.0 - gap)];
+        if case % 7 == 0 {
+            l = [top, l[2], l[2]];
+        }
+        if case % 101 == 0 {
+            l = [top; 3];
+        }
+        let q = random_rotation(&mut rng);
+        let s = with_singular_values(&q, l, &q);
+        let (lambda, accurate) =
+            linalg::largest_eigenvalue_psd(&[s[0][0], s[1][1], s[2][2], s[0][1], s[0][2], s[1][2]]);
+        // Rounding S perturbs its eigenvalues by a few eps |S|; the closed form adds at most
+        // eps p / sqrt(2e-3) < 23 eps top where it says it is accurate.
+        if accurate {
+            assert!(
+                (lambda - top).abs() <= 30.0 * f64::EPSILON * top,
+                "case {case}: {lambda} for eigenvalues {l:?}"
+            );
+        } else {
+            flagged += 1;
+            let second = l[1].max(l[2]);
+            assert!(top - second < 0.1 * top, "case {case}: flagged {l:?}");
+        }
+    }
+    // The nearly repeated cases are flagged, the others are not.
+    assert!(flagged > 6000 && flagged < 10000, "{flagged} flagged");
+}
+
+#[test]
+fn condition_numbers_are_exact_also_with_repeated_singular_values() {
+    // J = U diag(s) V^T with rows scaled by d: diag(d)^-1 (diag(d) J) is J again up to rounding,
+    // whose effect on kappa is a few eps kappa.
+    let mut rng = Rng::new(29);
+    for case in 0..20000 {
+        let big = rng.uniform(0.5, 5.0);
+        let small = big / rng.uniform(1.0, 100.0);
+        let s = match case % 5 {
+            0 => [big, big, small],
+            1 => [big, small, small],
+            2 => [big, big * (1.0 - 1e-9), small],
+            3 => [big, big, big],
+            _ => [big, rng.uniform(small, big), small],
+        };
+        let (u, v) = (random_rotation(&mut rng), random_rotation(&mut rng));
+        let j = with_singular_values(&u, s, &v);
+        let d = [0; 3]
+            .map(|_| rng.uniform(0.1, 2.0) * if rng.next_u64() % 2 == 0 { 1.0 } else { -1.0 });
+        let m = [0, 1, 2].map(|i| j[i].map(|x| x * d[i]));
+        let exact = s[0] / s[2];
+        let k = linalg::row_scaled_condition(&m, d);
+        assert!(
+            (k - exact).abs() <= 50.0 * f64::EPSILON * exact * exact,
+            "case {case}: {k} vs {exact} for {s:?}"
+        );
+        let unscaled = linalg::condition_number(&j);
+        assert!((unscaled - exact).abs() <= 50.0 * f64::EPSILON * exact * exact);
+    }
+}
+
+#[test]
+fn platform_to_joint_condition_is_exact_on_the_axis_of_a_symmetric_robot() {
+    // On x = y = 0 the three legs are alike: J has a repeated pair of singular values (the
+    // horizontal ones), the case the closed form hands over to Jacobi.
+    let g = Geometry::with_default_legs(0.2, 0.05, 0.3, 0.8).unwrap();
+    let mut handed_over = 0;
+    for k in 0..40 {
+        let z = -0.45 - 0.01 * k as f64;
+        let Ok(c) = ik::chain(&g, [0.0, 0.0, z], Branch::OUT) else {
+            continue;
+        };
+        let j = Jacobians::of(&g, &c);
+        let sv = j.platform_to_joint_singular_values().unwrap();
+        let exact = sv[0] / sv[2];
+        let kappa = j.platform_to_joint_condition();
+        assert!(
+            (kappa - exact).abs() <= 1e-14 * exact,
+            "z = {z}: {kappa} vs {exact}"
+        );
+        if !linalg::row_scaled_condition_closed_form(&j.direct, j.inverse).1 {
+            handed_over += 1;
+        }
+    }
+    assert!(handed_over > 10, "{handed_over}");
+}

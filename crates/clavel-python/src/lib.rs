@@ -183,45 +183,48 @@ fn get_num_threads() -> usize {
     pool().current_num_threads()
 }
 
-/// One parallel task: its first pose, its slices of the outputs, its statuses.
-type Task<'a, const K: usize> = (usize, [&'a mut [f64]; K], &'a mut [u8]);
+/// One parallel task: its first pose, its slices of the float outputs and of the byte outputs.
+type Task<'a, const K: usize, const J: usize> = (usize, [&'a mut [f64]; K], [&'a mut [u8]; J]);
 
-/// Runs `kernel(first_pose, outputs, status)` over `n` poses split into tasks of [`TASK`]
+/// Splits the first `m` poses' worth (`width` values each) off the front of `rest`.
+fn take_head<'a, T>(rest: &mut &'a mut [T], m: usize, width: usize) -> &'a mut [T] {
+    let (head, tail) = std::mem::take(rest).split_at_mut(m * width);
+    *rest = tail;
+    head
+}
+
+/// Runs `kernel(first_pose, outputs, bytes)` over `n` poses split into tasks of [`TASK`]
 /// poses, in parallel on the pool when there is more than one task. `outputs[k]` holds
-/// `widths[k]` values per pose; each task gets its own disjoint sub-slices.
-fn run_tasks<const K: usize>(
+/// `widths[k]` values per pose, `bytes[j]` (statuses, classes) one per pose; each task gets its
+/// own disjoint sub-slices.
+fn run_tasks<const K: usize, const J: usize>(
     n: usize,
     outputs: [&mut [f64]; K],
     widths: [usize; K],
-    status: &mut [u8],
-    kernel: impl Fn(usize, [&mut [f64]; K], &mut [u8]) + Sync,
+    bytes: [&mut [u8]; J],
+    kernel: impl Fn(usize, [&mut [f64]; K], [&mut [u8]; J]) + Sync,
 ) {
-    let mut tasks: Vec<Task<'_, K>> = Vec::with_capacity(n / TASK + 1);
-    let mut rest: [&mut [f64]; K] = outputs;
-    let mut rest_status = status;
+    let mut tasks: Vec<Task<'_, K, J>> = Vec::with_capacity(n / TASK + 1);
+    let mut rest = outputs;
+    let mut rest_bytes = bytes;
     let mut start = 0;
     while start < n {
         let m = TASK.min(n - start);
-        let heads: [&mut [f64]; K] = std::array::from_fn(|k| {
-            let taken = std::mem::take(&mut rest[k]);
-            let (head, tail) = taken.split_at_mut(m * widths[k]);
-            rest[k] = tail;
-            head
-        });
-        let (sh, st) = std::mem::take(&mut rest_status).split_at_mut(m);
-        rest_status = st;
-        tasks.push((start, heads, sh));
+        let heads: [&mut [f64]; K] = std::array::from_fn(|k| take_head(&mut rest[k], m, widths[k]));
+        let byte_heads: [&mut [u8]; J] =
+            std::array::from_fn(|j| take_head(&mut rest_bytes[j], m, 1));
+        tasks.push((start, heads, byte_heads));
         start += m;
     }
     if tasks.len() <= 1 {
-        for (first, outs, st) in tasks {
-            kernel(first, outs, st);
+        for (first, outs, b) in tasks {
+            kernel(first, outs, b);
         }
     } else {
         pool().install(|| {
             tasks
                 .into_par_iter()
-                .for_each(|(first, outs, st)| kernel(first, outs, st));
+                .for_each(|(first, outs, b)| kernel(first, outs, b));
         });
     }
 }
@@ -247,7 +250,7 @@ fn ik_theta1<'py>(
     let n = p.len() / 3;
     let (theta, status, miss) = py.detach(|| {
         let (mut theta, mut status) = (kernel_out(3 * n), vec![0u8; n]);
-        run_tasks(n, [&mut theta], [3], &mut status, |first, [t], st| {
+        run_tasks(n, [&mut theta], [3], [&mut status], |first, [t], [st]| {
             kernels::ik_theta1(&g, branch, &p[3 * first..3 * first + 3 * st.len()], t, st)
         });
         let miss = misses(&status, |i| {
@@ -282,8 +285,8 @@ fn ik_chain<'py>(
             n,
             [&mut t1, &mut t2, &mut t3],
             [3, 3, 3],
-            &mut status,
-            |first, [a, b, c], st| {
+            [&mut status],
+            |first, [a, b, c], [st]| {
                 kernels::ik_chain(
                     &g,
                     branch,
@@ -322,7 +325,7 @@ fn fk_position<'py>(
     let assembly = assembly_of(above);
     let (p, status, miss) = py.detach(|| {
         let (mut p, mut status) = (kernel_out(3 * n), vec![0u8; n]);
-        run_tasks(n, [&mut p], [3], &mut status, |first, [q], st| {
+        run_tasks(n, [&mut p], [3], [&mut status], |first, [q], [st]| {
             kernels::fk_position(&g, assembly, &t[3 * first..3 * first + 3 * st.len()], q, st)
         });
         let miss = misses(&status, |i| {
@@ -352,26 +355,23 @@ fn analyse<'py>(
     let (g, p, branch) = (g.inner, slice(&p)?, branch_of(branch)?);
     let n = p.len() / 3;
     let (cols, kind, status) = py.detach(|| {
-        let mut cols: [Vec<f64>; 8] = [
+        let mut cols: [Vec<f64>; 7] = [
             kernel_out(3 * n),
             kernel_out(3 * n),
             kernel_out(3 * n),
-            kernel_out(n),
             kernel_out(n),
             kernel_out(n),
             kernel_out(n),
             kernel_out(n),
         ];
-        let mut status = vec![0u8; n];
-        let [t1, t2, t3, dp, dt, cond, lm, kind_f] = &mut cols;
-        // The kind travels in a float column (small exact integers) to share run_tasks.
+        let (mut kind, mut status) = (vec![0u8; n], vec![0u8; n]);
+        let [t1, t2, t3, dp, dt, cond, lm] = &mut cols;
         run_tasks(
             n,
-            [t1, t2, t3, dp, dt, cond, lm, kind_f],
-            [3, 3, 3, 1, 1, 1, 1, 1],
-            &mut status,
-            |first, [a, b, c, d, e, f, h, k], st| {
-                let mut kind = vec![0u8; st.len()];
+            [t1, t2, t3, dp, dt, cond, lm],
+            [3, 3, 3, 1, 1, 1, 1],
+            [&mut kind, &mut status],
+            |first, [a, b, c, d, e, f, h], [k, st]| {
                 kernels::analyse(
                     &g,
                     branch,
@@ -383,16 +383,12 @@ fn analyse<'py>(
                         det_inverse: e,
                         condition: f,
                         leg_measure_min: h,
-                        kind: &mut kind,
+                        kind: k,
                         status: st,
                     },
                 );
-                for (x, y) in k.iter_mut().zip(kind) {
-                    *x = y as f64;
-                }
             },
         );
-        let kind: Vec<u8> = cols[7].iter().map(|x| *x as u8).collect();
         (cols, kind, status)
     });
     let d = PyDict::new(py);
