@@ -14,7 +14,7 @@ use core::{
     fk, ik, jacobian::Intermediate, singularity, tripod, Assembly, Branch, Chain, Jacobians,
     PoseError,
 };
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -131,10 +131,42 @@ impl Flags {
     }
 }
 
-/// An output buffer a kernel fills completely (NaN for failed poses): zeroed pages from the
-/// allocator, which costs nothing until the kernel writes them in parallel.
-fn kernel_out(n: usize) -> Vec<f64> {
-    vec![0.0; n]
+/// New zeroed numpy arrays of `lens` floats and `byte_lens` bytes, filled by `work` on their
+/// contents with the GIL released. numpy's allocator gives large arrays huge pages where the
+/// system allows them, so a kernel's first writes fault once per 2 MiB rather than once per
+/// 4 KiB page (the faults, not the arithmetic, were a fifth of a large batch's time).
+#[allow(clippy::type_complexity)]
+fn filled<'py, const K: usize, const J: usize>(
+    py: Python<'py>,
+    lens: [usize; K],
+    byte_lens: [usize; J],
+    work: impl FnOnce([&mut [f64]; K], [&mut [u8]; J]) + Send,
+) -> PyResult<(
+    [Bound<'py, PyArray1<f64>>; K],
+    [Bound<'py, PyArray1<u8>>; J],
+)> {
+    let floats = lens.map(|len| PyArray1::<f64>::zeros(py, len, false));
+    let bytes = byte_lens.map(|len| PyArray1::<u8>::zeros(py, len, false));
+    {
+        let mut rf: Vec<_> = floats.iter().map(|a| a.readwrite()).collect();
+        let mut rb: Vec<_> = bytes.iter().map(|a| a.readwrite()).collect();
+        let not_contiguous = |_| {
+            pyo3::exceptions::PyRuntimeError::new_err("internal: a new array is not contiguous")
+        };
+        let f: Vec<&mut [f64]> = rf
+            .iter_mut()
+            .map(|a| a.as_slice_mut().map_err(not_contiguous))
+            .collect::<PyResult<_>>()?;
+        let b: Vec<&mut [u8]> = rb
+            .iter_mut()
+            .map(|a| a.as_slice_mut().map_err(not_contiguous))
+            .collect::<PyResult<_>>()?;
+        let wrong = || pyo3::exceptions::PyRuntimeError::new_err("internal: output count");
+        let f: [&mut [f64]; K] = f.try_into().map_err(|_| wrong())?;
+        let b: [&mut [u8]; J] = b.try_into().map_err(|_| wrong())?;
+        py.detach(|| work(f, b));
+    }
+    Ok((floats, bytes))
 }
 
 fn nan(n: usize) -> Vec<f64> {
@@ -229,13 +261,14 @@ fn run_tasks<const K: usize, const J: usize>(
     }
 }
 
-/// The miss distances of a kernel's failed poses (the scalar path says by how much).
-fn misses(status: &[u8], miss: impl Fn(usize) -> f64) -> Vec<f64> {
-    status
-        .iter()
-        .enumerate()
-        .map(|(i, s)| if *s == 0 { 0.0 } else { miss(i).max(0.0) })
-        .collect()
+/// Writes the miss distance of each failed pose (the scalar path says by how much) into `out`,
+/// which is zero elsewhere.
+fn write_misses(status: &[u8], out: &mut [f64], miss: impl Fn(usize) -> f64) {
+    for (i, s) in status.iter().enumerate() {
+        if *s != 0 {
+            out[i] = miss(i).max(0.0);
+        }
+    }
 }
 
 /// Inverse kinematics, theta1 only: (theta1[3N], status[N], miss[N]).
@@ -248,23 +281,17 @@ fn ik_theta1<'py>(
 ) -> PyResult<(Out<'py>, Status<'py>, Out<'py>)> {
     let (g, p, branch) = (g.inner, slice(&p)?, branch_of(branch)?);
     let n = p.len() / 3;
-    let (theta, status, miss) = py.detach(|| {
-        let (mut theta, mut status) = (kernel_out(3 * n), vec![0u8; n]);
-        run_tasks(n, [&mut theta], [3], [&mut status], |first, [t], [st]| {
+    let ([theta, miss], [status]) = filled(py, [3 * n, n], [n], |[theta, miss], [status]| {
+        run_tasks(n, [theta], [3], [&mut *status], |first, [t], [st]| {
             kernels::ik_theta1(&g, branch, &p[3 * first..3 * first + 3 * st.len()], t, st)
         });
-        let miss = misses(&status, |i| {
+        write_misses(status, miss, |i| {
             ik::theta1(&g, triple(p, i), branch)
                 .err()
                 .map_or(0.0, |e| e.by)
         });
-        (theta, status, miss)
-    });
-    Ok((
-        PyArray1::from_vec(py, theta),
-        PyArray1::from_vec(py, status),
-        PyArray1::from_vec(py, miss),
-    ))
+    })?;
+    Ok((theta, status, miss))
 }
 
 /// The full chain from p: (theta1, theta2, theta3 [3N each], status, miss).
@@ -278,38 +305,34 @@ fn ik_chain<'py>(
 ) -> PyResult<(Out<'py>, Out<'py>, Out<'py>, Status<'py>, Out<'py>)> {
     let (g, p, branch) = (g.inner, slice(&p)?, branch_of(branch)?);
     let n = p.len() / 3;
-    let (t1, t2, t3, status, miss) = py.detach(|| {
-        let (mut t1, mut t2, mut t3) = (kernel_out(3 * n), kernel_out(3 * n), kernel_out(3 * n));
-        let mut status = vec![0u8; n];
-        run_tasks(
-            n,
-            [&mut t1, &mut t2, &mut t3],
-            [3, 3, 3],
-            [&mut status],
-            |first, [a, b, c], [st]| {
-                kernels::ik_chain(
-                    &g,
-                    branch,
-                    &p[3 * first..3 * first + 3 * st.len()],
-                    [a, b, c],
-                    st,
-                )
-            },
-        );
-        let miss = misses(&status, |i| {
-            ik::theta1(&g, triple(p, i), branch)
-                .err()
-                .map_or(0.0, |e| e.by)
-        });
-        (t1, t2, t3, status, miss)
-    });
-    Ok((
-        PyArray1::from_vec(py, t1),
-        PyArray1::from_vec(py, t2),
-        PyArray1::from_vec(py, t3),
-        PyArray1::from_vec(py, status),
-        PyArray1::from_vec(py, miss),
-    ))
+    let ([t1, t2, t3, miss], [status]) = filled(
+        py,
+        [3 * n, 3 * n, 3 * n, n],
+        [n],
+        |[t1, t2, t3, miss], [status]| {
+            run_tasks(
+                n,
+                [t1, t2, t3],
+                [3, 3, 3],
+                [&mut *status],
+                |first, [a, b, c], [st]| {
+                    kernels::ik_chain(
+                        &g,
+                        branch,
+                        &p[3 * first..3 * first + 3 * st.len()],
+                        [a, b, c],
+                        st,
+                    )
+                },
+            );
+            write_misses(status, miss, |i| {
+                ik::theta1(&g, triple(p, i), branch)
+                    .err()
+                    .map_or(0.0, |e| e.by)
+            });
+        },
+    )?;
+    Ok((t1, t2, t3, status, miss))
 }
 
 /// Direct kinematics: (p[3N], status, miss).
@@ -323,23 +346,17 @@ fn fk_position<'py>(
     let (g, t) = (g.inner, slice(&theta1)?);
     let n = t.len() / 3;
     let assembly = assembly_of(above);
-    let (p, status, miss) = py.detach(|| {
-        let (mut p, mut status) = (kernel_out(3 * n), vec![0u8; n]);
-        run_tasks(n, [&mut p], [3], [&mut status], |first, [q], [st]| {
+    let ([p, miss], [status]) = filled(py, [3 * n, n], [n], |[p, miss], [status]| {
+        run_tasks(n, [p], [3], [&mut *status], |first, [q], [st]| {
             kernels::fk_position(&g, assembly, &t[3 * first..3 * first + 3 * st.len()], q, st)
         });
-        let miss = misses(&status, |i| {
+        write_misses(status, miss, |i| {
             fk::position(&g, triple(t, i), assembly)
                 .err()
                 .map_or(0.0, |e| e.by)
         });
-        (p, status, miss)
-    });
-    Ok((
-        PyArray1::from_vec(py, p),
-        PyArray1::from_vec(py, status),
-        PyArray1::from_vec(py, miss),
-    ))
+    })?;
+    Ok((p, status, miss))
 }
 
 /// The full per-pose analysis: a dict of flat arrays theta1, theta2, theta3 (3N), det_direct,
@@ -354,23 +371,22 @@ fn analyse<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (g, p, branch) = (g.inner, slice(&p)?, branch_of(branch)?);
     let n = p.len() / 3;
-    let (cols, kind, status) = py.detach(|| {
-        let mut cols: [Vec<f64>; 7] = [
-            kernel_out(3 * n),
-            kernel_out(3 * n),
-            kernel_out(3 * n),
-            kernel_out(n),
-            kernel_out(n),
-            kernel_out(n),
-            kernel_out(n),
-        ];
-        let (mut kind, mut status) = (vec![0u8; n], vec![0u8; n]);
-        let [t1, t2, t3, dp, dt, cond, lm] = &mut cols;
+    let names = [
+        "theta1",
+        "theta2",
+        "theta3",
+        "det_direct",
+        "det_inverse",
+        "condition",
+        "leg_measure_min",
+    ];
+    let widths = [3, 3, 3, 1, 1, 1, 1];
+    let (cols, bytes) = filled(py, widths.map(|w| w * n), [n, n], |cols, [kind, status]| {
         run_tasks(
             n,
-            [t1, t2, t3, dp, dt, cond, lm],
-            [3, 3, 3, 1, 1, 1, 1],
-            [&mut kind, &mut status],
+            cols,
+            widths,
+            [kind, status],
             |first, [a, b, c, d, e, f, h], [k, st]| {
                 kernels::analyse(
                     &g,
@@ -389,23 +405,14 @@ fn analyse<'py>(
                 );
             },
         );
-        (cols, kind, status)
-    });
+    })?;
     let d = PyDict::new(py);
-    let names = [
-        "theta1",
-        "theta2",
-        "theta3",
-        "det_direct",
-        "det_inverse",
-        "condition",
-        "leg_measure_min",
-    ];
     for (name, v) in names.iter().zip(cols) {
-        d.set_item(*name, PyArray1::from_vec(py, v))?;
+        d.set_item(*name, v)?;
     }
-    d.set_item("kind", PyArray1::from_vec(py, kind))?;
-    d.set_item("status", PyArray1::from_vec(py, status))?;
+    let [kind, status] = bytes;
+    d.set_item("kind", kind)?;
+    d.set_item("status", status)?;
     Ok(d)
 }
 
