@@ -459,6 +459,11 @@ def ratios(timings: dict, cores: int) -> dict:
                 continue
             value = one / other if name == "speedup" else other / one
             row[name] = {"ratio": value, "target": target, "pass": None if target is None else bool(value >= target)}
+        # For information: numpy (one thread, as it runs) against clavel on all cores. The targets
+        # are read one thread against one thread, above.
+        numpy_t, all_t = best(timings["numpy"].get(op)), best(timings["clavel_all"].get(op))
+        row["numpy_all"] = None if numpy_t is None or all_t is None else {
+            "ratio": numpy_t / all_t, "target": None, "pass": None}
         out[op] = row
     return out
 
@@ -484,7 +489,7 @@ def print_table(timings: dict, table_ratios: dict, n: int, reps: int, cores: int
     """The results table (best of the repetitions), then the medians."""
     all_label = f"clavel {cores} cores" if cores > 1 else "clavel all"
     head = f"{'ns per pose':<16}{'clavel 1 thr':>13}{all_label:>16}{'numpy':>10}{'C':>9}"
-    head += f"   {'numpy/clavel1':<22}{'C/clavel1':<11}{'speed-up':<18}"
+    head += f"   {'numpy/clavel1':<22}{'C/clavel1':<11}{'speed-up':<18}{'numpy/clavel-all':<16}"
     print(f"\nN = {n:,} poses, default robot; best of {reps} repetitions (ns per pose)")
     print(head)
     print("-" * len(head))
@@ -492,7 +497,8 @@ def print_table(timings: dict, table_ratios: dict, n: int, reps: int, cores: int
         r = table_ratios[op]
         print(f"{label:<16}{fmt_ns(timings['clavel_1'].get(op)):>13}{fmt_ns(timings['clavel_all'].get(op)):>16}"
               f"{fmt_ns(timings['numpy'].get(op)):>10}{fmt_ns(timings['c'].get(op)):>9}"
-              f"   {fmt_ratio(r['numpy']):<22}{fmt_ratio(r['c']):<11}{fmt_ratio(r['speedup'], 2, ''):<18}")
+              f"   {fmt_ratio(r['numpy']):<22}{fmt_ratio(r['c']):<11}{fmt_ratio(r['speedup'], 2, ''):<18}"
+              f"{fmt_ratio(r.get('numpy_all')):<16}")
     print(f"\nmedian of {reps} (ns per pose)")
     for op, label in OPS:
         cells = []
