@@ -38,6 +38,8 @@ def test_analyse_equals_chain_jacobians_and_singularity(robot):
     names = np.array(["none", "inverse", "direct", "combined"])
     assert a.kind_code.dtype == np.uint8 and np.all(a.kind_code[~ok] == 255)
     assert np.array_equal(names[a.kind_code[ok]], s.kind[ok])
+    one = robot.analyse(p[np.flatnonzero(ok)[0]])
+    assert isinstance(one.kind, np.ndarray) and one.kind.shape == () and one.kind == s.kind[ok][0]
 
 
 def test_threads_give_the_same_bits(robot):

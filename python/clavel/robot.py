@@ -307,7 +307,8 @@ class Analysis:
         """The class of each pose by name: ``"none"``, ``"inverse"``, ``"direct"``,
         ``"combined"``, or ``"not computed"`` where the pose failed (built from ``kind_code`` on
         each access)."""
-        return _KIND_NAMES[np.minimum(self.kind_code, len(_KINDS))]
+        code = np.asarray(self.kind_code)
+        return np.asarray(_KIND_NAMES[np.minimum(code, len(_KINDS))]).reshape(code.shape)
 
     @property
     def ok(self) -> np.ndarray:

@@ -207,10 +207,11 @@ pub type Sym3 = [f64; 6];
 ///
 /// With q = tr(S)/3, p = |S - q I|_F / sqrt 6 and r = det(S - q I) / (2 p^3) in [-1, 1],
 /// lambda_max = q + 2 p cos(acos(r)/3) = q + 2 p cos(2/3 acos(u)), u = sqrt((1 + r)/2)
-/// (3 phi / 2 is in [0, pi/2], so u = cos(3 phi / 2)). Branch-free, one square root and one
+/// (3 phi / 2 is in [0, pi/2], so u = cos(3 phi / 2)). Branch-free, two square roots and one
 /// division. Accurate to a few ulps of lambda_max except where the two largest eigenvalues
 /// nearly coincide (1 + r < [`CLOSE_TOP`]): the flag is then false (and for non-finite
-/// input), and [`singular_values`] is the route.
+/// input, or entries so small that p^3 leaves the normal range), and [`singular_values`] is
+/// the route.
 #[inline(always)]
 pub fn largest_eigenvalue_psd(s: &Sym3) -> (f64, bool) {
     const THIRD: f64 = 1.0 / 3.0;
@@ -225,7 +226,7 @@ pub fn largest_eigenvalue_psd(s: &Sym3) -> (f64, bool) {
         d0 * (d1 * d2 - s12 * s12) - s01 * (s01 * d2 - s12 * s02) + s02 * (s01 * s12 - d1 * s02);
     let p3 = p * p2;
     // p = 0: S = q I, every eigenvalue is q.
-    let isotropic = p3 == 0.0;
+    let isotropic = p == 0.0;
     let r_raw = 0.5 * det / p3;
     // clamp keeps a NaN, which the flag below catches.
     let r = if isotropic {
@@ -235,8 +236,10 @@ pub fn largest_eigenvalue_psd(s: &Sym3) -> (f64, bool) {
     };
     let u = sqrt((1.0 + r) * 0.5);
     let lambda = q + 2.0 * p * cos_two_thirds_acos(u);
-    // NaN fails the comparison: non-finite input is flagged too.
-    let accurate = (isotropic || 1.0 + r >= CLOSE_TOP) && lambda.is_finite();
+    // NaN fails the comparisons: non-finite input is flagged too, and so is a p^3 below the
+    // normal range, where r would keep only a few bits.
+    let accurate =
+        (isotropic || (1.0 + r >= CLOSE_TOP && p3 >= f64::MIN_POSITIVE)) && lambda.is_finite();
     (lambda, accurate)
 }
 
@@ -255,11 +258,24 @@ pub fn adjugate(m: &Mat3) -> Mat3 {
 /// With D = diag(d), E = diag((d_1 d_2)^2, (d_0 d_2)^2, (d_0 d_1)^2) and c_j the columns of
 /// adj(m) (cross products of rows): (d_0 d_1 d_2)^2 J^T J = m^T E m and
 /// det(m)^2 J^-1 J^-T has the eigenvalues of D C D, C_jk = c_j . c_k. So
-/// kappa = sqrt(lambda_max(m^T E m) lambda_max(D C D)) / |d_0 d_1 d_2 det m|: one division,
-/// no iteration, no branch, so batch loops vectorise. Infinite when d_0 d_1 d_2 det m = 0.
+/// kappa = sqrt(lambda_max(m^T E m) lambda_max(D C D)) / |d_0 d_1 d_2 det m|: no row is
+/// divided, three divisions in all (one per eigenvalue and the last), no iteration, no branch,
+/// so batch loops vectorise. Infinite when d_0 d_1 d_2 det m = 0.
+///
+/// m and d are first scaled by powers of two that bring their largest entries near 1: kappa
+/// does not change, and neither do the bits (scaling by 2^k commutes with rounding), but the
+/// fourth and sixth powers inside stay in range for entries from about 1e-300 to 1e300.
 #[inline(always)]
 pub fn row_scaled_condition_closed_form(m: &Mat3, d: Vec3) -> (f64, bool) {
-    let [r0, r1, r2] = *m;
+    let sm = power_of_two_scale(max_abs(m.as_flattened()));
+    let sd = power_of_two_scale(max_abs(&d));
+    let m = [
+        [m[0][0] * sm, m[0][1] * sm, m[0][2] * sm],
+        [m[1][0] * sm, m[1][1] * sm, m[1][2] * sm],
+        [m[2][0] * sm, m[2][1] * sm, m[2][2] * sm],
+    ];
+    let d = [d[0] * sd, d[1] * sd, d[2] * sd];
+    let [r0, r1, r2] = m;
     let e = [d[1] * d[2], d[0] * d[2], d[0] * d[1]];
     let e = [e[0] * e[0], e[1] * e[1], e[2] * e[2]];
     // Column sums sum_i e_i m_ij m_ik.
@@ -279,16 +295,53 @@ pub fn row_scaled_condition_closed_form(m: &Mat3, d: Vec3) -> (f64, bool) {
     }
 }
 
+/// The largest |x_i| (NaN if any x_i is NaN).
+#[inline(always)]
+fn max_abs(x: &[f64]) -> f64 {
+    let mut m = 0.0f64;
+    let mut nan = false;
+    for v in x {
+        m = if v.abs() > m { v.abs() } else { m };
+        nan |= v.is_nan();
+    }
+    if nan {
+        f64::NAN
+    } else {
+        m
+    }
+}
+
+/// 2^-e for x in [2^e, 2^(e+1)), from the exponent bits, so that x 2^-e is in [1, 2); 1 for
+/// zero, subnormal, non-finite x and x >= 2^1023 (whose 2^-e is subnormal): those go on
+/// unscaled.
+#[inline(always)]
+fn power_of_two_scale(x: f64) -> f64 {
+    let biased = (x.to_bits() >> 52) & 0x7ff;
+    if biased == 0 || biased >= 2046 {
+        1.0
+    } else {
+        f64::from_bits((2046 - biased) << 52)
+    }
+}
+
 /// The 2-norm condition number of J = diag(d)^-1 m by [`singular_values`] of J formed
 /// explicitly: the accurate route where [`row_scaled_condition_closed_form`] is not.
 #[cold]
 #[inline(never)]
 pub fn row_scaled_condition_jacobi(m: &Mat3, d: Vec3) -> f64 {
+    // Scaled by powers of two first (kappa does not change), so that J's Gram entries stay in
+    // range.
+    let sm = power_of_two_scale(max_abs(m.as_flattened()));
+    let sd = power_of_two_scale(max_abs(&d));
     let mut j = *m;
     for (row, di) in j.iter_mut().zip(d) {
         for x in row.iter_mut() {
-            *x /= di;
+            *x = (*x * sm) / (di * sd);
         }
+    }
+    let sj = power_of_two_scale(max_abs(j.as_flattened()));
+    for x in j.as_flattened_mut() {
+        *x *= sj;
     }
     let s = singular_values(&j);
     if s[2] == 0.0 {

@@ -413,3 +413,40 @@ fn platform_to_joint_condition_is_exact_on_the_axis_of_a_symmetric_robot() {
     }
     assert!(handed_over > 10, "{handed_over}");
 }
+
+#[test]
+fn condition_numbers_do_not_depend_on_the_scale_of_the_matrix() {
+    // kappa(diag(d)^-1 m) is invariant under m -> 2^j m, d -> 2^k d: the same bits, from tiny to
+    // huge entries (where fourth and sixth powers would leave the range without the scaling).
+    let mut rng = Rng::new(31);
+    for case in 0..2000 {
+        let m = [[0.0; 3]; 3].map(|r: [f64; 3]| r.map(|_| rng.uniform(-2.0, 2.0)));
+        let d = [0; 3].map(|_| rng.uniform(0.1, 2.0));
+        let base = linalg::row_scaled_condition(&m, d);
+        for (j, k) in [
+            (-200, 0),
+            (0, -250),
+            (150, 120),
+            (-90, 200),
+            (-300, -300),
+            (250, 250),
+        ] {
+            let (sj, sk) = (2f64.powi(j), 2f64.powi(k));
+            let ms = m.map(|r| r.map(|x| x * sj));
+            let ds = d.map(|x| x * sk);
+            let scaled = linalg::row_scaled_condition(&ms, ds);
+            assert_eq!(
+                scaled.to_bits(),
+                base.to_bits(),
+                "case {case}, 2^{j}, 2^{k}"
+            );
+        }
+    }
+    // Tiny entries with a repeated pair: exactly 2.
+    let tiny = [[2e-27, 0.0, 0.0], [0.0, 1e-27, 0.0], [0.0, 0.0, 1e-27]];
+    assert!((linalg::condition_number(&tiny) - 2.0).abs() < 4.0 * f64::EPSILON);
+    assert!(
+        (linalg::row_scaled_condition(&tiny, [1e-280, 1e-280, 1e-280]) - 2.0).abs()
+            < 4.0 * f64::EPSILON
+    );
+}

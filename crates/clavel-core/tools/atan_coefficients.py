@@ -6,6 +6,8 @@ interpolant converges fast; degree 11 leaves an error far below one unit in the 
 atan(u). The interpolant is converted to monomial coefficients (Horner form) and rounded to doubles.
 
     python crates/clavel-core/tools/atan_coefficients.py
+
+It also prints the coefficients of cos(2/3 acos u) used by linalg.rs.
 """
 
 import mpmath as mp
@@ -85,3 +87,30 @@ for name, f, deg in (("SIN_POLY", sin_g, 6), ("COS_POLY", cos_g, 6)):
     for cc in c:
         print("    %r," % cc)
     print("];")
+
+
+# cos(2/3 acos u) on 0 <= u <= 1 (crates/clavel-core/src/linalg.rs, the largest eigenvalue of a
+# symmetric 3x3 matrix): analytic on the interval (nearest singularity at u = -1), interpolated
+# in x = 2u - 1 on [-1, 1] at degree 20, in powers of x.
+def cos_third(u):
+    return mp.cos(2 * mp.acos(u) / 3)
+
+
+DEG_CT = 20
+nodes = [mp.cos(mp.pi * (k + mp.mpf(1) / 2) / (DEG_CT + 1)) for k in range(DEG_CT + 1)]
+A = mp.matrix([[x**j for j in range(DEG_CT + 1)] for x in nodes])
+y = mp.matrix([cos_third((x + 1) / 2) for x in nodes])
+ct = [float(v) for v in mp.lu_solve(A, y)]
+worst = mp.mpf(0)
+for k in range(2001):
+    x = mp.mpf(-1) + mp.mpf(2) * k / 2000
+    v = mp.mpf(0)
+    for cc in reversed(ct):
+        v = v * x + mp.mpf(cc)
+    exact = cos_third((x + 1) / 2)
+    worst = max(worst, abs(v - exact) / exact)
+print("COS_THIRD_ACOS max relative error:", mp.nstr(worst, 3))
+print("const COS_THIRD_ACOS: [f64; %d] = [" % len(ct))
+for cc in ct:
+    print("    %r," % cc)
+print("];")
