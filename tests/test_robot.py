@@ -624,42 +624,83 @@ NON_FINITE = [math.nan, math.inf, -math.inf]
 
 
 @pytest.mark.parametrize("bad", NON_FINITE, ids=repr)
-def test_non_finite_input_names_the_index(default_robot, bad, sample_poses):
+def test_non_finite_single_pose_raises_naming_the_index(default_robot, bad, sample_poses):
     robot = default_robot
     s = sample_poses(robot, 20)
-    p = s.p.reshape(4, 5, 3).copy()
-    p[2, 3, 1] = bad
-    theta = s.theta1.reshape(4, 5, 3).copy()
-    theta[1, 4, 2] = bad
-    v = np.ones((4, 5, 3))
-    vbad = v.copy()
-    vbad[3, 0, 0] = bad
-    single = s.p[0].copy()
-    single[2] = bad
+    p, theta = s.p[0].copy(), s.theta1[0].copy()
+    p[2], theta[1] = bad, bad
+    v = np.array([1.0, bad, 0.0])
+    batch = s.p.reshape(4, 5, 3).copy()
+    batch[2, 3, 1] = bad
     cases = [
-        (lambda: robot.ik(p), "p[2, 3, 1]"),
-        (lambda: robot.ik(single), "p[2]"),
-        (lambda: robot.ik_branches(p), "p[2, 3, 1]"),
-        (lambda: robot.chain(p), "p[2, 3, 1]"),
-        (lambda: robot.fk(theta), "theta1[1, 4, 2]"),
-        (lambda: robot.fk_chain(theta, "above"), "theta1[1, 4, 2]"),
-        (lambda: robot.jacobians(p), "p[2, 3, 1]"),
-        (lambda: robot.singularity(p), "p[2, 3, 1]"),
-        (lambda: robot.intermediate_jacobians(p), "p[2, 3, 1]"),
-        (lambda: robot.tripod_lengths(p), "p[2, 3, 1]"),
-        (lambda: robot.tripod_fk(p), "lengths[2, 3, 1]"),
-        (lambda: robot.joint_rates(p, v), "p[2, 3, 1]"),
-        (lambda: robot.joint_rates(s.p.reshape(4, 5, 3), vbad), "velocity[3, 0, 0]"),
-        (lambda: robot.platform_velocity(s.p.reshape(4, 5, 3), vbad), "theta1_dot[3, 0, 0]"),
-        (lambda: robot.joint_torques(s.p.reshape(4, 5, 3), vbad), "force[3, 0, 0]"),
-        (lambda: robot.platform_force(s.p.reshape(4, 5, 3), vbad), "torque[3, 0, 0]"),
-        (lambda: robot.assembly_of(theta, s.p.reshape(4, 5, 3)), "theta1[1, 4, 2]"),
+        (lambda: robot.ik(p), "p[2]"),
+        (lambda: robot.chain(p), "p[2]"),
+        (lambda: robot.fk(theta), "theta1[1]"),
+        (lambda: robot.fk_chain(theta, "above"), "theta1[1]"),
+        (lambda: robot.jacobians(p), "p[2]"),
+        (lambda: robot.singularity(p), "p[2]"),
+        (lambda: robot.tripod_fk(p), "lengths[2]"),
+        (lambda: robot.assembly_of(theta, s.p[0]), "theta1[1]"),
+        (lambda: robot.joint_rates(s.p[0], v), "velocity[1]"),
+        # A single vector mapped at every pose of a batch.
+        (lambda: robot.joint_torques(s.p, v), "force[1]"),
+        # No status to carry a failure: these raise for a batch too.
+        (lambda: robot.intermediate_jacobians(batch), "p[2, 3, 1]"),
+        (lambda: robot.tripod_lengths(batch), "p[2, 3, 1]"),
     ]
     for call, name in cases:
         with pytest.raises(clavel.NonFiniteInputError) as e:
             call()
         assert isinstance(e.value, clavel.InputError)
         assert name in str(e.value), (name, str(e.value))
+
+
+@pytest.mark.parametrize("bad", NON_FINITE, ids=repr)
+def test_non_finite_batch_rows_fail_alone(default_robot, bad, sample_poses):
+    # A batch keeps its good poses (bit for bit as without the bad one) and gives the pose with a
+    # non-finite input NaN values and the status NON_FINITE_INPUT.
+    robot = default_robot
+    s = sample_poses(robot, 20)
+    p, theta, v = s.p.reshape(4, 5, 3), s.theta1.reshape(4, 5, 3), np.ones((4, 5, 3))
+    lengths = robot.tripod_lengths(p)
+    p_bad, theta_bad, v_bad, lengths_bad = p.copy(), theta.copy(), v.copy(), lengths.copy()
+    p_bad[2, 3, 1] = theta_bad[2, 3, 2] = v_bad[2, 3, 0] = lengths_bad[2, 3, 1] = bad
+    code = int(clavel.Reason.NON_FINITE_INPUT)
+    cases = [
+        ("ik", lambda q: robot.ik(q, return_status=True), p, p_bad),
+        ("ik_branches", robot.ik_branches, p, p_bad),
+        ("chain", robot.chain, p, p_bad),
+        ("fk", lambda t: robot.fk(t, return_status=True), theta, theta_bad),
+        ("fk_chain", lambda t: robot.fk_chain(t, "below"), theta, theta_bad),
+        ("jacobians", robot.jacobians, p, p_bad),
+        ("singularity", robot.singularity, p, p_bad),
+        ("analyse", robot.analyse, p, p_bad),
+        ("tripod_fk", lambda c: robot.tripod_fk(c, return_status=True), lengths, lengths_bad),
+        ("assembly_of", lambda t: robot.assembly_of(t, p, return_status=True), theta, theta_bad),
+        ("joint_rates at p", lambda q: robot.joint_rates(q, v, return_status=True), p, p_bad),
+        ("joint_rates of v", lambda w: robot.joint_rates(p, w, return_status=True), v, v_bad),
+        ("platform_velocity", lambda w: robot.platform_velocity(p, w, return_status=True), v, v_bad),
+        ("joint_torques", lambda w: robot.joint_torques(p, w, return_status=True), v, v_bad),
+        ("platform_force", lambda w: robot.platform_force(p, w, return_status=True), v, v_bad),
+    ]
+    mask = np.zeros((4, 5), dtype=bool)
+    mask[2, 3] = True
+    for what, call, good, worse in cases:
+        clean, dirty = fields(call(good)), fields(call(worse))
+        status = dirty["[1]"] if "[1]" in dirty else dirty["status"]
+        if what == "ik_branches":
+            assert np.all(status[2, 3] == code) and np.all(status[~mask] == 0), what
+        else:
+            assert status[2, 3] == code and np.all(status[~mask] == 0), (what, status)
+        for name, value in dirty.items():
+            value, reference = np.asarray(value), np.asarray(clean[name])
+            if value.shape[:2] != (4, 5):
+                continue
+            assert_bits(value[~mask], reference[~mask], f"{what}.{name}")
+            if value.dtype.kind == "f" and name not in ("p", "theta1") and not name.startswith("det"):
+                assert np.all(np.isnan(value[2, 3])), f"{what}.{name}"
+    with pytest.warns(clavel.BatchFailureWarning, match="NaN or infinite"):
+        robot.ik(p_bad)
 
 
 def test_malformed_arguments_raise_input_error(default_robot):

@@ -4,7 +4,10 @@ Every method takes arrays of shape ``(..., 3)`` (one or many poses; SI units: me
 m/s, rad/s, N, N m) and returns arrays of the same leading shape. A single pose (shape ``(3,)``)
 that fails raises a :class:`~clavel.errors.PoseError`; a batch never raises for failed poses:
 their values are NaN and their ``status`` byte says why (see :mod:`clavel.status`). No reachable
-pose ever gives NaN. Non-finite input raises :class:`~clavel.errors.NonFiniteInputError`.
+pose ever gives NaN. Non-finite input in a single pose raises
+:class:`~clavel.errors.NonFiniteInputError`; in a batch that pose gets the status
+NON_FINITE_INPUT and the others are computed (only ``intermediate_jacobians`` and
+``tripod_lengths``, which have no status, raise for a batch too).
 Conventions (frames, angle senses, branches): ``docs/CONVENTIONS.md``.
 """
 
@@ -19,7 +22,7 @@ import numpy as np
 
 from . import _core
 from .errors import GeometryError, InputError, NonFiniteInputError, error_class
-from .status import describe
+from .status import Reason, describe
 
 DEFAULT_TOLERANCE: float = _core.DEFAULT_TOLERANCE
 
@@ -83,8 +86,12 @@ def _above(assembly: str) -> bool:
     return assembly == "above"
 
 
-def _prepare(x: ArrayLike, name: str) -> tuple[np.ndarray, tuple[int, ...]]:
-    """Checks an input of shape (..., 3); returns it flat (float64, contiguous) and its lead shape."""
+def _prepare(x: ArrayLike, name: str, rows_may_fail: bool = False) -> tuple[np.ndarray, tuple[int, ...]]:
+    """Checks an input of shape (..., 3); returns it flat (float64, contiguous) and its lead shape.
+
+    Non-finite values raise :class:`NonFiniteInputError` naming the index, except in a batch
+    (more than one dimension) when ``rows_may_fail``: the caller's kernels then give those poses
+    the status NON_FINITE_INPUT and keep the others."""
     try:
         raw = np.asarray(x)
         if np.iscomplexobj(raw):
@@ -96,6 +103,8 @@ def _prepare(x: ArrayLike, name: str) -> tuple[np.ndarray, tuple[int, ...]]:
         raise InputError(f"{name} must be an array of numbers with shape (..., 3)") from None
     if a.ndim == 0 or a.shape[-1] != 3:
         raise InputError(f"{name} must have shape (..., 3), got shape {a.shape}")
+    if rows_may_fail and a.ndim > 1:
+        return np.ascontiguousarray(a.reshape(-1)), a.shape[:-1]
     finite = np.isfinite(a)
     if not finite.all():
         bad = tuple(int(i) for i in np.argwhere(~finite)[0])
@@ -470,7 +479,7 @@ class Delta:
         ``p``: ``(..., 3)``; returns theta1 ``(..., 3)``, and with ``return_status=True`` also the
         status ``(...)``. ``branch``: see :func:`branch_index` (default every knee out).
         """
-        flat, lead = _prepare(p, "p")
+        flat, lead = _prepare(p, "p", rows_may_fail=True)
         theta, status, miss = _core.ik_theta1(self._g, flat, branch_index(branch))
         (theta,), status = _finish([theta.reshape(lead + (3,))], status, miss, lead,
                                    "inverse kinematics", "p", flat, return_status)
@@ -481,7 +490,7 @@ class Delta:
 
         Never raises for unreachable poses (an unreachable branch is NaN with its status).
         """
-        flat, lead = _prepare(p, "p")
+        flat, lead = _prepare(p, "p", rows_may_fail=True)
         thetas, statuses = [], []
         for k in range(8):
             theta, status, _ = _core.ik_theta1(self._g, flat, k)
@@ -491,7 +500,7 @@ class Delta:
 
     def chain(self, p: ArrayLike, branch: BranchLike = "out") -> Pose:
         """The full chain at platform position ``p`` (m): theta1, theta2, theta3 of every leg."""
-        flat, lead = _prepare(p, "p")
+        flat, lead = _prepare(p, "p", rows_may_fail=True)
         index = branch_index(branch)
         t1, t2, t3, status, miss = _core.ik_chain(self._g, flat, index)
         shape = lead + (3,)
@@ -506,7 +515,7 @@ class Delta:
         ``assembly``: ``"below"`` (default) or ``"above"`` the plane of the three sphere
         centres S_i = B_i - r u_i (erratum 5).
         """
-        flat, lead = _prepare(theta1, "theta1")
+        flat, lead = _prepare(theta1, "theta1", rows_may_fail=True)
         p, status, miss = _core.fk_position(self._g, flat, _above(assembly))
         (p,), status = _finish([p.reshape(lead + (3,))], status, miss, lead, "direct kinematics",
                                "theta1", flat, return_status)
@@ -514,7 +523,7 @@ class Delta:
 
     def fk_chain(self, theta1: ArrayLike, assembly: str = "below") -> Pose:
         """The full chain from the actuated angles: p, and theta2, theta3 with each leg's knee."""
-        flat, lead = _prepare(theta1, "theta1")
+        flat, lead = _prepare(theta1, "theta1", rows_may_fail=True)
         p, t2, t3, branch, status, miss = _core.fk_chain(self._g, flat, _above(assembly))
         shape = lead + (3,)
         _, status = _finish([], status, miss, lead, "direct kinematics", "theta1", flat, True)
@@ -529,8 +538,8 @@ class Delta:
         A batch gives ``"not computed"`` where the direct kinematics has no solution for
         ``theta1`` (with its status; ``return_status=True`` returns ``(names, status)``).
         """
-        t, lead = _prepare(theta1, "theta1")
-        q, lead_p = _prepare(p, "p")
+        t, lead = _prepare(theta1, "theta1", rows_may_fail=True)
+        q, lead_p = _prepare(p, "p", rows_may_fail=True)
         if lead != lead_p:
             raise InputError(f"theta1 and p must have the same shape, got {lead} and {lead_p}")
         above, status = _core.assembly_mode(self._g, t, q)
@@ -556,7 +565,7 @@ class Delta:
         tripod itself is regular; :class:`AssemblyError` with reason
         ``"closed_form_degenerate"`` says so.
         """
-        flat, lead = _prepare(lengths, "lengths")
+        flat, lead = _prepare(lengths, "lengths", rows_may_fail=True)
         p, status, miss = _core.tripod_position(self._g, flat, _above(assembly))
         (p,), status = _finish([p.reshape(lead + (3,))], status, miss, lead, "tripod closed form",
                                "lengths", flat, return_status)
@@ -578,7 +587,7 @@ class Delta:
             flat, lead = np.ascontiguousarray(np.nan_to_num(pose.p).reshape(-1)), pose.p.shape[:-1]
             theta = np.ascontiguousarray(np.nan_to_num(pose.theta1).reshape(-1))
             return flat, lead, 0, theta, np.asarray(pose.status)
-        flat, lead = _prepare(pose, "p")
+        flat, lead = _prepare(pose, "p", rows_may_fail=True)
         return flat, lead, branch_index(branch), None, None
 
     @staticmethod
@@ -604,7 +613,7 @@ class Delta:
 
     def _map(self, which: str, pose: PoseLike, x: ArrayLike, name: str, branch: BranchLike, return_status: bool):
         flat, lead, index, theta, prior = self._pose_args(pose, branch)
-        xs, lead_x = _prepare(x, name)
+        xs, lead_x = _prepare(x, name, rows_may_fail=True)
         if lead_x != lead:
             try:
                 xs = np.ascontiguousarray(np.broadcast_to(xs.reshape(lead_x + (3,)), lead + (3,)).reshape(-1))
@@ -613,6 +622,9 @@ class Delta:
                                  f"{lead + (3,)}") from None
         y, status = _core.apply_map(self._g, flat, index, which, xs, theta)
         status = self._merge(status, prior, lead)
+        # A pose whose vector is not finite fails as NON_FINITE_INPUT (the core maps it as given).
+        bad_x = ~np.isfinite(xs.reshape(lead + (3,))).all(axis=-1)
+        status = np.where((status == 0) & bad_x, np.uint8(Reason.NON_FINITE_INPUT), status).astype(np.uint8)
         y = y.reshape(lead + (3,))
         y[status != 0] = np.nan
         (y,), status = _finish([y], status, None, lead, which.replace("_", " "), "p", flat, return_status)
@@ -646,7 +658,7 @@ class Delta:
         (:func:`clavel.set_num_threads`). Never raises for failed poses, also for one pose:
         read ``status``. Equal, pose by pose, to :meth:`chain`, :meth:`jacobians` and
         :meth:`singularity`."""
-        flat, lead = _prepare(p, "p")
+        flat, lead = _prepare(p, "p", rows_may_fail=True)
         d = _core.analyse(self._g, flat, branch_index(branch), _tolerance(tol))
         return Analysis(
             theta1=d["theta1"].reshape(lead + (3,)), theta2=d["theta2"].reshape(lead + (3,)),
