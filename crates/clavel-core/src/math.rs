@@ -83,7 +83,8 @@ fn estrin7(s: f64, c: &[f64; 7]) -> f64 {
 /// Branch-free (selects only), so loops over it vectorise; within 3 units in the last place of
 /// libm's atan2 (tests/math.rs). The same polynomial serves every build, so the
 /// core gives the same bits with and without `std`. Reduction: t = min / max of |x|, |y| in
-/// [0, 1]; above tan(pi/8), u = (t - 1) / (t + 1) and atan t = pi/4 + atan u; then the octant.
+/// [0, 1]; above tan(pi/8), u = (t - 1) / (t + 1) and atan t = pi/4 + atan u; then the octant,
+/// as one offset and one sign chosen beside the polynomial.
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());
@@ -98,20 +99,26 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     // 0 / 0 only when x = y = 0: atan2 is then 0 (or pi by the sign of x, below).
     let u = if d == 0.0 { 0.0 } else { n / d };
     let s = u * u;
-    let mut r = u + u * (s * estrin12(s, &ATAN_POLY));
-    if big {
-        r = PI_4_HI + (r + PI_4_LO);
-    }
-    if swap {
-        r = PI_2_HI - (r - PI_2_LO);
-    }
-    if x.is_sign_negative() {
-        r = PI_HI - (r - PI_LO);
-    }
-    if y.is_sign_negative() {
-        -r
+    let r = u + u * (s * estrin12(s, &ATAN_POLY));
+    // The result is c + sigma t with t = atan(num / den) = base + r in [0, pi/4]: c = pi/2 when
+    // swapped, else pi when x < 0, else 0; sigma = -1 when exactly one of the two holds. The
+    // offsets are chosen off the polynomial's chain, so only four additions follow it.
+    let negative_x = x.is_sign_negative();
+    let (base_hi, base_lo) = if big { (PI_4_HI, PI_4_LO) } else { (0.0, 0.0) };
+    let (c_hi, c_lo) = if swap {
+        (PI_2_HI, PI_2_LO)
+    } else if negative_x {
+        (PI_HI, PI_LO)
     } else {
-        r
+        (0.0, 0.0)
+    };
+    let t = base_hi + (r + base_lo);
+    let t = if swap != negative_x { -t } else { t };
+    let v = c_hi + (t + c_lo);
+    if y.is_sign_negative() {
+        -v
+    } else {
+        v
     }
 }
 
