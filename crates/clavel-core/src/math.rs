@@ -152,25 +152,28 @@ const TWO_OVER_PI: f64 = core::f64::consts::FRAC_2_PI;
 pub const SIN_COS_POLY_LIMIT: f64 = 1e6;
 
 /// (sin x, cos x) for |x| <= [`SIN_COS_POLY_LIMIT`], branch-free: reduction by the nearest
-/// multiple k of pi/2, both polynomials, and a select on k mod 4.
+/// multiple k of pi/2, both polynomials, and the quadrant k mod 4 from k's integer bits.
 #[inline(always)]
 pub fn sin_cos_reduced(x: f64) -> (f64, f64) {
-    let k = round_half_even(x * TWO_OVER_PI);
+    // x 2/pi + 1.5 2^52 rounds x 2/pi to the nearest integer k (ties to even, as
+    // round_half_even) and holds 2^51 + k in its mantissa: its two low bits are k mod 4.
+    const SHIFT: f64 = 6755399441055744.0;
+    let shifted = x * TWO_OVER_PI + SHIFT;
+    let k = shifted - SHIFT;
+    let q = shifted.to_bits() & 3;
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let s = r * r;
     let sin_r = r + r * (s * estrin7(s, &SIN_POLY));
     let cos_r = 1.0 - 0.5 * s + s * s * estrin7(s, &COS_POLY);
-    // k mod 4 from the integer-valued float k (exact for |k| < 2^52).
-    let q = k - 4.0 * round_down(k * 0.25);
-    let (sn, cs) = if q == 1.0 {
-        (cos_r, -sin_r)
-    } else if q == 2.0 {
-        (-sin_r, -cos_r)
-    } else if q == 3.0 {
-        (-cos_r, sin_r)
+    // Quadrants 1 and 3 swap sine and cosine; sine changes sign in quadrants 2 and 3, cosine in
+    // 1 and 2: sign bits from bit 1 of q and of q + 1.
+    let (a, b) = if q & 1 == 1 {
+        (cos_r, sin_r)
     } else {
         (sin_r, cos_r)
     };
+    let sn = f64::from_bits(a.to_bits() ^ ((q & 2) << 62));
+    let cs = f64::from_bits(b.to_bits() ^ (((q + 1) & 2) << 62));
     (sn, cs)
 }
 
@@ -194,29 +197,6 @@ pub fn sin(x: f64) -> f64 {
 #[inline]
 pub fn cos(x: f64) -> f64 {
     sin_cos(x).1
-}
-
-/// Nearest integer, ties to even, for |x| < 2^51 (the add-and-subtract trick, exact in binary64
-/// round-to-nearest); larger values are integers already.
-#[inline(always)]
-fn round_half_even(x: f64) -> f64 {
-    const SHIFT: f64 = 6755399441055744.0; // 1.5 * 2^52
-    if x.abs() < 2251799813685248.0 {
-        (x + SHIFT) - SHIFT
-    } else {
-        x
-    }
-}
-
-/// Largest integer <= x, for |x| < 2^51.
-#[inline(always)]
-fn round_down(x: f64) -> f64 {
-    let r = round_half_even(x);
-    if r > x {
-        r - 1.0
-    } else {
-        r
-    }
 }
 
 /// `a . b`
