@@ -34,6 +34,19 @@ fn leg_status(code: u8, leg: usize) -> u8 {
     }
 }
 
+/// Records leg `leg`'s failure codes (kept in 64-bit lanes beside the float lanes, so that the
+/// loop computing them needs no narrowing) in the statuses of poses that have not failed yet.
+#[inline(always)]
+fn merge_status(codes: &[u64; CHUNK], leg: usize, m: usize, st: &mut [u8; CHUNK]) {
+    for i in 0..m {
+        st[i] = if st[i] == 0 {
+            leg_status(codes[i] as u8, leg)
+        } else {
+            st[i]
+        };
+    }
+}
+
 /// A chunk of triples, de-interleaved; non-finite triples are replaced by zeros and flagged.
 #[inline(always)]
 fn load(src: &[f64], start: usize, m: usize, lanes: &mut [Lanes; 3], status: &mut [u8; CHUNK]) {
@@ -84,6 +97,7 @@ fn ik_leg_chunk(
     out: &mut [Lanes; 10],
     status: &mut [u8; CHUNK],
 ) {
+    let mut codes = [0u64; CHUNK];
     for i in 0..m {
         let r = ik::leg_raw(g, leg, [xyz[0][i], xyz[1][i], xyz[2][i]], sign);
         out[0][i] = r.cos1;
@@ -96,12 +110,9 @@ fn ik_leg_chunk(
         out[7][i] = r.w[2];
         out[8][i] = r.cx;
         out[9][i] = r.cz;
-        status[i] = if status[i] == 0 {
-            leg_status(r.code, leg)
-        } else {
-            status[i]
-        };
+        codes[i] = r.code;
     }
+    merge_status(&codes, leg, m, status);
 }
 
 /// Inverse kinematics, theta1 only: `p` (3N, m) to `theta1` (3N, rad) on `branch`, pose by
@@ -120,16 +131,14 @@ pub fn ik_theta1(g: &Geometry, branch: Branch, p: &[f64], theta1: &mut [f64], st
         for (leg, lane) in t1.iter_mut().enumerate() {
             let sign = knee_sign(branch.0[leg]);
             let (mut c1, mut s1) = ([0.0; CHUNK], [0.0; CHUNK]);
+            let mut codes = [0u64; CHUNK];
             for i in 0..m {
                 let r = ik::leg_raw(g, leg, [xyz[0][i], xyz[1][i], xyz[2][i]], sign);
                 c1[i] = r.cx;
                 s1[i] = r.cz;
-                st[i] = if st[i] == 0 {
-                    leg_status(r.code, leg)
-                } else {
-                    st[i]
-                };
+                codes[i] = r.code;
             }
+            merge_status(&codes, leg, m, &mut st);
             for i in 0..m {
                 lane[i] = atan2(s1[i], c1[i]);
             }

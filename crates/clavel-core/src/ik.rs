@@ -75,7 +75,9 @@ pub(crate) struct LegRaw {
     /// rho sin theta2 and rho cos theta2.
     pub sin2_rho: f64,
     pub cos2_rho: f64,
-    pub code: u8,
+    /// (64 bits wide, like the float fields, so that vectorised loops computing it need no
+    /// narrowing.)
+    pub code: u64,
 }
 
 /// +1 for knee out, -1 for knee in: the sign of S = d sin(theta1 - atan2(z, x)).
@@ -115,13 +117,13 @@ pub(crate) fn leg_raw(g: &Geometry, leg: usize, p: Vec3, sign: f64) -> LegRaw {
     let inv_h = 1.0 / sqrt(cx * cx + cz * cz);
     let q = d2 * inv_h;
     let code = if rho2_raw < -tol_across {
-        Reason::ForearmTooShortAcrossY as u8
+        Reason::ForearmTooShortAcrossY as u64
     } else if outer_raw < -tol_plane {
-        Reason::TooFarInLegPlane as u8
+        Reason::TooFarInLegPlane as u64
     } else if inner_raw < -tol_plane {
-        Reason::TooCloseInLegPlane as u8
+        Reason::TooCloseInLegPlane as u64
     } else if d2 < f64::MIN_POSITIVE {
-        Reason::WristOnShoulderAxis as u8
+        Reason::WristOnShoulderAxis as u64
     } else {
         0
     };
@@ -144,7 +146,7 @@ fn leg_error(g: &Geometry, leg: usize, raw: &LegRaw) -> PoseError {
     let (a, b) = (g.upper_arm(), g.forearm());
     let [x, y, z] = raw.w;
     let d = sqrt(x * x + z * z);
-    let reason = Reason::from_code(raw.code).unwrap_or(Reason::WristOnShoulderAxis);
+    let reason = Reason::from_code(raw.code as u8).unwrap_or(Reason::WristOnShoulderAxis);
     let by = match reason {
         Reason::ForearmTooShortAcrossY => y.abs() - b,
         Reason::TooFarInLegPlane => d - (a + raw.rho),
