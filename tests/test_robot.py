@@ -904,3 +904,24 @@ def test_property_branch_names(knees):
     k = clavel.branch_index(knees)
     assert clavel.branch_name(k) == tuple(knees)
     assert k == sum(1 << i for i, kn in enumerate(knees) if kn == "in")
+
+
+def test_a_pose_keeps_its_branch_and_its_message_shows_its_position(default_robot):
+    robot = default_robot
+    pose = robot.chain(np.array([[0.05, -0.02, -0.7], [0.0, 0.0, 5.0]]), branch="in")
+    # The Pose's own branch (knee in) is used; asking for another one with it is an error.
+    via_pose = robot.jacobians(pose)
+    via_positions = robot.jacobians(pose.p[:1], branch="in")
+    # (A Pose's Jacobians come from its theta1 and p, the other route's from the IK: a few ulps.)
+    assert np.abs(via_pose.direct[:1] - via_positions.direct).max() < 1e-14
+    assert np.abs(via_pose.inverse[:1] - via_positions.inverse).max() < 1e-14
+    for call in (lambda: robot.jacobians(pose, branch="out"), lambda: robot.singularity(pose, branch=0),
+                 lambda: robot.joint_rates(pose, np.ones(3), branch="in")):
+        with pytest.raises(clavel.InputError, match="a Pose keeps the branch"):
+            call()
+    # A failed single Pose names its position as given, not with NaN replaced by zeros.
+    failed = robot.chain(np.array([[0.0, 0.0, 5.0], [0.0, 0.0, 5.0]]))
+    single = clavel.Pose(p=failed.p[0], theta1=failed.theta1[0], theta2=failed.theta2[0],
+                         theta3=failed.theta3[0], branch=failed.branch[0], status=failed.status[0])
+    with pytest.raises(clavel.UnreachableError, match=r"p = \[0, 0, 5\]"):
+        robot.jacobians(single)

@@ -149,6 +149,17 @@ def _finish(values: list[np.ndarray], status: np.ndarray, miss: np.ndarray | Non
     return values, status
 
 
+class _PoseBranch:
+    """The default ``branch`` of the methods that take a :class:`Pose` or positions: knee out for
+    positions; a Pose keeps its own (passing a branch with a Pose is an error)."""
+
+    def __repr__(self) -> str:
+        return "'out'"
+
+
+_POSE_BRANCH = _PoseBranch()
+
+
 class BatchFailureWarning(UserWarning):
     """Some poses of a batch failed; their values are NaN (see ``return_status=True``)."""
 
@@ -581,14 +592,19 @@ class Delta:
                                      det_direct=_scalar(det.reshape(lead)))
 
     # -- Jacobians and the maps ------------------------------------------------------------------
-    def _pose_args(self, pose: PoseLike, branch: BranchLike):
-        """(flat p, lead shape, branch index, flat theta1 or None, prior status or None)."""
+    def _pose_args(self, pose: PoseLike, branch):
+        """(flat p, lead shape, branch index, flat theta1 or None, prior status or None, the p to
+        show in a message)."""
         if isinstance(pose, Pose):
+            if branch is not _POSE_BRANCH:
+                raise InputError(f"branch={branch!r} applies to positions: a Pose keeps the branch it "
+                                 f"was solved on (its theta1), so pass the Pose alone")
             flat, lead = np.ascontiguousarray(np.nan_to_num(pose.p).reshape(-1)), pose.p.shape[:-1]
             theta = np.ascontiguousarray(np.nan_to_num(pose.theta1).reshape(-1))
-            return flat, lead, 0, theta, np.asarray(pose.status)
+            return flat, lead, 0, theta, np.asarray(pose.status), np.asarray(pose.p)
         flat, lead = _prepare(pose, "p", rows_may_fail=True)
-        return flat, lead, branch_index(branch), None, None
+        index = branch_index("out" if branch is _POSE_BRANCH else branch)
+        return flat, lead, index, None, None, flat
 
     @staticmethod
     def _merge(status: np.ndarray, prior: np.ndarray | None, lead) -> np.ndarray:
@@ -597,14 +613,15 @@ class Delta:
             return status
         return np.where(prior != 0, prior, status).astype(np.uint8)
 
-    def jacobians(self, pose: PoseLike, branch: BranchLike = "out") -> Jacobians:
+    def jacobians(self, pose: PoseLike, branch: BranchLike = _POSE_BRANCH) -> Jacobians:
         """J_p (eq. 14) and J_theta (eq. 15) at ``pose``: a :class:`Pose` (from :meth:`chain` or
-        :meth:`fk_chain`) or platform positions ``(..., 3)`` solved on ``branch``."""
-        flat, lead, index, theta, prior = self._pose_args(pose, branch)
+        :meth:`fk_chain`, which keeps its own branch: ``branch`` is then an error) or platform
+        positions ``(..., 3)`` solved on ``branch`` (default knee out)."""
+        flat, lead, index, theta, prior, shown = self._pose_args(pose, branch)
         direct, inverse, status = _core.jacobians(self._g, flat, index, theta)
         status = self._merge(status, prior, lead)
         if lead == ():
-            _raise_for(status, None, "Jacobians", "p", flat)
+            _raise_for(status, None, "Jacobians", "p", shown)
         direct = direct.reshape(lead + (3, 3))
         inverse = _diag(inverse.reshape(lead + (3,)))
         direct[status != 0] = np.nan
@@ -612,7 +629,7 @@ class Delta:
         return Jacobians(direct=direct, inverse=inverse, status=status)
 
     def _map(self, which: str, pose: PoseLike, x: ArrayLike, name: str, branch: BranchLike, return_status: bool):
-        flat, lead, index, theta, prior = self._pose_args(pose, branch)
+        flat, lead, index, theta, prior, shown = self._pose_args(pose, branch)
         xs, lead_x = _prepare(x, name, rows_may_fail=True)
         if lead_x != lead:
             try:
@@ -627,26 +644,26 @@ class Delta:
         status = np.where((status == 0) & bad_x, np.uint8(Reason.NON_FINITE_INPUT), status).astype(np.uint8)
         y = y.reshape(lead + (3,))
         y[status != 0] = np.nan
-        (y,), status = _finish([y], status, None, lead, which.replace("_", " "), "p", flat, return_status)
+        (y,), status = _finish([y], status, None, lead, which.replace("_", " "), "p", shown, return_status)
         return (y, status) if return_status else y
 
-    def joint_rates(self, pose: PoseLike, velocity: ArrayLike, branch: BranchLike = "out", *,
+    def joint_rates(self, pose: PoseLike, velocity: ArrayLike, branch: BranchLike = _POSE_BRANCH, *,
                     return_status: bool = False):
         """theta1_dot = J_theta^-1 J_p v (rad/s) for platform velocity ``velocity`` (m/s)."""
         return self._map("joint_rates", pose, velocity, "velocity", branch, return_status)
 
-    def platform_velocity(self, pose: PoseLike, theta1_dot: ArrayLike, branch: BranchLike = "out", *,
+    def platform_velocity(self, pose: PoseLike, theta1_dot: ArrayLike, branch: BranchLike = _POSE_BRANCH, *,
                           return_status: bool = False):
         """v = J_p^-1 J_theta theta1_dot (m/s) for joint rates ``theta1_dot`` (rad/s)."""
         return self._map("platform_velocity", pose, theta1_dot, "theta1_dot", branch, return_status)
 
-    def joint_torques(self, pose: PoseLike, force: ArrayLike, branch: BranchLike = "out", *,
+    def joint_torques(self, pose: PoseLike, force: ArrayLike, branch: BranchLike = _POSE_BRANCH, *,
                       return_status: bool = False):
         """tau = J_theta J_p^-T F (N m): actuator torques for which the platform applies ``force`` (N)
         (virtual work tau . theta1_dot = F . v). To hold a load W acting on the platform, use F = -W."""
         return self._map("joint_torques", pose, force, "force", branch, return_status)
 
-    def platform_force(self, pose: PoseLike, torque: ArrayLike, branch: BranchLike = "out", *,
+    def platform_force(self, pose: PoseLike, torque: ArrayLike, branch: BranchLike = _POSE_BRANCH, *,
                        return_status: bool = False):
         """F = J_p^T J_theta^-1 tau (N): the force the platform applies for actuator torques (N m)."""
         return self._map("platform_force", pose, torque, "torque", branch, return_status)
@@ -710,17 +727,18 @@ class Delta:
         )
 
     # -- singularities -----------------------------------------------------------------------
-    def singularity(self, pose: PoseLike, branch: BranchLike = "out", tol: float = DEFAULT_TOLERANCE) -> Singularity:
-        """Classifies ``pose`` (a :class:`Pose` or positions ``(..., 3)`` on ``branch``).
+    def singularity(self, pose: PoseLike, branch: BranchLike = _POSE_BRANCH, tol: float = DEFAULT_TOLERANCE) -> Singularity:
+        """Classifies ``pose`` (a :class:`Pose`, which keeps its own branch, or positions
+        ``(..., 3)`` on ``branch``, default knee out).
 
         ``tol`` (default 1e-6) applies to the dimensionless measures listed in
         ``docs/CONVENTIONS.md``; the measures themselves are returned for a graded answer.
         """
-        flat, lead, index, theta, prior = self._pose_args(pose, branch)
+        flat, lead, index, theta, prior, shown = self._pose_args(pose, branch)
         d = _core.classify(self._g, flat, index, _tolerance(tol), theta)
         status = self._merge(d["status"], prior, lead)
         if lead == ():
-            _raise_for(status, None, "singularity classification", "p", flat)
+            _raise_for(status, None, "singularity classification", "p", shown)
         ok = status == 0
         leg = lead + (3,)
 
