@@ -677,6 +677,7 @@ def test_non_finite_batch_rows_fail_alone(default_robot, bad, sample_poses):
         ("analyse", robot.analyse, p, p_bad),
         ("tripod_fk", lambda c: robot.tripod_fk(c, return_status=True), lengths, lengths_bad),
         ("assembly_of", lambda t: robot.assembly_of(t, p, return_status=True), theta, theta_bad),
+        ("assembly_of p", lambda q: robot.assembly_of(theta, q, return_status=True), p, p_bad),
         ("joint_rates at p", lambda q: robot.joint_rates(q, v, return_status=True), p, p_bad),
         ("joint_rates of v", lambda w: robot.joint_rates(p, w, return_status=True), v, v_bad),
         ("platform_velocity", lambda w: robot.platform_velocity(p, w, return_status=True), v, v_bad),

@@ -139,6 +139,9 @@ pub fn chain(g: &Geometry, theta1: [f64; 3], assembly: Assembly) -> Result<Chain
 /// (`Below` when p is on the plane of the sphere centres, where the two modes meet).
 pub fn assembly_of(g: &Geometry, theta1: [f64; 3], p: Vec3) -> Result<Assembly, PoseError> {
     let x = intersection(g, theta1)?;
+    if !all_finite(&p) {
+        return Err(PoseError::pose(Reason::NonFiniteInput));
+    }
     Ok(if dot(sub(p, x.circumcentre), x.normal) > 0.0 {
         Assembly::Above
     } else {

@@ -78,7 +78,9 @@ fn estrin7(s: f64, c: &[f64; 7]) -> f64 {
     (q0 + q1 * s2) + (q2 + c[6] * s2) * s4
 }
 
-/// Four-quadrant arc tangent of `y / x`, in [-pi, pi], for finite arguments.
+/// Four-quadrant arc tangent of `y / x`, in [-pi, pi], for finite arguments below 8.9e307 in
+/// magnitude (|x| + |y| must not overflow). Outside that domain the result is unspecified (a
+/// NaN argument can give a number): the core's callers check their inputs first.
 ///
 /// Branch-free (selects only), so loops over it vectorise; within 3 units in the last place of
 /// libm's atan2 (tests/math.rs). The same polynomial serves every build, so the

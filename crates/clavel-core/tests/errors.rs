@@ -98,6 +98,15 @@ fn an_unreachable_pose_names_leg_and_reason() {
     assert_eq!(e.reason, Reason::NonFiniteInput);
     let e = fk::position(&g, [0.0, f64::INFINITY, 0.0], Assembly::Below).unwrap_err();
     assert_eq!(e.reason, Reason::NonFiniteInput);
+    // Both inputs of the assembly mode are checked.
+    for p in [
+        [f64::NAN, 0.0, -0.7],
+        [0.0, f64::INFINITY, -0.7],
+        [0.0, 0.0, f64::NEG_INFINITY],
+    ] {
+        let e = fk::assembly_of(&g, [0.3, 0.3, 0.3], p).unwrap_err();
+        assert_eq!(e.reason, Reason::NonFiniteInput);
+    }
 }
 
 proptest! {
