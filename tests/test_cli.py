@@ -239,6 +239,41 @@ def test_stdin_input(workdir, capsys, monkeypatch):
     assert (code, out.splitlines()[1]) == (0, "0.000,0.000,-0.700,-7.086,-7.086,-7.086,ok")
 
 
+def test_stdin_with_a_byte_order_mark_keeps_its_first_pose(workdir, capsys, monkeypatch):
+    raw = io.TextIOWrapper(io.BytesIO(b"\xef\xbb\xbf0,0,-0.7\n0.05,-0.02,-0.7\n"), encoding="utf-8")
+    monkeypatch.setattr(sys, "stdin", raw)
+    code, out, _ = run(["ik", "--input", "-", "--format", "csv"], capsys)
+    assert code == 0 and len(out.splitlines()) == 3  # header and both poses
+
+
+@pytest.mark.parametrize("name, content, message", [
+    ("latin.csv", b"0,0,-0.7\n0.1,0\xe9,-0.7\n", "latin.csv:2: not UTF-8 text"),
+    ("typo.csv", b"0,0,-0.7x\n0.05,-0.02,-0.7\n", "typo.csv:1: z: '-0.7x' is not a number"),
+    ("comment.csv", b"0,0,-0.7 # note\n", "comment.csv:1: z: '-0.7 # note' is not a number"),
+    ("zero.npy", b"", "zero.npy: not a numeric .npy file"),
+    ("huge.npy", b"\x93NUMPY\x01\x00v\x00{'descr': '<f8', 'fortran_order': False, 'shape': (1000000000000, 3), }"
+                 + b" " * 43 + b"\n", "huge.npy: "),
+], ids=lambda v: v if isinstance(v, str) and "." in v and " " not in v else "")
+def test_malformed_input_files_are_input_errors(workdir, capsys, name, content, message):
+    (workdir / name).write_bytes(content)
+    code, out, err = run(["ik", "--input", name], capsys)
+    assert (code, out) == (2, ""), err
+    assert err.startswith(f"clavel: error: {message}") and "Traceback" not in err, err
+
+
+def test_npy_extension_in_any_case(workdir, capsys):
+    (workdir / "POSES.NPY").write_bytes((workdir / "poses.npy").read_bytes())
+    assert run(["ik", "--input", "POSES.NPY"], capsys)[:2] == run(["ik", "--input", "poses.npy"], capsys)[:2]
+
+
+def test_workspace_output_format_from_its_extension_and_json_without_infinity(workdir, capsys):
+    code, _, err = run(["workspace", "--cells", "8", "--condition-max", "inf", "--output", "ws.json"], capsys)
+    assert code == 0, err
+    text = (workdir / "ws.json").read_text(encoding="utf-8")
+    data = json.loads(text, parse_constant=lambda c: pytest.fail(f"{c} in JSON"))
+    assert data["condition_max"] is None and data["volume_m3"] > 0
+
+
 class _Terminal(io.StringIO):
     def isatty(self) -> bool:
         return True

@@ -141,7 +141,7 @@ def random_geometry(rng) -> clavel.Delta:
 # --------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("field", LENGTH_FIELDS)
 @pytest.mark.parametrize("value", [0, 0.0, -0.0, -1e-9, -0.3, math.nan, math.inf, -math.inf, None, "abc", [0.2],
-                                   complex(1, 1)], ids=repr)
+                                   complex(1, 1), 1e31, 1e300, 1e-31], ids=repr)
 def test_bad_length_field(field, value):
     with pytest.raises(clavel.GeometryError) as e:
         clavel.Delta(**{**BASE, field: value})
@@ -169,6 +169,15 @@ def test_bad_leg_angles(legs):
         clavel.Delta(**BASE, leg_angles=legs)
     assert e.value.field == "leg_angles"
     assert "leg_angles" in str(e.value)
+
+
+def test_lengths_out_of_range_name_the_range():
+    # Squares and fourth powers of the lengths must stay within doubles.
+    with pytest.raises(clavel.GeometryError, match=r"forearm must be between 1e-30 and 1e30 m \(got 1e300 m\)"):
+        clavel.Delta(**{**BASE, "forearm": 1e300})
+    scaled = clavel.Delta(**{k: v * 1e25 for k, v in BASE.items()})
+    p = np.array([0.01, -0.02, -0.7]) * 1e25
+    assert np.all(np.isfinite(scaled.ik(p))) and np.isfinite(scaled.analyse(p).condition)
 
 
 def test_cannot_be_assembled():

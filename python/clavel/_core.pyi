@@ -16,6 +16,8 @@ U8 = npt.NDArray[np.uint8]
 
 REACH_TOLERANCE: float
 DEFAULT_TOLERANCE: float
+#: The lengths a geometry accepts, metres (min, max).
+LENGTH_RANGE: tuple[float, float]
 PROJECTION_EPS: float
 DEFAULT_LEG_ANGLES: tuple[float, float, float]
 

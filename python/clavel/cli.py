@@ -295,8 +295,9 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--condition-max", type=float, default=5.0, metavar="K",
                    help="the condition-number bound of the usable workspace (default: 5)")
     w.add_argument("--cells", type=int, default=128, metavar="N", help="grid cells along the longest edge (default: 128)")
-    w.add_argument("--format", type=_choice("format", FORMATS), default="table", metavar=_metavar(FORMATS),
-                   help="output format (default: table; csv: one quantity per row)")
+    w.add_argument("--format", type=_choice("format", FORMATS), default=None, metavar=_metavar(FORMATS),
+                   help="output format (default: table, or the --output file's extension .csv/.json; "
+                        "csv: one quantity per row)")
     w.add_argument("--output", metavar="FILE", help="write the results to FILE instead of stdout")
     w.set_defaults(_parser=w)
 
@@ -378,12 +379,22 @@ def _plain(x: float) -> str:
     return "nan" if math.isnan(x) else ("inf" if x > 0 else "-inf") if math.isinf(x) else repr(x)
 
 
+def _is_number(cell: str) -> bool:
+    try:
+        float(cell)
+        return True
+    except ValueError:
+        return False
+
+
 def _read_file(path: str, fields: Sequence[str]) -> _Inputs:
-    if path.endswith(".npy"):
+    if path.lower().endswith(".npy"):
         try:
             a = np.load(path, allow_pickle=False)
-        except ValueError as e:
-            raise InputError(f"{path}: not a numeric .npy file ({e})") from None
+        except (ValueError, EOFError) as e:
+            raise InputError(f"{path}: not a numeric .npy file ({e or 'it is empty'})") from None
+        except MemoryError:
+            raise InputError(f"{path}: the array it declares does not fit in memory") from None
         if a.dtype.kind not in "iuf":
             raise InputError(f"{path}: expected numbers, got an array of dtype {a.dtype}")
         if a.ndim == 1 and a.shape[0] == 3:
@@ -393,11 +404,17 @@ def _read_file(path: str, fields: Sequence[str]) -> _Inputs:
         if a.shape[0] == 0:
             raise InputError(f"{path}: no poses")
         return _Inputs(a.astype(np.float64), False, path)
-    if path == "-":
-        text, name = sys.stdin.read(), "<stdin>"
-    else:
-        with open(path, encoding="utf-8-sig") as f:
-            text, name = f.read(), path
+    name = "<stdin>" if path == "-" else path
+    try:
+        if path == "-":
+            raw = sys.stdin.buffer.read() if hasattr(sys.stdin, "buffer") else sys.stdin.read().encode()
+        else:
+            with open(path, "rb") as f:
+                raw = f.read()
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        line = raw[:e.start].count(b"\n") + 1
+        raise InputError(f"{name}:{line}: not UTF-8 text") from None
     values, rows = [], []
     first = True
     for number, line in enumerate(text.splitlines(), start=1):
@@ -410,7 +427,8 @@ def _read_file(path: str, fields: Sequence[str]) -> _Inputs:
             numbers = [float(c) for c in cells]
         except ValueError:
             numbers = None
-        if numbers is None and first:
+        # A header is a first line with no number in it; a first line with numbers is data.
+        if numbers is None and first and not any(_is_number(c) for c in cells):
             first = False
             if len(cells) != 3:
                 raise InputError(f"{name}:{number}: the header has {len(cells)} columns; expected 3 "
@@ -746,6 +764,17 @@ def _stage(err):
     return say
 
 
+def _json_safe(value):
+    """``value`` with every non-finite float replaced by None (JSON null)."""
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def _run_workspace(args, out, err) -> int:
     from . import analysis as an
 
@@ -774,9 +803,11 @@ def _run_workspace(args, out, err) -> int:
         "box": {"half_widths_m": list(map(float, box.half_widths)), "z_min_m": box.z_min, "z_max_m": box.z_max,
                 "volume_m3": box.volume, "accuracy_m": box.accuracy},
     }
-    if args.format == "json":
-        text = json.dumps(result, indent=2) + "\n"
-    elif args.format == "csv":
+    fmt = args.format or _format_from_extension(args.output) or "table"
+    if fmt == "json":
+        # JSON has no infinity or NaN: null, as the pose commands write them.
+        text = json.dumps(_json_safe(result), indent=2, allow_nan=False) + "\n"
+    elif fmt == "csv":
         rows = [("quantity", "value")]
         for key, value in result.items():
             if isinstance(value, dict):

@@ -37,6 +37,7 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as _toml  # type: ignore[no-redef]
 
+from . import _core
 from .errors import GeometryError, RobotFileError
 from .robot import DEFAULT_LEG_ANGLES, Delta
 
@@ -411,10 +412,10 @@ def loads_robot(text: str, path: str = "<string>") -> RobotFile:
         if d <= 0:
             raise reader.fail(f"must be positive (got {_number_text(d)} {length_unit})", "geometry", key)
         metres = float(d.scaleb(LENGTH_UNITS[length_unit]))
-        if not math.isfinite(metres):
-            raise reader.fail(f"is too large (got {_number_text(d)} {length_unit})", "geometry", key)
-        if metres == 0.0:
-            raise reader.fail(f"is too small (got {_number_text(d)} {length_unit})", "geometry", key)
+        lo, hi = (Decimal(repr(x)).scaleb(-LENGTH_UNITS[length_unit]) for x in _core.LENGTH_RANGE)
+        if not lo <= d <= hi:
+            raise reader.fail(f"must be between {_number_text(lo)} and {_number_text(hi)} {length_unit} "
+                              f"(got {_number_text(d)} {length_unit})", "geometry", key)
         kwargs[key] = metres
     if "leg_angles" in geometry:
         legs = geometry["leg_angles"]

@@ -204,6 +204,14 @@ pub enum GeometryError {
         /// Its value, metres.
         value: f64,
     },
+    /// A length outside [`crate::geometry::LENGTH_RANGE`], where fourth powers of the lengths
+    /// would leave the range of doubles.
+    OutOfRange {
+        /// The field.
+        field: GeometryField,
+        /// Its value, metres.
+        value: f64,
+    },
     /// Two legs point the same way.
     CoincidentLegs {
         /// First leg, 0-based.
@@ -225,7 +233,9 @@ impl GeometryError {
     /// The field to change.
     pub fn field(&self) -> GeometryField {
         match *self {
-            GeometryError::NotFinite { field } | GeometryError::NotPositive { field, .. } => field,
+            GeometryError::NotFinite { field }
+            | GeometryError::NotPositive { field, .. }
+            | GeometryError::OutOfRange { field, .. } => field,
             GeometryError::CoincidentLegs { second, .. } => GeometryField::LegAngle(second),
             GeometryError::CannotAssemble { .. } => GeometryField::Forearm,
         }
@@ -241,6 +251,14 @@ impl fmt::Display for GeometryError {
             },
             GeometryError::NotPositive { field, value } => {
                 write!(f, "{} must be positive (got {value} m)", field.name())
+            }
+            GeometryError::OutOfRange { field, value } => {
+                let [lo, hi] = crate::geometry::LENGTH_RANGE;
+                write!(
+                    f,
+                    "{} must be between {lo:e} and {hi:e} m (got {value:e} m)",
+                    field.name()
+                )
             }
             GeometryError::CoincidentLegs { first, second } => write!(
                 f,

@@ -14,6 +14,11 @@ pub const DEFAULT_LEG_ANGLES: [f64; 3] = [
 /// Two leg angles closer than this (radians) are taken as the same direction.
 const COINCIDENT_LEGS: f64 = 1e-9;
 
+/// The lengths a geometry accepts, metres: the kinematics square them and the condition number
+/// takes their fourth and sixth powers, which must stay within the range of doubles (from a
+/// nanometre-sized model to a kilometre-sized one there is room to spare).
+pub const LENGTH_RANGE: [f64; 2] = [1e-30, 1e30];
+
 /// Dimensions of a rotary Delta robot, in metres and radians.
 ///
 /// Built only through [`Geometry::new`], which checks them, so every `Geometry` is a robot that
@@ -60,6 +65,9 @@ impl Geometry {
             }
             if value <= 0.0 {
                 return Err(GeometryError::NotPositive { field, value });
+            }
+            if !(LENGTH_RANGE[0]..=LENGTH_RANGE[1]).contains(&value) {
+                return Err(GeometryError::OutOfRange { field, value });
             }
         }
         for (i, phi) in leg_angles.iter().enumerate() {

@@ -867,5 +867,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DEFAULT_TOLERANCE", core::DEFAULT_TOLERANCE)?;
     m.add("PROJECTION_EPS", core::chain::PROJECTION_EPS)?;
     m.add("DEFAULT_LEG_ANGLES", core::geometry::DEFAULT_LEG_ANGLES)?;
+    m.add("LENGTH_RANGE", core::geometry::LENGTH_RANGE)?;
     Ok(())
 }
