@@ -261,6 +261,11 @@ def test_malformed_input_files_are_input_errors(workdir, capsys, name, content, 
     assert err.startswith(f"clavel: error: {message}") and "Traceback" not in err, err
 
 
+def test_extra_arguments_are_named_by_their_subcommand(workdir, capsys):
+    code, out, err = run(["ik", "0", "0", "-0.7", "1"], capsys)
+    assert (code, out) == (2, "") and err.rstrip().endswith("clavel ik: error: unrecognized arguments: 1"), err
+
+
 def test_npy_extension_in_any_case(workdir, capsys):
     (workdir / "POSES.NPY").write_bytes((workdir / "poses.npy").read_bytes())
     assert run(["ik", "--input", "POSES.NPY"], capsys)[:2] == run(["ik", "--input", "poses.npy"], capsys)[:2]

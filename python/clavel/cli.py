@@ -855,7 +855,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         err.write(f"clavel: error: unknown command {argv[0]!r}; the commands are {', '.join(COMMANDS)}\n")
         return EXIT_USAGE
     try:
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
+        if extra:
+            # Named by the subcommand that was given them, with its usage.
+            sub = getattr(args, "_parser", parser)
+            sub.error(f"unrecognized arguments: {' '.join(extra)}")
     except SystemExit as e:  # argparse: --help (0) or a usage error (2)
         return e.code if isinstance(e.code, int) else EXIT_USAGE
     try:
