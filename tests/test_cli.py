@@ -266,6 +266,12 @@ def test_extra_arguments_are_named_by_their_subcommand(workdir, capsys):
     assert (code, out) == (2, "") and err.rstrip().endswith("clavel ik: error: unrecognized arguments: 1"), err
 
 
+@pytest.mark.parametrize("option", ["--robot", "--preset"])
+def test_an_empty_robot_option_is_a_usage_error(workdir, capsys, option):
+    code, out, err = run(["ik", option, "", "0", "0", "-0.7"], capsys)
+    assert (code, out) == (2, "") and f"clavel ik: error: {option} needs a" in err, err
+
+
 def test_npy_extension_in_any_case(workdir, capsys):
     (workdir / "POSES.NPY").write_bytes((workdir / "poses.npy").read_bytes())
     assert run(["ik", "--input", "POSES.NPY"], capsys)[:2] == run(["ik", "--input", "poses.npy"], capsys)[:2]

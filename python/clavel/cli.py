@@ -343,9 +343,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 # -- the robot and the inputs --------------------------------------------------------------------------
 def _robot(args) -> tuple[Delta, str | None]:
-    if getattr(args, "robot", None):
-        return load_robot(args.robot)
-    name = getattr(args, "preset", None) or "default"
+    robot_file, name = getattr(args, "robot", None), getattr(args, "preset", None)
+    if robot_file == "":
+        raise UsageError("--robot needs a file name")
+    if name == "":
+        raise UsageError(f"--preset needs a name: {', '.join(PRESETS)}")
+    if robot_file is not None:
+        return load_robot(robot_file)
+    name = name or "default"
     return preset(name), name
 
 
