@@ -467,3 +467,47 @@ def test_claims_r_equals_R_robot(claims_r_equals_R):
     assert (c["(16)"].holds, c["(17)"].holds) == (True, True)
     # With r = R the extended posture has every forearm vertical: type 3.
     assert "combined" in c["(17)"].note
+
+
+def test_bad_arguments_are_input_errors_not_hangs_or_tracebacks(robot):
+    # accuracy <= 0 made the cylinder's bisection loop forever; these must all be InputErrors.
+    calls = [
+        lambda: A.inscribed_cylinder(robot, accuracy=0),
+        lambda: A.inscribed_box(robot, accuracy=-1e-5, square=True),
+        lambda: A.inscribed_cylinder(robot, accuracy=float("nan")),
+        lambda: A.inscribed_cylinder(robot, ray_samples=0),
+        lambda: A.inscribed_cylinder(robot, heights=1),
+        lambda: A.inscribed_cylinder(robot, azimuths=0),
+        lambda: A.workspace(robot, seed=-1),
+        lambda: A.workspace(robot, cells=2),
+        lambda: A.bounding_box(robot, cells=-3),
+        lambda: A.horizontal_slice(robot, -0.7, n=2.5),
+        lambda: A.horizontal_slice(robot, -0.7, n=(3,)),
+        lambda: A.horizontal_slice(robot, -0.7, extent=(1, 2)),
+        lambda: A.vertical_slice(robot, extent=((0, 1), (1, 0))),
+        lambda: A.joint_space_map(robot, theta1_range=(1,)),
+        lambda: A.condition18_postures(robot, samples=-1),
+        lambda: A.condition20_postures(robot, samples=2),
+        lambda: A.paper_claims(robot, n=1),
+    ]
+    sl = A.horizontal_slice(robot, -0.7, n=11)
+    calls += [lambda: A.slice_boundary(robot, sl, accuracy=float("nan")),
+              lambda: A.direct_locus(robot, sl, xtol=0.0),
+              lambda: A.inverse_locus(robot, sl, xtol=-1.0)]
+    for call in calls:
+        with pytest.raises(clavel.InputError):
+            call()
+
+
+def test_claims_and_postures_of_awkward_but_valid_robots():
+    # r = R with a = b: the (20) search met a root with the wrist on a shoulder axis (unreachable),
+    # which the claims table used to read as a pose.
+    rows = A.paper_claims(clavel.Delta(0.1, 0.1, 0.3, 0.3))
+    assert len(rows) > 5
+    for q in A.condition20_postures(clavel.Delta(0.1, 0.1, 0.3, 0.3)):
+        assert q.reachable and q.singularity is not None
+    # A workspace a few mm across: the postures that exist are found, the others say why not.
+    tiny = clavel.Delta(1.1499, 0.05, 0.3, 0.8)
+    postures = A.named_postures(tiny)
+    assert postures["fully_extended"].reachable
+    assert not postures["fully_contracted"].reachable and postures["fully_contracted"].note

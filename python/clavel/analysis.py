@@ -90,6 +90,35 @@ def _leg_frame(robot: Delta, p: np.ndarray):
     return x, y, z
 
 
+def _integer(name: str, value, minimum: int) -> int:
+    """``value`` as an int >= ``minimum``, or an InputError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _positive(name: str, value) -> float:
+    """``value`` as a finite float > 0, or an InputError naming ``name``."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number > 0, got {value!r}") from None
+    if isinstance(value, bool) or not (math.isfinite(v) and v > 0):
+        raise InputError(f"{name} must be a finite number > 0, got {value!r}")
+    return v
+
+
+def _interval(name: str, value) -> tuple[float, float]:
+    """``value`` as a pair (lo, hi) of finite floats with lo < hi."""
+    try:
+        lo, hi = (float(x) for x in value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a pair (lo, hi) of numbers, got {value!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise InputError(f"{name} must be a pair (lo, hi) of finite numbers with lo < hi, got {value!r}")
+    return lo, hi
+
+
 def _check_side(side: str) -> str:
     if side not in _SIDES:
         raise InputError(f"side must be one of {_SIDES}, got {side!r}")
@@ -296,7 +325,7 @@ def bounding_box(robot: Delta, side: str = "below", cells: int = 48) -> tuple[np
     about two coarse cells. The result is cached per robot.
     """
     _check_side(side)
-    lo, hi = _bounding_box_cached(robot, side, int(cells))
+    lo, hi = _bounding_box_cached(robot, side, _integer("cells", cells, 8))
     return np.array(lo), np.array(hi)
 
 
@@ -438,6 +467,7 @@ def workspace(robot: Delta, branch="out", cells: int = 128, condition_max: Optio
     128 cells (default robot): volume_error / volume ~ 1e-4, in 1.7 s.
     """
     _check_side(side)
+    cells, shifts, seed = _integer("cells", cells, 8), _integer("shifts", shifts, 1), _integer("seed", seed, 0)
     if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or cells < 4:
         raise InputError(f"cells must be an integer >= 4, got {cells!r}")
     if isinstance(shifts, bool) or not isinstance(shifts, (int, np.integer)) or shifts < 1:
@@ -518,12 +548,22 @@ class Slice:
 
 
 def _nn(n) -> tuple[int, int]:
-    if isinstance(n, (int, np.integer)):
-        n = (int(n), int(n))
-    nu, nv = (int(n[0]), int(n[1]))
-    if nu < 2 or nv < 2:
-        raise InputError(f"a slice needs at least 2 x 2 nodes, got {n!r}")
-    return nu, nv
+    if isinstance(n, (int, np.integer)) and not isinstance(n, bool):
+        n = (n, n)
+    try:
+        nu, nv = n
+    except (TypeError, ValueError):
+        raise InputError(f"n must be an integer or a pair of integers (nodes per axis), got {n!r}") from None
+    return _integer("n (nodes per axis)", nu, 2), _integer("n (nodes per axis)", nv, 2)
+
+
+def _extent(extent) -> tuple[tuple[float, float], tuple[float, float]]:
+    """((u_lo, u_hi), (v_lo, v_hi)), checked."""
+    try:
+        eu, ev = extent
+    except (TypeError, ValueError):
+        raise InputError(f"extent must be ((u_lo, u_hi), (v_lo, v_hi)), got {extent!r}") from None
+    return _interval("extent", eu), _interval("extent", ev)
 
 
 def _make_slice(robot, origin, axes, u, v, branch, tol) -> Slice:
@@ -550,7 +590,7 @@ def horizontal_slice(robot: Delta, z: float, branch="out", extent=None, n=201,
     if extent is None:
         lo, hi = bounding_box(robot, "both")
         extent = ((lo[0], hi[0]), (lo[1], hi[1]))
-    (x0, x1), (y0, y1) = extent
+    (x0, x1), (y0, y1) = _extent(extent)
     axes = np.array([[1.0, 0, 0], [0, 1.0, 0]])
     return _make_slice(robot, np.array([0.0, 0.0, float(z)]), axes, np.linspace(x0, x1, nu),
                        np.linspace(y0, y1, nv), branch, tol)
@@ -571,7 +611,7 @@ def vertical_slice(robot: Delta, azimuth: float = 0.0, branch="out", extent=None
         lob, hib = bounding_box(robot, "below")
         s = float(np.max(np.abs(np.concatenate([lo[:2], hi[:2]]))))
         extent = ((-s, s), (lob[2], hib[2]))
-    (s0, s1), (z0, z1) = extent
+    (s0, s1), (z0, z1) = _extent(extent)
     e = np.array([math.cos(azimuth), math.sin(azimuth), 0.0])
     normal = np.array([-math.sin(azimuth), math.cos(azimuth), 0.0])
     axes = np.array([e, _EZ])
@@ -613,6 +653,7 @@ def slice_boundary(robot: Delta, sl: Slice, accuracy: float = 1e-9) -> Boundary:
     on the same edge. An edge that the boundary crosses an even number of times (a feature
     thinner than the node spacing) is not seen; with an odd number one crossing is found.
     """
+    accuracy = _positive("accuracy", accuracy)
     reach = sl.reachable.ravel()
     a, b = _grid_edges(sl.reachable.shape)
     diff = reach[a] != reach[b]
@@ -714,6 +755,7 @@ def inverse_locus(robot: Delta, sl: Slice, xtol: float = 1e-14) -> Locus:
     leg measure grows as the square root of the distance, so with xtol = 1e-14 m the measure at
     the points is ~1e-7, below the default tolerance: they classify as type 1.
     """
+    xtol = _positive("xtol", xtol)
     bd = slice_boundary(robot, sl, xtol)
     lo, hi, va, vb, valid, crossings = _interior_roots(robot, sl, "det_inverse", xtol)
     keep = valid & (np.minimum(np.abs(va), np.abs(vb)) <= sl.tol * robot.upper_arm ** 3)
@@ -741,6 +783,7 @@ def direct_locus(robot: Delta, sl: Slice, xtol: float = 1e-12) -> Locus:
     ``rejected``. Zeros that touch without a sign change, and pairs of zeros within one edge,
     are not seen.
     """
+    xtol = _positive("xtol", xtol)
     lo, hi, va, vb, valid, crossings = _interior_roots(robot, sl, "det_direct", xtol)
     take_lo = np.abs(va) <= np.abs(vb)
     best = np.where(take_lo[:, None], lo, hi)
@@ -791,8 +834,14 @@ def joint_space_map(robot: Delta, theta1_range=(-math.pi, math.pi), n=201, assem
     The boundary of ``exists`` is the type-2 locus (:func:`joint_space_locus`).
     """
     n1, n2 = _nn(n)
-    rng = np.asarray(theta1_range, dtype=float)
-    (a0, a1), (b0, b1) = (rng, rng) if rng.ndim == 1 else rng
+    try:
+        rng = np.asarray(theta1_range, dtype=float)
+    except (TypeError, ValueError):
+        rng = np.zeros(0)
+    if rng.shape not in ((2,), (2, 2)):
+        raise InputError(f"theta1_range must be (lo, hi) or ((lo1, hi1), (lo2, hi2)), got {theta1_range!r}")
+    (a0, a1), (b0, b1) = (_interval("theta1_range", rng), _interval("theta1_range", rng)) if rng.ndim == 1 else (
+        _interval("theta1_range", rng[0]), _interval("theta1_range", rng[1]))
     t1, t2 = np.linspace(a0, a1, n1), np.linspace(b0, b1, n2)
     g1, g2 = np.meshgrid(t1, t2)
     theta = np.stack([g1, g2, np.full_like(g1, float(theta1_3))], axis=-1)
@@ -833,6 +882,7 @@ def joint_space_locus(robot: Delta, jm: JointSpaceMap, xtol: float = 1e-14,
     as the square root of the distance, |det J_p| at the points is ~ sqrt(xtol) or less (the
     kinematics clamps rounding-level misses to the limit itself).
     """
+    xtol = _positive("xtol", xtol)
     ex = jm.exists.ravel()
     reason = _status.reason(jm.status).ravel()
     a, b = _grid_edges(jm.exists.shape)
@@ -1369,6 +1419,9 @@ class InscribedBox:
 
 def _section_setup(robot, branch, condition_max, side, accuracy, azimuths, ray_samples):
     _check_side(side)
+    _positive("accuracy", accuracy)
+    _integer("azimuths", azimuths, 8)
+    _integer("ray_samples", ray_samples, 8)
     inside = _inside_fn(robot, branch, condition_max)
     lo, hi = bounding_box(robot, side)
     smax = 1.01 * float(np.hypot(max(abs(lo[0]), abs(hi[0])), max(abs(lo[1]), abs(hi[1]))))
@@ -1451,10 +1504,11 @@ def inscribed_cylinder(robot: Delta, branch="out", condition_max: Optional[float
     failures and checked again).
     Accuracy: the cylinder is inside, and growing the radius, or moving z_min down or z_max up, by
     ``accuracy`` makes some point of it unreachable; the volume is the largest to the resolution
-    of the golden search (~1e-6 relative; the optimum is flat in rho).
+    of the golden search, about 1e-4 relative (the optimum is flat in rho; a smaller
+    ``accuracy`` gets closer).
     """
     inside, lo, hi, sec = _section_setup(robot, branch, condition_max, side, accuracy, azimuths, ray_samples)
-    zs = np.linspace(lo[2], hi[2], int(heights))
+    zs = np.linspace(lo[2], hi[2], _integer("heights", heights, 5))
     lam, _ = sec.scale(zs, 1.0, None)
     rho, k0, k1, _ = _best_interval(zs, lam, lambda r: math.pi * r * r)
     if rho <= 0:
@@ -1494,7 +1548,7 @@ def inscribed_box(robot: Delta, branch="out", condition_max: Optional[float] = N
     in the aspect).
     """
     inside, lo, hi, sec = _section_setup(robot, branch, condition_max, side, accuracy, azimuths, ray_samples)
-    zs = np.linspace(lo[2], hi[2], int(heights))
+    zs = np.linspace(lo[2], hi[2], _integer("heights", heights, 5))
     if square:
         kappa = 1.0
     else:
@@ -1715,7 +1769,12 @@ def fully_contracted(robot: Delta) -> Posture:
         t = math.atan2(z, -m) if a > b else math.atan2(-z, m)
         return _posture(robot, "fully contracted", "Fig. 4", "(17)", [0.0, 0.0, z], [t, t, t],
                         "on the z axis: every wrist at |a - b| from its shoulder, p_z = -sqrt((a - b)^2 - (R - r)^2)")
-    sols = _solve_legs(robot, "folded")
+    try:
+        sols = _solve_legs(robot, "folded")
+    except InputError as e:  # the bounding box found no reachable point to start from
+        return Posture("fully contracted", "Fig. 4", "(17)", False,
+                       note=f"|a - b| = {abs(a - b):.6g} m < |R - r| = {abs(m):.6g} m: not on the axis, and the "
+                            f"off-axis search had nowhere to start ({e})")
     if len(sols) == 0:
         return Posture("fully contracted", "Fig. 4", "(17)", False,
                        note=f"|a - b| = {abs(a - b):.6g} m < |R - r| = {abs(m):.6g} m: not on the axis, and no "
@@ -1793,6 +1852,7 @@ def condition20_postures(robot: Delta, side: str = "below", samples: int = 4001)
     points. Each pose is verified with :meth:`Delta.singularity` (cond20, type 2).
     """
     _check_side(side)
+    samples = _integer("samples", samples, 8)
     R, r, a, b, _ = _dims(robot)
     m = R - r
     u, _ = _axes(robot)
@@ -1834,8 +1894,12 @@ def condition20_postures(robot: Delta, side: str = "below", samples: int = 4001)
     for p, theta1, s in _dedupe(found):
         kind = "equal actuated angles" if np.ptp(theta1) < 1e-9 else "unequal actuated angles"
         signs = "".join("+" if x > 0 else "-" for x in s)
-        out.append(_posture(robot, "all forearms horizontal", "Fig. 5" if kind.startswith("equal") else "-", "(20)",
-                            p, theta1, f"{kind}, cos theta1 signs {signs}"))
+        q = _posture(robot, "all forearms horizontal", "Fig. 5" if kind.startswith("equal") else "-", "(20)",
+                     p, theta1, f"{kind}, cos theta1 signs {signs}")
+        # A root of the circumradius equation the robot cannot reach (e.g. the wrist on a shoulder
+        # axis, where theta1 is indeterminate) is no pose.
+        if q.reachable:
+            out.append(q)
     return out
 
 
@@ -1897,7 +1961,7 @@ def condition18_postures(robot: Delta, side: str = "below", samples: int = 721) 
     _check_side(side)
     R, r, a, b, _ = _dims(robot)
     u, v = _axes(robot)
-    t = np.linspace(-math.pi, math.pi, int(samples), endpoint=False)
+    t = np.linspace(-math.pi, math.pi, _integer("samples", samples, 8), endpoint=False)
     ps, legs = [], []
     for i in range(3):
         for e in (1.0, -1.0):
@@ -1982,6 +2046,7 @@ def paper_claims(robot: Delta, branch="out", n: int = 121, seed: int = 0,
     arch = bool(robot.is_architecturally_singular(tol))
     lo, hi = bounding_box(robot, "below")
     zs = np.linspace(lo[2], hi[2], 6)[1:-1]
+    n, seed = _integer("n", n, 2), _integer("seed", seed, 0)
     slices = [horizontal_slice(robot, z, k, n=n, tol=tol) for z in zs]
     slices += [vertical_slice(robot, az, k, n=n, tol=tol) for az in (0.0, math.pi / 6, math.pi / 3)]
     inv = [inverse_locus(robot, sl) for sl in slices]
@@ -2113,7 +2178,8 @@ def paper_claims(robot: Delta, branch="out", n: int = 121, seed: int = 0,
          "step_along_y_unreachable": frac(beyond), "boundary_fraction_across_y": frac_y},
         "(18) holds on a curve (the tip of the leg's reachable set), on the workspace boundary"))
     # (19)
-    ok19 = [q.satisfied and abs(float(q.singularity.det_direct)) <= tol for q in c19]
+    ok19 = [q.satisfied and q.singularity is not None and abs(float(q.singularity.det_direct)) <= tol
+            for q in c19]
     rows.append(ClaimRow(
         "(19)", "theta3 = 0 or pi on every leg: the third column of J_p vanishes, type 2",
         bool(len(c19) > 0), (bool(all(ok19)) if c19 else None), c19[0].p if c19 else None,
@@ -2128,7 +2194,8 @@ def paper_claims(robot: Delta, branch="out", n: int = 121, seed: int = 0,
         {"r_equals_R": arch, "poses_19": len(c19)},
         "r = R is necessary, not sufficient: legs at 0/120/240 degrees admit no (19) pose even with r = R"))
     # (20)
-    ok20 = [q.satisfied and abs(float(q.singularity.det_direct)) <= tol for q in c20]
+    ok20 = [q.satisfied and q.singularity is not None and abs(float(q.singularity.det_direct)) <= tol
+            for q in c20]
     eq20 = [q for q in c20 if q.figure == "Fig. 5"]
     rows.append(ClaimRow(
         "(20)", "theta1 + theta2 = 0 or pi on every leg (every forearm in the platform plane) is type 2; the "
@@ -2138,7 +2205,8 @@ def paper_claims(robot: Delta, branch="out", n: int = 121, seed: int = 0,
         f"{len(c20) - len(eq20)} with unequal ones)",
         {"poses": len(c20), "equal_angle_poses": len(eq20), "fig5_reachable": fig5.reachable,
          "abs_b_minus_R_minus_r": abs(b - m), "a": a,
-         "max_abs_det_direct": max((abs(float(q.singularity.det_direct)) for q in c20), default=float("nan")),
+         "max_abs_det_direct": max((abs(float(q.singularity.det_direct)) for q in c20 if q.singularity is not None),
+                                   default=float("nan")),
          "branches": ",".join(sorted({"".join(x[0] for x in branch_name(q.branch)) for q in c20}))},
         ("Fig. 5's equal-angle posture: " + ("reachable" if fig5.reachable else "out of reach (|b - (R - r)| > a)")
          + ("; other (20) poses exist with unequal actuated angles" if len(c20) > len(eq20) else ""))))
