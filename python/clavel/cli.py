@@ -428,12 +428,9 @@ def _read_file(path: str, fields: Sequence[str]) -> _Inputs:
             continue
         cells = next(csv.reader([s])) if "," in s else s.split()
         cells = [c.strip() for c in cells]
-        try:
-            numbers = [float(c) for c in cells]
-        except ValueError:
-            numbers = None
+        is_number = [_is_number(c) for c in cells]
         # A header is a first line with no number in it; a first line with numbers is data.
-        if numbers is None and first and not any(_is_number(c) for c in cells):
+        if first and not any(is_number):
             first = False
             if len(cells) != 3:
                 raise InputError(f"{name}:{number}: the header has {len(cells)} columns; expected 3 "
@@ -442,12 +439,10 @@ def _read_file(path: str, fields: Sequence[str]) -> _Inputs:
         first = False
         if len(cells) != 3:
             raise InputError(f"{name}:{number}: expected 3 values ({', '.join(fields)}), got {len(cells)}")
-        if numbers is None:
-            for col, c in enumerate(cells):
-                try:
-                    float(c)
-                except ValueError:
-                    raise InputError(f"{name}:{number}: {fields[col]}: {c!r} is not a number") from None
+        if not all(is_number):
+            col = is_number.index(False)
+            raise InputError(f"{name}:{number}: {fields[col]}: {cells[col]!r} is not a number")
+        numbers = [float(c) for c in cells]
         values.append(numbers)
         rows.append(f"{name}:{number}")
     if not values:

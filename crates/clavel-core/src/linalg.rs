@@ -243,14 +243,6 @@ pub fn largest_eigenvalue_psd(s: &Sym3) -> (f64, bool) {
     (lambda, accurate)
 }
 
-/// The adjugate (transposed cofactor matrix): `m adj(m) = det(m) I`.
-#[inline(always)]
-pub fn adjugate(m: &Mat3) -> Mat3 {
-    let [r0, r1, r2] = *m;
-    // Columns of the adjugate are the cross products of pairs of rows.
-    transpose(&[cross(r1, r2), cross(r2, r0), cross(r0, r1)])
-}
-
 /// The 2-norm condition number of J = diag(d)^-1 m (row i of m divided by d_i) in closed form,
 /// without forming J, and whether the closed form is accurate there (see
 /// [`row_scaled_condition`], which falls back when it is not).

@@ -271,6 +271,11 @@ fn write_misses(status: &[u8], out: &mut [f64], miss: impl Fn(usize) -> f64) {
     }
 }
 
+/// By how much the inverse kinematics of `p` misses (0 when it does not fail).
+fn ik_miss(g: &core::Geometry, p: [f64; 3], branch: Branch) -> f64 {
+    ik::theta1(g, p, branch).err().map_or(0.0, |e| e.by)
+}
+
 /// Inverse kinematics, theta1 only: (theta1[3N], status[N], miss[N]).
 #[pyfunction]
 fn ik_theta1<'py>(
@@ -285,11 +290,7 @@ fn ik_theta1<'py>(
         run_tasks(n, [theta], [3], [&mut *status], |first, [t], [st]| {
             kernels::ik_theta1(&g, branch, &p[3 * first..3 * first + 3 * st.len()], t, st)
         });
-        write_misses(status, miss, |i| {
-            ik::theta1(&g, triple(p, i), branch)
-                .err()
-                .map_or(0.0, |e| e.by)
-        });
+        write_misses(status, miss, |i| ik_miss(&g, triple(p, i), branch));
     })?;
     Ok((theta, status, miss))
 }
@@ -325,11 +326,7 @@ fn ik_chain<'py>(
                     )
                 },
             );
-            write_misses(status, miss, |i| {
-                ik::theta1(&g, triple(p, i), branch)
-                    .err()
-                    .map_or(0.0, |e| e.by)
-            });
+            write_misses(status, miss, |i| ik_miss(&g, triple(p, i), branch));
         },
     )?;
     Ok((t1, t2, t3, status, miss))
