@@ -307,7 +307,7 @@ pub enum GeometryError {
         /// Its value, metres.
         value: f64,
     },
-    /// A length outside [`crate::geometry::LENGTH_RANGE`], where fourth powers of the lengths
+    /// A length outside [`crate::consts::LENGTH_RANGE`], where fourth powers of the lengths
     /// would leave the range of doubles.
     OutOfRange {
         /// The field.
@@ -396,7 +396,7 @@ impl fmt::Display for GeometryError {
                 write!(f, "{} must be positive (got {value} m)", Named(field))
             }
             GeometryError::OutOfRange { field, value } => {
-                let [lo, hi] = crate::geometry::LENGTH_RANGE;
+                let [lo, hi] = crate::consts::LENGTH_RANGE;
                 match field {
                     GeometryField::Shoulder(_) | GeometryField::PlatformJoint(_) => write!(
                         f,

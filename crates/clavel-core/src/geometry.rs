@@ -19,7 +19,10 @@
 //! This module depends on no algorithm: whether the legs can be assembled is decided with the
 //! sphere intersection of [`crate::spheres`], which the direct kinematics also uses.
 
+pub use crate::consts::LENGTH_RANGE;
 use crate::error::{GeometryError, GeometryField};
+use crate::frame::unit;
+pub use crate::frame::LegFrame;
 use crate::limits::{Checks, Limits};
 use crate::math::{add, cos, cross, dot, norm, scale, sin, sub, Vec3};
 use crate::spheres;
@@ -36,12 +39,6 @@ const COINCIDENT_LEGS: f64 = 1e-9;
 
 /// The largest |cos| between a leg's zero direction and its axis that counts as perpendicular.
 pub const PERPENDICULAR_TOLERANCE: f64 = 1e-9;
-
-/// The lengths a geometry accepts, metres: the kinematics square them and the condition number
-/// takes their fourth and sixth powers, which must stay within the range of doubles (from a
-/// nanometre-sized model to a kilometre-sized one there is room to spare). Coordinates of points
-/// (shoulders, platform joints) must not exceed the upper bound in magnitude.
-pub const LENGTH_RANGE: [f64; 2] = [1e-30, 1e30];
 
 /// One leg as built: what a user measures or a calibration estimates (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,35 +96,6 @@ pub struct Ideal {
     pub leg_angles: [f64; 3],
 }
 
-/// One leg, derived once for the algorithms: the leg frame, the wrist offset in it, the sphere
-/// centre's fixed part and the lengths with their reciprocals.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LegFrame {
-    /// x_i: the upper arm's direction at theta1 = 0, base frame.
-    pub x: Vec3,
-    /// y_i = -k_i: the paper's shoulder axis, base frame.
-    pub y: Vec3,
-    /// z_i = x_i x y_i, base frame.
-    pub z: Vec3,
-    /// A_i, base frame, m.
-    pub shoulder: Vec3,
-    /// c_i - A_i in the leg frame, m: the wrist C_i - A_i is (p . x_i, p . y_i, p . z_i) plus it.
-    pub offset: Vec3,
-    /// A_i - c_i, base frame, m: the sphere centre of the direct kinematics is this plus
-    /// a_i (cos theta1 x_i + sin theta1 z_i).
-    pub sphere_base: Vec3,
-    /// a_i, m.
-    pub a: f64,
-    /// b_i, m.
-    pub b: f64,
-    /// 1 / (2 a_i), 1/m.
-    pub inv_2a: f64,
-    /// 1 / b_i, 1/m.
-    pub inv_b: f64,
-    /// a_i + b_i, m.
-    pub reach: f64,
-}
-
 /// A rotary Delta robot: three general legs (m, radians), and optional joint limits.
 ///
 /// Built only through [`Geometry::new`] (the paper's robot) or [`Geometry::from_legs`] (any
@@ -167,21 +135,6 @@ fn check_point(field: GeometryField, v: Vec3) -> Result<(), GeometryError> {
         }
     }
     Ok(())
-}
-
-/// A unit vector along `v`, or the error for `field` when `v` is not finite or zero (the
-/// model's directions and the limits' axes).
-pub(crate) fn unit(field: GeometryField, v: Vec3) -> Result<Vec3, GeometryError> {
-    if !crate::math::all_finite(&v) {
-        return Err(GeometryError::NotFinite { field });
-    }
-    // Scaled by its largest component first, so that tiny and huge vectors keep their bits.
-    let big = v[0].abs().max(v[1].abs()).max(v[2].abs());
-    if big == 0.0 || !big.is_finite() {
-        return Err(GeometryError::ZeroVector { field });
-    }
-    let s = scale(1.0 / big, v);
-    Ok(scale(1.0 / norm(s), s))
 }
 
 impl Geometry {

@@ -17,11 +17,11 @@
 
 pub use crate::chain::Branch;
 use crate::chain::{empty_leg, leg_from_actuated, wrist_in_leg_frame, Chain, Knee, LegChain};
+use crate::consts::REACH_TOLERANCE;
 use crate::error::{PoseError, Reason};
 use crate::geometry::Geometry;
 use crate::limits::forearm_in_leg_frame;
 use crate::math::{all_finite, atan2, sqrt, Vec3};
-use crate::REACH_TOLERANCE;
 
 /// Everything the inverse kinematics of one leg computes, without a branch: a failure is in
 /// `code` (a [`Reason`] code, 0 for none), and the other fields are then meaningless. The

@@ -12,6 +12,12 @@
 //! leg angles counter-clockwise seen from +z, `theta1` measured from the leg's x_i axis toward z,
 //! SI units throughout (metres, radians, seconds, newtons).
 //!
+//! The modules form layers, each importing only from those below it (no import cycle):
+//! [`math`] and [`consts`] (elementary functions, shared bounds) import nothing; then [`error`]
+//! and [`linalg`]; [`frame`] (a leg's derived frame), [`spheres`] and [`limits`]; the model,
+//! [`geometry`]; a leg's chain, [`chain`]; the algorithms [`ik`], [`fk`], [`tripod`],
+//! [`jacobian`], [`singularity`]; and the batch kernels and maps, [`batch`] and [`map`].
+//!
 //! ```
 //! use clavel_core::{Geometry, Branch, Assembly, ik, fk};
 //! let g = Geometry::with_default_legs(0.20, 0.05, 0.30, 0.80).unwrap();
@@ -25,8 +31,10 @@
 
 pub mod batch;
 pub mod chain;
+pub mod consts;
 pub mod error;
 pub mod fk;
+pub mod frame;
 pub mod geometry;
 pub mod ik;
 pub mod jacobian;
@@ -39,14 +47,10 @@ pub mod spheres;
 pub mod tripod;
 
 pub use chain::{Branch, Chain, Knee, LegChain};
+pub use consts::REACH_TOLERANCE;
 pub use error::{GeometryError, GeometryField, PoseError, Reason};
 pub use fk::Assembly;
 pub use geometry::{Geometry, Ideal, Leg};
 pub use jacobian::Jacobians;
 pub use limits::Limits;
 pub use singularity::{Classification, Kind, DEFAULT_TOLERANCE};
-
-/// Relative tolerance within which a square-root or arc-cosine argument that rounding pushed
-/// just past its domain is clamped to it. Beyond it the pose is reported unreachable; see
-/// `docs/CONVENTIONS.md`, "Tolerances".
-pub const REACH_TOLERANCE: f64 = 1e-12;

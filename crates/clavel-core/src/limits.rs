@@ -19,7 +19,7 @@
 //! cone: the first failure is the status, the same from the inverse and the direct kinematics.
 
 use crate::error::{GeometryError, GeometryField, Reason};
-use crate::geometry::{unit, LegFrame};
+use crate::frame::{unit, LegFrame};
 use crate::math::{cos, dot, Vec3};
 
 const TAU: f64 = 2.0 * core::f64::consts::PI;

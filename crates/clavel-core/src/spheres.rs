@@ -2,9 +2,9 @@
 //! kinematics ([`crate::fk`]), kept apart so that the model ([`crate::geometry`]) can check that
 //! a robot assembles without depending on the algorithms.
 
+use crate::consts::REACH_TOLERANCE;
 use crate::error::Reason;
 use crate::math::{add, cross, dot, scale, sqrt, sub, Vec3};
-use crate::REACH_TOLERANCE;
 
 /// The intersection of three spheres: the foot of the two solutions in the plane of the
 /// centres, the upward unit normal of that plane, the distance of the two solutions from it,

@@ -13,11 +13,11 @@
 //! the printed (29), written for clockwise phi (erratum 1, 4), has the opposite
 //! sign on every s_i term, hence on e3 and e6.
 
+use crate::consts::REACH_TOLERANCE;
 use crate::error::{PoseError, Reason};
 use crate::fk::Assembly;
 use crate::geometry::Geometry;
 use crate::math::{all_finite, sqrt, Vec3};
-use crate::REACH_TOLERANCE;
 
 /// The platform position (m) of the virtual tripod with leg lengths `c` (m), eq. (29)-(30).
 ///
