@@ -100,3 +100,74 @@ def test_every_path_gives_the_same_bits(name):
             got = outputs(robot, p)
             for key, value in reference.items():
                 assert same_bits(got[key], value), f"{key} differs on {path}, threads {threads}"
+
+
+def special_angles(base: float) -> list[float]:
+    """Angles at and beyond the sine/cosine polynomial's range, non-finite ones and ordinary
+    boundary values; the huge ones congruent to an assembling angle (base + 2 pi k) keep the pose
+    assembled, so a lane left to the polynomial shows in the bits of p, not only the status."""
+    lim = _core.SIN_COS_POLY_LIMIT
+    return [lim, -lim, np.nextafter(lim, np.inf), np.nextafter(-lim, -np.inf), np.nextafter(lim, 0.0),
+            2e6, -3.3e15, 1e20, 1e300, np.finfo(float).max, -np.finfo(float).max,
+            base + 2 * np.pi * 2e5, base - 2 * np.pi * 1e9, base + 2 * np.pi * 1e15,
+            np.inf, -np.inf, np.nan, -0.0, 5e-324, np.pi]
+
+
+def huge_angle_batches(robot, seed: int = 7):
+    """One special angle per chunk of the kernels, in every leg's column and at every lane
+    position, the other lanes assembling poses; then rows with several special legs and a
+    partial chunk."""
+    chunk = _core.BATCH_CHUNK
+    rng = np.random.default_rng(seed)
+    candidates = rng.uniform(-0.6, 1.2, (20 * chunk, 3))
+    bases = candidates[robot.fk(candidates, return_status=True)[1] == 0][:chunk]
+    assert len(bases) == chunk
+    n_values = len(special_angles(0.0))
+    rows = np.tile(bases, (3 * n_values * chunk, 1)).reshape(3, n_values, chunk, chunk, 3)
+    for leg in range(3):
+        for v in range(n_values):
+            for lane in range(chunk):
+                rows[leg, v, lane, lane, leg] = special_angles(bases[lane, leg])[v]
+    lim = _core.SIN_COS_POLY_LIMIT
+    several = np.array([[2e6, 3e7, -4e8], [1e20, np.nan, 0.1], [0.1, np.inf, -1e20],
+                        [np.nextafter(lim, np.inf), np.nextafter(lim, np.inf), lim]])
+    return np.concatenate([rows.reshape(-1, 3), several, bases[: chunk // 2 + 3]])
+
+
+def huge_angle_robots():
+    """The robots of robots(), and one with cones but an actuator range wide enough for the
+    huge angles (so that the handed-over poses reach the cone checks)."""
+    out = robots()
+    out["cones only"] = out["as built"].with_limits(
+        clavel.JointLimits(actuator=(-1e30, 1e30), elbow_cone=1.4, platform_cone=1.1))
+    return out
+
+
+@pytest.mark.parametrize("name", list(huge_angle_robots()))
+def test_every_path_hands_huge_angles_of_every_leg_in_every_lane_to_the_scalar_path(name):
+    # The batch direct kinematics against the scalar one (fk_chain solves pose by pose, with no
+    # batch kernel), bit for bit, on every instruction set: a kernel that ignores a leg or a lane
+    # when it picks the poses for the scalar path differs there.
+    robot = huge_angle_robots()[name]
+    theta = huge_angle_batches(robot)
+    lim = _core.SIN_COS_POLY_LIMIT
+    handed_over = (np.abs(np.nan_to_num(theta, nan=0.0)) > lim).any(axis=1)
+    for assembly in ("below", "above"):
+        scalar = robot.fk_chain(theta, assembly)
+        assembled = np.count_nonzero((scalar.status == 0) & handed_over)
+        # The test must see handed-over poses succeed (their bits, not only their statuses):
+        # except where the limits refuse them all (the actuator range (-0.8, 1.5) every huge
+        # angle, the cones the poses above).
+        if name == "ideal" or name == "as built" or assembly == "below" and name == "cones only":
+            assert assembled > 3 * _core.BATCH_CHUNK, (assembly, assembled)
+        for threads in (1, None):
+            clavel.set_num_threads(threads)
+            for path in PATHS:
+                _core.set_simd(path)
+                p, status = robot.fk(theta, assembly, return_status=True)
+                same = (p.view(np.uint64) == scalar.p.view(np.uint64)) | (np.isnan(p) & np.isnan(scalar.p))
+                bad = np.flatnonzero((status != scalar.status) | ~same.all(axis=1))
+                assert bad.size == 0, (f"{path}, threads {threads}, {assembly}: first rows {bad[:5]} "
+                                       f"(lane {bad[0] % _core.BATCH_CHUNK}): {theta[bad[:3]]} "
+                                       f"gave {p[bad[:3]]} status {status[bad[:3]]}, scalar {scalar.p[bad[:3]]} "
+                                       f"status {scalar.status[bad[:3]]}")

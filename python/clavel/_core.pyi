@@ -124,6 +124,13 @@ def set_simd(name: Optional[str] = None) -> None:
 def simd_paths() -> list[str]:
     """The instruction sets this processor can run, narrowest first."""
 
+BATCH_CHUNK: int
+"""Poses per chunk of the batch kernels (their structure-of-arrays lanes), for tests."""
+
+SIN_COS_POLY_LIMIT: float
+"""Above this |angle| (rad) sine and cosine leave the core's polynomial for libm: the batch
+direct kinematics hands such poses to the scalar path."""
+
 MAX_THREADS: int
 
 def set_num_threads(n: Optional[int] = None) -> None:

@@ -181,3 +181,137 @@ fn check_analysis(g: &clavel_core::Geometry, branch: Branch, p: &[f64]) {
         }
     }
 }
+
+/// Angles at and beyond the sine and cosine polynomial's range (|x| <= SIN_COS_POLY_LIMIT),
+/// non-finite ones and ordinary boundary values: what the direct kinematics kernel must hand to
+/// the scalar path (or refuse) exactly as the scalar function does. Huge angles congruent to an
+/// assembling one (base + 2 pi k) keep the pose assembled, so a lane left to the polynomial shows
+/// in the bits of p, not only in the status.
+fn special_angles(base: f64) -> Vec<f64> {
+    let lim = clavel_core::math::SIN_COS_POLY_LIMIT;
+    let tau = 2.0 * std::f64::consts::PI;
+    vec![
+        lim,
+        -lim,
+        lim.next_up(),
+        (-lim).next_down(),
+        lim.next_down(),
+        2.0e6,
+        -3.3e15,
+        1e20,
+        1e300,
+        f64::MAX,
+        -f64::MAX,
+        base + tau * 2e5,
+        base - tau * 1e9,
+        base + tau * 1e15,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        -0.0,
+        5e-324,
+        std::f64::consts::PI,
+    ]
+}
+
+/// Runs the direct kinematics kernel over `t` and compares it with the scalar function pose by
+/// pose, bit for bit, statuses included.
+fn check_fk_against_scalar(g: &clavel_core::Geometry, t: &[f64], what: &str) -> usize {
+    let n = t.len() / 3;
+    let mut handed_over_ok = 0;
+    for assembly in [Assembly::Below, Assembly::Above] {
+        let (mut p, mut st) = (vec![0.0; 3 * n], vec![0u8; n]);
+        batch::fk_position(g, assembly, t, &mut p, &mut st);
+        for i in 0..n {
+            let q = [t[3 * i], t[3 * i + 1], t[3 * i + 2]];
+            let id = format!(
+                "{what}: pose {i} (lane {}) {q:?} {assembly:?}",
+                i % batch::CHUNK
+            );
+            match fk::position(g, q, assembly) {
+                Ok(r) => {
+                    assert_eq!(st[i], 0, "{id}");
+                    for k in 0..3 {
+                        assert!(
+                            same(p[3 * i + k], r[k]),
+                            "{id}: {} != {}",
+                            p[3 * i + k],
+                            r[k]
+                        );
+                    }
+                    let lim = clavel_core::math::SIN_COS_POLY_LIMIT;
+                    handed_over_ok += q.iter().any(|x| x.abs() > lim) as usize;
+                }
+                Err(e) => {
+                    assert_eq!(st[i], e.code(), "{id}: {e}");
+                    assert!(p[3 * i..3 * i + 3].iter().all(|x| x.is_nan()), "{id}");
+                }
+            }
+        }
+    }
+    handed_over_ok
+}
+
+#[test]
+fn direct_kinematics_kernel_hands_huge_angles_of_every_leg_in_every_lane_to_the_scalar_path() {
+    // One special angle per chunk, in every leg's column and at every lane position of a
+    // chunk, the other lanes assembling poses: a kernel that ignores a leg or a lane when it
+    // decides which poses the scalar path recomputes differs from the scalar function there.
+    let chunk = batch::CHUNK;
+    let mut rng = Rng::new(44);
+    let limited = clavel_core::Geometry::with_default_legs(0.2, 0.05, 0.3, 0.8)
+        .unwrap()
+        .with_limits(clavel_core::Limits {
+            actuator: [[-1e30, 1e30], [-1e30, 1e30], [-1e30, 1e30]],
+            elbow_cone: [1.4; 3],
+            platform_cone: [1.1; 3],
+            ..clavel_core::Limits::NONE
+        })
+        .unwrap();
+    let robots = [
+        random_geometry(&mut rng),
+        random_geometry(&mut rng),
+        limited,
+    ];
+    for (r, g) in robots.iter().enumerate() {
+        let bases: Vec<[f64; 3]> = (0..chunk)
+            .map(|_| random_assembled(&mut rng, g, Assembly::Below).0)
+            .collect();
+        let mut t = Vec::new();
+        let mut specials_placed = 0;
+        for leg in 0..3 {
+            for value in 0..special_angles(0.0).len() {
+                for lane in 0..chunk {
+                    for (i, base) in bases.iter().enumerate() {
+                        let mut row = *base;
+                        if i == lane {
+                            row[leg] = special_angles(base[leg])[value];
+                            specials_placed += 1;
+                        }
+                        t.extend_from_slice(&row);
+                    }
+                }
+            }
+        }
+        // Several legs special at once, then a partial chunk.
+        let lim = clavel_core::math::SIN_COS_POLY_LIMIT;
+        for row in [
+            [2e6, 3e7, -4e8],
+            [1e20, f64::NAN, 0.1],
+            [0.1, f64::INFINITY, -1e20],
+            [lim.next_up(), lim.next_up(), lim],
+        ] {
+            t.extend_from_slice(&row);
+        }
+        for base in &bases[..chunk / 2 + 3] {
+            t.extend_from_slice(base);
+        }
+        assert_eq!(specials_placed, 3 * special_angles(0.0).len() * chunk);
+        let ok = check_fk_against_scalar(g, &t, &format!("robot {r}"));
+        // The congruent huge angles assemble: the test sees handed-over poses succeed.
+        assert!(
+            ok > 3 * chunk,
+            "robot {r}: only {ok} handed-over poses assembled"
+        );
+    }
+}

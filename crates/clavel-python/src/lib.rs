@@ -49,6 +49,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(kernels::set_simd, m)?)?;
     m.add_function(wrap_pyfunction!(kernels::simd_paths, m)?)?;
     m.add("SIMD", kernels::current().name())?;
+    m.add("BATCH_CHUNK", core::batch::CHUNK)?;
+    m.add("SIN_COS_POLY_LIMIT", core::math::SIN_COS_POLY_LIMIT)?;
     m.add("MAX_THREADS", pool::MAX_THREADS)?;
     m.add("REACH_TOLERANCE", core::REACH_TOLERANCE)?;
     m.add("DEFAULT_TOLERANCE", core::DEFAULT_TOLERANCE)?;
