@@ -369,3 +369,137 @@ def test_random_as_built_robots_round_trip_and_match_finite_differences(robot, b
         diff = robot.ik(p + h * dp, branch) - robot.ik(p - h * dp, branch)
         fd = ((diff + np.pi) % (2 * np.pi) - np.pi) / (2 * h)  # angles: modulo 2 pi
         assert np.all(np.abs(fd - jac[:, :, k]) <= 1e-5 * scale + 1e-14 / h)
+
+
+# -- joint limits at their exact boundaries ------------------------------------------------------
+# A cone is "at most" its half-angle and the actuator's range is closed: a pose exactly on a limit
+# is accepted and one just beyond it refused, by every route (scalar and batch inverse and direct
+# kinematics, the analysis, the grid map, on every instruction set). The poses are built so that
+# what each limit compares is known exactly, not read from the code under test: legs with
+# axis-aligned frames (zero directions +y, +x, -x), shoulders on the platform joints, a = 1/4,
+# b = 1/2; at P = (0, 1/4, -1/2) the leg along +y has theta1 = 0 and its forearm vertical, every
+# step of its inverse kinematics exact (dyadic numbers). The platform axis 3 x_i + 4 z and the
+# elbow axis (3, 0, -4) (arm frame) put the forearm at the angle whose cosine is 4/5, and the
+# only rounding on the way is 1 / |(3/4, 0, 1)| = 1 / 1.25: the cosine the limit sees is the
+# double nearest 0.8. The half-angle is the smallest double whose cosine, as the core computes it
+# (read through Leg.ideal, whose zero direction is (cos phi, sin phi, 0) by the core's cosine), is
+# that double. The actuator's range ends are theta1 of the unlimited robot, read back bit for bit.
+
+_A, _B = 0.25, 0.5
+_P = np.array([0.0, _A, -_B])
+
+
+def _boundary_robot(tested: int) -> clavel.Delta:
+    """Leg `tested` along +y (axis +x), the others along +x and -x."""
+    def leg(x, axis):
+        shoulder = tuple(0.25 * v for v in x)
+        return Leg(shoulder, axis, x, _A, _B, shoulder)
+    py, px, mx = leg((0.0, 1.0, 0.0), (1.0, 0.0, 0.0)), leg((1.0, 0.0, 0.0), (0.0, -1.0, 0.0)), \
+        leg((-1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    return clavel.Delta.from_legs({0: [py, px, mx], 1: [px, py, mx], 2: [px, mx, py]}[tested])
+
+
+def _core_cos(x: float) -> float:
+    return Leg.ideal(1.0, 1.0, 1.0, 1.0, x).zero_direction[0]
+
+
+def _angle_with_cosine(c: float) -> float:
+    """The smallest double whose cosine, as the core computes it, is `c`."""
+    x = math.acos(c)
+    for _ in range(200):
+        x = np.nextafter(x, -np.inf)
+    for _ in range(400):
+        if _core_cos(x) == c:
+            assert _core_cos(np.nextafter(x, -np.inf)) > c
+            return float(x)
+        x = np.nextafter(x, np.inf)
+    raise AssertionError(f"no double near acos({c}) has the core's cosine {c}")
+
+
+def _statuses(robot: clavel.Delta, theta1: np.ndarray) -> dict[str, int]:
+    """The status of P (and of its angles) by every route, the batch ones with P in every lane of
+    a chunk and beyond, on every instruction set."""
+    from clavel import _core
+    n = _core.BATCH_CHUNK + 3
+    ps, ts = np.tile(_P, (n, 1)), np.tile(theta1, (n, 1))
+    out = {"jacobians (scalar ik)": int(robot.jacobians(ps[:1]).status[0]),
+           "fk_chain (scalar fk)": int(robot.fk_chain(ts[:1]).status[0])}
+    try:
+        for path in _core.simd_paths():
+            _core.set_simd(path)
+            grid = robot.map_grid((0.0, 0.0, 1), (_A, _A, 1), (-_B, -_B, 1))
+            batch = {"ik": robot.ik(ps, return_status=True)[1], "chain": robot.chain(ps).status,
+                     "analyse": robot.analyse(ps).status, "fk": robot.fk(ts, return_status=True)[1],
+                     "map_grid": np.array([next(c for c, k in grid.by_status.items() if k)])}
+            for name, status in batch.items():
+                assert (status == status[0]).all(), f"{name} on {path}: lanes differ"
+                out[f"{name} ({path})"] = int(status[0])
+    finally:
+        _core.set_simd(None)
+    return out
+
+
+def _angles(robot: clavel.Delta, tested: int) -> np.ndarray:
+    """theta1 at P, read back; the premises: the tested leg at exactly 0, FK returning P itself."""
+    theta1 = robot.ik(_P)
+    assert theta1[tested] == 0.0
+    assert np.array_equal(robot.fk(theta1), _P)
+    return theta1
+
+
+def _assert_all(robot: clavel.Delta, theta1: np.ndarray, expected: int, what: str) -> None:
+    got = _statuses(robot, theta1)
+    wrong = {route: clavel.status.describe(s) if s else "accepted" for route, s in got.items() if s != expected}
+    assert not wrong, f"{what}: expected {clavel.status.describe(expected) if expected else 'accepted'}, got {wrong}"
+
+
+def _code(reason: int, leg: int) -> int:
+    return int(reason) | ((leg + 1) << 4)
+
+
+@pytest.mark.parametrize("tested", [0, 1, 2])
+@pytest.mark.parametrize("cone", ["platform", "elbow"])
+def test_a_cone_accepts_a_forearm_exactly_at_its_half_angle_and_refuses_one_beyond(tested, cone):
+    base = _boundary_robot(tested)
+    theta1 = _angles(base, tested)
+    at = _angle_with_cosine(0.8)
+    assert abs(at - math.acos(4 / 5)) < 1e-15
+    reason = clavel.Reason.PLATFORM_CONE_LIMIT if cone == "platform" else clavel.Reason.ELBOW_CONE_LIMIT
+
+    def limited(half_angle):
+        cones = [None, None, None]
+        cones[tested] = half_angle
+        if cone == "platform":
+            axes = [(0.0, 0.0, 1.0)] * 3
+            axes[tested] = (0.0, 3.0, 4.0)  # 3 x_i + 4 z
+            return base.with_limits(JointLimits(platform_cone=cones, platform_axis=axes))
+        axes = [(0.0, 0.0, -1.0)] * 3
+        axes[tested] = (3.0, 0.0, -4.0)
+        return base.with_limits(JointLimits(elbow_cone=cones, elbow_axis=axes))
+
+    _assert_all(limited(at), theta1, 0, "at the half-angle")
+    _assert_all(limited(np.nextafter(at, np.inf)), theta1, 0, "inside")
+    _assert_all(limited(np.nextafter(at, -np.inf)), theta1, _code(reason, tested), "one ulp beyond")
+    _assert_all(limited(at - 1e-9), theta1, _code(reason, tested), "1e-9 rad beyond")
+
+
+@pytest.mark.parametrize("tested", [0, 1, 2])
+def test_an_actuator_range_is_closed_at_both_ends(tested):
+    base = _boundary_robot(tested)
+    theta1 = _angles(base, tested)
+    for leg in range(3):  # every leg's range at its own angle (0, or about -0.52 rad)
+        t = float(theta1[leg])
+
+        def limited(lo, hi):
+            ranges = [(-math.inf, math.inf)] * 3
+            ranges[leg] = (lo, hi)
+            return base.with_limits(JointLimits(actuator=ranges))
+
+        refused = _code(clavel.Reason.ACTUATOR_LIMIT, leg)
+        what = f"leg {leg + 1} at theta1 = {t!r}"
+        _assert_all(limited(t, t + 1), theta1, 0, f"{what}, the lower end")
+        _assert_all(limited(t - 1, t), theta1, 0, f"{what}, the upper end")
+        _assert_all(limited(np.nextafter(t, np.inf), t + 1), theta1, refused, f"{what}, one ulp below")
+        _assert_all(limited(t - 1, np.nextafter(t, -np.inf)), theta1, refused, f"{what}, one ulp above")
+        _assert_all(limited(t + 1e-9, t + 1), theta1, refused, f"{what}, 1e-9 rad below")
+        _assert_all(limited(t - 1, t - 1e-9), theta1, refused, f"{what}, 1e-9 rad above")
