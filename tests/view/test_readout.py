@@ -137,3 +137,106 @@ def test_numbers_in_the_panel_never_read_minus_zero():
 
     text = re.sub(r"<[^>]+>", " ", html)
     assert not re.search(r"-0(\.0+)?(?![\d.]*[1-9])\b", text)
+
+
+# -- the panel a person reads -------------------------------------------------------------------
+# The tests above compare the Readout object (and its JSON) with the API; these read the panel's
+# own HTML, as rendered text cell by cell, and compare each leg's row with that leg's values from
+# the API, at poses where the legs differ by more than the panel's rounding (so a row showing
+# another leg's number fails).
+
+from html.parser import HTMLParser  # noqa: E402
+
+
+class _Tables(HTMLParser):
+    """The text of every cell of every table: tables[k][row][cell]."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.tables: list[list[list[str]]] = []
+        self._cell: list[str] | None = None
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "table":
+            self.tables.append([])
+        elif tag == "tr":
+            self.tables[-1].append([])
+        elif tag in ("td", "th"):
+            self._cell = []
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._cell is not None:
+            self.tables[-1][-1].append("".join(self._cell).strip())
+            self._cell = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell.append(data)
+
+
+def _panel_tables(r: ro.Readout) -> tuple[dict[str, list[str]], dict[str, str]]:
+    """The angle table as {"leg i": [theta1, theta2, theta3, knee, torque]} (with its header
+    checked) and the quantities as {name: text}."""
+    parser = _Tables()
+    parser.feed(ro.readout_html(r, ("#101010", "#202020", "#303030")))
+    angles, quantities = parser.tables
+    assert angles[0] == ["", "theta1", "theta2", "theta3", "knee", "torque"]
+    legs = {row[0]: row[1:] for row in angles[1:]}
+    assert list(legs) == ["leg 1", "leg 2", "leg 3"]
+    return legs, {row[0]: row[1] for row in quantities}
+
+
+def _distinct(values, resolution: float) -> bool:
+    v = np.asarray(values, float)
+    gaps = np.abs(v[:, None] - v[None, :])[~np.eye(3, dtype=bool)]
+    return bool((gaps > 2 * resolution).all())
+
+
+def _assert_panel_is_the_apis(robot, r: ro.Readout, pose, payload: float) -> int:
+    """Every cell of every leg's row against the API's value of that leg; returns how many of
+    the columns had three distinguishable legs (rows that a swap would change)."""
+    legs, quantities = _panel_tables(r)
+    s = robot.singularity(pose)
+    tau = np.asarray(robot.joint_torques(pose, [0.0, 0.0, payload * ro.GRAVITY]))
+    knees = clavel.branch_name(int(pose.branch))
+    columns = [(np.degrees(pose.theta1), 0.005), (np.degrees(pose.theta2), 0.005), (np.degrees(pose.theta3), 0.005),
+               (tau, 0.0005)]
+    distinct = 0
+    for k, (want, half) in enumerate(columns):
+        got = np.array([float(legs[f"leg {i + 1}"][k if k < 3 else 4]) for i in range(3)])
+        assert np.all(np.abs(got - want) <= half * (1 + 1e-9)), (k, got, want)
+        distinct += _distinct(want, half)
+    assert [legs[f"leg {i + 1}"][3] for i in range(3)] == list(knees)
+    p = np.array([float(x) for x in quantities["platform p (mm)"].split(",")])
+    assert np.all(np.abs(p - np.asarray(pose.p) * 1e3) <= 0.05 * (1 + 1e-9))
+    measures = np.array([float(x) for x in quantities["leg measures |sin theta2 sin theta3|"].split(",")])
+    np.testing.assert_allclose(measures, np.asarray(s.leg_measure), rtol=5e-3)
+    np.testing.assert_allclose(float(quantities["det J_p"]), float(s.det_direct), rtol=5e-4)
+    np.testing.assert_allclose(float(quantities["det J_theta (m^3)"]), float(s.det_inverse), rtol=5e-4)
+    np.testing.assert_allclose(float(quantities["condition number of J"]), float(s.platform_to_joint_condition),
+                               rtol=5e-4)
+    return distinct
+
+
+@pytest.mark.parametrize("robot", [ROBOT, BUILT], ids=["ideal", "as-built"])
+def test_the_panels_table_shows_each_legs_own_angles_and_torques(robot, sample_poses):
+    s = sample_poses(robot, 16, min_leg_measure=1e-2)
+    columns_with_distinct_legs = 0
+    for k, p in enumerate(s.p):
+        branch = (3 * k) % 8  # mixed knees too
+        r = ro.ik_readout(robot, p, branch, payload_kg=2.0)
+        columns_with_distinct_legs += _assert_panel_is_the_apis(robot, r, robot.chain(p, branch), 2.0)
+        r = ro.fk_readout(robot, s.theta1[k], "below", payload_kg=2.0)
+        columns_with_distinct_legs += _assert_panel_is_the_apis(robot, r, robot.fk_chain(s.theta1[k]), 2.0)
+    # The poses tell the legs apart: in most columns all three legs read differently.
+    assert columns_with_distinct_legs >= 0.8 * 4 * 2 * len(s.p)
+
+
+def test_the_panel_names_the_closest_joint_limit_of_the_right_leg():
+    robot = ROBOT.with_limits(JointLimits(actuator=[(-1.2, 0.4), (-1.2, 0.4), (-1.0, 0.3)]))
+    for leg in range(3):
+        theta = np.array([-0.3, -0.3, -0.3])
+        theta[leg] = robot.limits.actuator[leg][1] - math.radians(0.5)
+        r = ro.fk_readout(robot, theta)
+        _, quantities = _panel_tables(r)
+        assert quantities["closest joint limit"] == f"leg {leg + 1} actuator, 0.50 deg"
