@@ -69,3 +69,44 @@ def test_report_section_has_the_table_and_figures(industrial):
     assert "motor peak torque" in html and set(figures) == {"motion-cycle", "motion-speed-gain",
                                                             "motion-payload-gain", "motion-worst-torque"}
     assert all(png.startswith(b"\x89PNG") and len(png) > 5000 for png in figures.values())
+
+
+def _map_area(png: bytes) -> np.ndarray:
+    """The RGB pixels of a sizing map's plot, left of its colour bar (the band of columns that
+    are coloured over most of the image's height), the bar's gap left out."""
+    import io
+
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(io.BytesIO(png), format="png")
+    rgb = img[..., :3]
+    coloured = rgb.max(-1) - rgb.min(-1) > 0.15
+    bar = np.flatnonzero(coloured.mean(axis=0) > 0.8)
+    assert bar.size >= 5, "no colour bar found"
+    return rgb[:, : bar.min() - 5]
+
+
+def test_report_sizing_maps_show_the_usable_region(industrial):
+    # The section's three maps are the slice y = 0 of workspace_sizing on its grid x grid nodes:
+    # their data are finite exactly where the slice is usable (which the analysis decides), and
+    # each image shows them: the plot left of the colour bar has coloured cells in many shades,
+    # in proportion to the usable share of the slice (a blank or one-colour map fails).
+    robot, params = industrial
+    grid = 25
+    _, figures = motion_section(robot, params, grid=grid)
+    reach = robot.reach
+    X, Z = np.meshgrid(np.linspace(-reach, reach, grid), np.linspace(-reach, 0.0, grid))
+    pts = np.stack([X, np.zeros_like(X), Z], -1)
+    ws = workspace_sizing(robot, params, pts, speed=2.0, acceleration=30.0, condition_max=5.0)
+    an = robot.analyse(pts.reshape(-1, 3))
+    usable = ((an.status == 0) & (an.condition <= 5.0)).reshape(X.shape)
+    assert np.array_equal(ws.usable, usable) and usable.mean() > 0.05
+    for key, values in (("motion-speed-gain", ws.speed_gain), ("motion-payload-gain", ws.payload_gain),
+                        ("motion-worst-torque", ws.worst_torque)):
+        assert np.array_equal(np.isfinite(values), usable), key
+        assert (values[usable] > 0).all() and np.ptp(np.log(values[usable])) > 0.1, key
+        area = _map_area(figures[key])
+        coloured = area.max(-1) - area.min(-1) > 0.15
+        shades = np.unique(np.round(area[coloured] * 255).astype(int), axis=0)
+        assert coloured.mean() > 0.3 * usable.mean(), (key, coloured.mean(), usable.mean())
+        assert len(shades) >= 20 and area[coloured].std(axis=0).max() > 0.05, (key, len(shades))
