@@ -24,11 +24,14 @@
 #![deny(missing_docs)]
 
 pub mod batch;
+pub mod certify;
 pub mod chain;
+pub mod envelope;
 pub mod error;
 pub mod fk;
 pub mod geometry;
 pub mod ik;
+pub mod interval;
 pub mod jacobian;
 pub mod limits;
 pub mod linalg;

@@ -12,7 +12,7 @@
 //! place), `pool` (threads and the split into parallel tasks), `kernels` (run-time dispatch of
 //! the core's batch kernels), `geometry` (the Geometry class), `kinematics` (IK, FK, chain,
 //! assembly mode, tripod), `jacobians` (Jacobians, maps, intermediate, classification),
-//! `analysis` (per-pose analysis, grid maps), `status` (status bytes in words). A new binding
+//! `analysis` (per-pose analysis, grid maps), `envelope` (the certified envelope and its queries), `status` (status bytes in words). A new binding
 //! goes in the module of its concept and is registered below.
 
 use clavel_core as core;
@@ -20,6 +20,7 @@ use pyo3::prelude::*;
 
 mod analysis;
 mod arrays;
+mod envelope;
 mod geometry;
 mod jacobians;
 mod kernels;
@@ -44,6 +45,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(status::describe_status, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::analyse, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::map_grid, m)?)?;
+    m.add_function(wrap_pyfunction!(envelope::envelope_build, m)?)?;
+    m.add_function(wrap_pyfunction!(envelope::envelope_contains, m)?)?;
+    m.add_function(wrap_pyfunction!(envelope::envelope_clip, m)?)?;
+    m.add_function(wrap_pyfunction!(envelope::envelope_radius, m)?)?;
     m.add_function(wrap_pyfunction!(pool::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(pool::get_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(kernels::set_simd, m)?)?;
@@ -55,5 +60,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PROJECTION_EPS", core::chain::PROJECTION_EPS)?;
     m.add("DEFAULT_LEG_ANGLES", core::geometry::DEFAULT_LEG_ANGLES)?;
     m.add("LENGTH_RANGE", core::geometry::LENGTH_RANGE)?;
+    m.add("ENVELOPE_PIECES", core::envelope::PIECES)?;
+    m.add("CERTIFY_SLACK", core::certify::SLACK)?;
+    m.add("DEFAULT_MEASURE_MIN", core::certify::DEFAULT_MEASURE_MIN)?;
+    m.add("ENVELOPE_PAD", core::envelope::PAD)?;
+    m.add("ENVELOPE_QUERY_MARGIN", core::envelope::QUERY_MARGIN)?;
     Ok(())
 }

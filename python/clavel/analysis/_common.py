@@ -241,3 +241,18 @@ def _paper_robot_only(what: str) -> Callable[[_Analysis], _Analysis]:
         # checked takes f's arguments and returns f's result: it has f's type.
         return cast(_Analysis, checked)
     return wrap
+
+
+def home_position(robot: Delta, branch: int = 0, side: str = "below") -> F64:
+    """The home pose (3,), m: halfway down the reachable stretch of the z axis on ``branch``, on
+    ``side`` of the base plane where it can be (else the other side); NaN where no point of the
+    axis is reachable so."""
+    reach = robot.reach
+    axis = np.stack([np.zeros(801), np.zeros(801), np.linspace(-reach, reach, 801)], axis=-1)
+    ok = axis[robot.chain(axis, branch=branch).ok]
+    if len(ok) == 0:
+        return np.array([np.nan, np.nan, np.nan])
+    mine = ok[ok[:, 2] < 0] if side != "above" else ok[ok[:, 2] > 0]
+    pick = mine if len(mine) else ok
+    home: F64 = pick[len(pick) // 2]
+    return home

@@ -1,0 +1,736 @@
+//! The certified envelope: a table of polar radii per height and direction, every point of which
+//! is proven reachable, within the joint limits, away from singularities and within a condition
+//! bound ([`crate::certify`]), and the O(1) queries a controller makes of it.
+//!
+//! # The table
+//! Heights are cut into `slabs` slabs [z0 + k dz, z0 + (k + 1) dz]; directions about the z axis
+//! into `sectors` (a multiple of 4) sectors of the *diamond angle*, a monotone stand-in for the
+//! polar angle that needs no trigonometry: d(x, y) in [0, 4), d = y / (x + y) in the first
+//! quadrant and the same in the others turned by quarter turns ([`diamond`]). Sector j holds the
+//! directions with d in [4 j / sectors, 4 (j + 1) / sectors]; its edges are rays from the axis.
+//! Cell (k, j) is the part of slab k and sector j with polar radius in [rin, rout]: the table
+//! holds (rin, rout) per cell, empty when rin > rout. The envelope is the union of its cells.
+//!
+//! # How a cell is proven
+//! Along each column (k, j) the radial interval is grown outward in segments [rho0, rho1]
+//! ([`column`]); a segment is certified when the octree of its sub-cells (halving radius, diamond
+//! angle and height together, to `max_level` levels) has every leaf proven by
+//! [`certify::certify_box`] on the leaf's bounding box. The bounding box of a sub-cell is the box
+//! of its four corners (radius x edge ray) in the plane, which encloses it because x and y are
+//! monotone in d within a quadrant, padded by 1e-12 of its size, and its height range; the
+//! sub-cell's diamond-angle and height ranges are themselves padded by 1e-12, so that a point a
+//! rounding error outside its nominal cell is still inside a proven box. A leaf is reported to
+//! the caller's [`Sink`] (the certificate); leaves of a segment that then fails are taken back.
+//!
+//! # Queries
+//! [`Table::contains`] and [`Table::clip`] read the table only: a slab index, a sector index from
+//! the diamond angle and a comparison of squared radii; `clip` walks the cells a segment crosses
+//! and intersects it exactly with each cell's circles ([`Table::clip`]).
+
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must fail every test: `!(x > 0.0)` says so.
+
+use crate::certify::{certify_box, Bounds, BoxBounds, Verdict};
+use crate::chain::Branch;
+use crate::geometry::Geometry;
+use crate::math::{sqrt, Vec3};
+
+/// The relative padding of sub-cells (see the module docs).
+pub const PAD: f64 = 1e-12;
+
+/// The diamond angle of the direction (x, y), in [0, 4): the position along the unit diamond
+/// |x| + |y| = 1 of the direction's ray, 0 along +x, 1 along +y, 2 along -x, 3 along -y. 0 for
+/// the origin.
+#[inline(always)]
+pub fn diamond(x: f64, y: f64) -> f64 {
+    if y >= 0.0 {
+        if x > 0.0 {
+            y / (x + y)
+        } else if y > 0.0 {
+            1.0 + (-x) / (y - x)
+        } else if x < 0.0 {
+            2.0
+        } else {
+            0.0
+        }
+    } else if x < 0.0 {
+        2.0 + (-y) / (-x - y)
+    } else {
+        3.0 + x / (x - y)
+    }
+}
+
+/// The unit direction of diamond angle `d` (any real: taken modulo 4).
+pub fn ray(d: f64) -> [f64; 2] {
+    let d = d - 4.0 * libm::floor(d / 4.0);
+    let q = libm::floor(d);
+    let f = d - q;
+    let v = match q as i64 {
+        0 => [1.0 - f, f],
+        1 => [-f, 1.0 - f],
+        2 => [-(1.0 - f), -f],
+        _ => [f, -(1.0 - f)],
+    };
+    let n = sqrt(v[0] * v[0] + v[1] * v[1]);
+    [v[0] / n, v[1] / n]
+}
+
+/// The cells' layout: slabs in height and diamond-angle sectors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layout {
+    /// The bottom of slab 0, m.
+    pub z0: f64,
+    /// The slabs' height, m (> 0).
+    pub dz: f64,
+    /// The number of slabs.
+    pub slabs: usize,
+    /// The number of sectors, a positive multiple of 4.
+    pub sectors: usize,
+}
+
+impl Layout {
+    /// Whether the layout is usable: finite, positive sizes, sectors a multiple of 4.
+    pub fn is_valid(&self) -> bool {
+        self.z0.is_finite()
+            && self.dz.is_finite()
+            && self.dz > 0.0
+            && self.slabs > 0
+            && self.sectors > 0
+            && self.sectors.is_multiple_of(4)
+            && (self.z0 + self.dz * self.slabs as f64).is_finite()
+    }
+
+    /// The slab holding height `z`, if any.
+    #[inline(always)]
+    pub fn slab(&self, z: f64) -> Option<usize> {
+        let k = libm::floor((z - self.z0) / self.dz);
+        if k >= 0.0 && k < self.slabs as f64 {
+            Some(k as usize)
+        } else if z == self.z0 + self.dz * self.slabs as f64 {
+            Some(self.slabs - 1)
+        } else {
+            None
+        }
+    }
+
+    /// The sector holding the direction (x, y).
+    #[inline(always)]
+    pub fn sector(&self, x: f64, y: f64) -> usize {
+        let j = (diamond(x, y) * (self.sectors as f64 / 4.0)) as usize;
+        j.min(self.sectors - 1)
+    }
+
+    /// The diamond-angle range of sector `j`.
+    pub fn sector_range(&self, j: usize) -> [f64; 2] {
+        let w = 4.0 / self.sectors as f64;
+        [j as f64 * w, (j + 1) as f64 * w]
+    }
+
+    /// The height range of slab `k`, m.
+    pub fn slab_range(&self, k: usize) -> [f64; 2] {
+        [
+            self.z0 + self.dz * k as f64,
+            self.z0 + self.dz * (k + 1) as f64,
+        ]
+    }
+}
+
+/// A sub-cell: radius, diamond angle and height ranges.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SubCell {
+    /// Polar radius, m.
+    pub rho: [f64; 2],
+    /// Diamond angle.
+    pub d: [f64; 2],
+    /// Height, m.
+    pub z: [f64; 2],
+}
+
+impl SubCell {
+    /// The padded bounding box (base frame, m) that certifying the sub-cell proves.
+    pub fn bounding_box(&self) -> (Vec3, Vec3) {
+        let pd = PAD * 4.0;
+        let (r0, r1) = (self.rho[0].max(0.0), self.rho[1]);
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for d in [self.d[0] - pd, self.d[1] + pd] {
+            let u = ray(d);
+            for r in [r0, r1] {
+                for k in 0..2 {
+                    lo[k] = lo[k].min(r * u[k]);
+                    hi[k] = hi[k].max(r * u[k]);
+                }
+            }
+        }
+        let pad_xy = PAD * r1 + f64::MIN_POSITIVE;
+        let pad_z = PAD * (self.z[0].abs().max(self.z[1].abs()) + (self.z[1] - self.z[0]));
+        (
+            [lo[0] - pad_xy, lo[1] - pad_xy, self.z[0] - pad_z],
+            [hi[0] + pad_xy, hi[1] + pad_xy, self.z[1] + pad_z],
+        )
+    }
+
+    /// Block `index` of the cell cut into `blocks` equal parts per direction.
+    pub fn block(&self, blocks: [u16; 3], index: [u16; 3]) -> SubCell {
+        let part = |r: [f64; 2], n: u16, i: u16| {
+            let w = (r[1] - r[0]) / n as f64;
+            let lo = if i == 0 { r[0] } else { r[0] + w * i as f64 };
+            let hi = if i + 1 == n {
+                r[1]
+            } else {
+                r[0] + w * (i + 1) as f64
+            };
+            [lo, hi]
+        };
+        SubCell {
+            rho: part(self.rho, blocks[0], index[0]),
+            d: part(self.d, blocks[1], index[1]),
+            z: part(self.z, blocks[2], index[2]),
+        }
+    }
+
+    /// Child `i` (0..8; bit 0 radius, bit 1 angle, bit 2 height: the upper half when set).
+    pub fn child(&self, i: usize) -> SubCell {
+        let half = |r: [f64; 2], upper: bool| {
+            let m = 0.5 * r[0] + 0.5 * r[1];
+            if upper {
+                [m, r[1]]
+            } else {
+                [r[0], m]
+            }
+        };
+        SubCell {
+            rho: half(self.rho, i & 1 != 0),
+            d: half(self.d, i & 2 != 0),
+            z: half(self.z, i & 4 != 0),
+        }
+    }
+}
+
+/// A proven leaf of the certificate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Leaf {
+    /// The slab and sector of its column.
+    pub slab: u32,
+    /// See `slab`.
+    pub sector: u32,
+    /// The column's blocks: it is cut into blocks[0] x blocks[1] x blocks[2] equal parts in
+    /// radius (over [0, rho_max]), diamond angle and height, each the root of an octree.
+    pub blocks: [u16; 3],
+    /// The leaf's block.
+    pub block: [u16; 3],
+    /// Its octree level in the block (0: the whole block).
+    pub level: u8,
+    /// Its octree path: the child index (0..8, [`SubCell::child`]) at each level, level 1 in
+    /// the lowest 3 bits.
+    pub path: u64,
+    /// What was proven.
+    pub bounds: BoxBounds,
+}
+
+/// Where the proven leaves go (the certificate).
+pub trait Sink {
+    /// Records a leaf.
+    fn leaf(&mut self, leaf: Leaf);
+}
+
+/// A sink that counts the leaves and keeps nothing (for timing, or when only the table is
+/// wanted).
+pub struct Discard(pub usize);
+
+impl Sink for Discard {
+    fn leaf(&mut self, _leaf: Leaf) {
+        self.0 += 1;
+    }
+}
+
+/// How a column is searched.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Search {
+    /// The branch.
+    pub branch: Branch,
+    /// The bounds every point must meet.
+    pub bounds: Bounds,
+    /// The largest polar radius searched, m.
+    pub rho_max: f64,
+    /// The octree's depth in a block: leaves are down to 2^-max_level of a block.
+    pub max_level: u8,
+}
+
+/// The radial pieces a cell may hold (see [`Table`]).
+pub const PIECES: usize = 2;
+
+/// The bad radial ranges found in a column: a union of at most `CAP` intervals, merged as they
+/// come (when full, the two closest are joined with the gap between them: conservative).
+struct BadSet {
+    n: usize,
+    r: [[f64; 2]; BadSet::CAP],
+}
+
+impl BadSet {
+    const CAP: usize = 64;
+
+    fn add(&mut self, mut lo: f64, mut hi: f64) {
+        // Merge with every overlapping interval.
+        let mut i = 0;
+        while i < self.n {
+            let [a, b] = self.r[i];
+            if a <= hi && lo <= b {
+                lo = lo.min(a);
+                hi = hi.max(b);
+                self.n -= 1;
+                self.r[i] = self.r[self.n];
+            } else {
+                i += 1;
+            }
+        }
+        if self.n == Self::CAP {
+            // Join the closest pair (after sorting).
+            self.sort();
+            let mut best = (f64::INFINITY, 0);
+            for k in 0..self.n - 1 {
+                let gap = self.r[k + 1][0] - self.r[k][1];
+                if gap < best.0 {
+                    best = (gap, k);
+                }
+            }
+            let k = best.1;
+            self.r[k][1] = self.r[k + 1][1];
+            for m in k + 1..self.n - 1 {
+                self.r[m] = self.r[m + 1];
+            }
+            self.n -= 1;
+            return self.add(lo, hi);
+        }
+        self.r[self.n] = [lo, hi];
+        self.n += 1;
+    }
+
+    fn sort(&mut self) {
+        // Insertion sort by the lower end (n <= CAP).
+        for i in 1..self.n {
+            let mut j = i;
+            while j > 0 && self.r[j - 1][0] > self.r[j][0] {
+                self.r.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+    }
+}
+
+struct Column<'a, S: Sink> {
+    g: &'a Geometry,
+    s: &'a Search,
+    slab: u32,
+    sector: u32,
+    blocks: [u16; 3],
+    block: [u16; 3],
+    bad: BadSet,
+    sink: &'a mut S,
+}
+
+impl<S: Sink> Column<'_, S> {
+    /// Whether the sub-cell's centre and its eight corners all fail (then the whole sub-cell is
+    /// taken as bad without subdividing it: conservative).
+    fn all_probes_fail(&self, cell: &SubCell) -> bool {
+        for i in 0..9 {
+            let pick = |r: [f64; 2], bit: usize| {
+                if i == 8 {
+                    0.5 * r[0] + 0.5 * r[1]
+                } else if i & bit != 0 {
+                    r[1]
+                } else {
+                    r[0]
+                }
+            };
+            let (rho, d, z) = (pick(cell.rho, 1), pick(cell.d, 2), pick(cell.z, 4));
+            let u = ray(d);
+            let p = [rho * u[0], rho * u[1], z];
+            if crate::certify::point_passes(self.g, self.s.branch, &self.s.bounds, p) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Decides `cell` (at `level`, `path`), recording its leaves and its bad radial ranges.
+    fn visit(&mut self, cell: SubCell, level: u8, path: u64) {
+        let (lo, hi) = cell.bounding_box();
+        let verdict = certify_box(self.g, self.s.branch, &self.s.bounds, lo, hi);
+        match verdict {
+            Verdict::Certified(bounds) => self.sink.leaf(Leaf {
+                slab: self.slab,
+                sector: self.sector,
+                blocks: self.blocks,
+                block: self.block,
+                level,
+                path,
+                bounds,
+            }),
+            Verdict::Excluded => self.bad.add(cell.rho[0], cell.rho[1]),
+            Verdict::Fails | Verdict::Undecided => {
+                if level >= self.s.max_level
+                    || (verdict == Verdict::Fails && self.all_probes_fail(&cell))
+                {
+                    self.bad.add(cell.rho[0], cell.rho[1]);
+                    return;
+                }
+                for i in 0..8 {
+                    self.visit(cell.child(i), level + 1, path | ((i as u64) << (3 * level)));
+                }
+            }
+        }
+    }
+}
+
+/// The blocks of a column of radial extent `rho_max`: per direction (radius, the arc at half
+/// `rho_max`, height) its extent over the smallest, rounded, at least 1 (at most 4096 radially).
+pub fn blocks_of(layout: &Layout, sector: usize, slab: usize, rho_max: f64) -> [u16; 3] {
+    let d = layout.sector_range(sector);
+    let z = layout.slab_range(slab);
+    let (u, v) = (ray(d[0]), ray(d[1]));
+    let (dx, dy) = (u[0] - v[0], u[1] - v[1]);
+    let chord = 0.5 * rho_max * sqrt(dx * dx + dy * dy);
+    let ext = [rho_max, chord, z[1] - z[0]];
+    let small = ext.iter().fold(f64::INFINITY, |a, b| a.min(*b)).max(1e-300);
+    ext.map(|e| {
+        let n = e / small + 0.5;
+        if n >= 4096.0 {
+            4096
+        } else if n >= 1.0 {
+            n as u16
+        } else {
+            1
+        }
+    })
+}
+
+/// The radial pieces of a column: at most [`PIECES`] intervals [rin, rout], m, largest (by
+/// rout^2 - rin^2) first; unused ones are `[inf, -inf]`.
+pub type Pieces = [[f64; 2]; PIECES];
+
+/// Certifies column (`slab`, `sector`) out to `search.rho_max`: every block (see [`Leaf`]) is
+/// decided by an octree (a certified sub-cell is a leaf; an excluded one, one at the deepest
+/// level not decided, or one whose centre and corners all fail is bad); the radii not touched by
+/// a bad sub-cell are the certified radial set of the column, of which the [`PIECES`] largest
+/// intervals are returned. The leaves go to `sink`, all of them: the caller keeps those that
+/// meet the pieces it uses.
+pub fn column<S: Sink>(
+    g: &Geometry,
+    layout: &Layout,
+    search: &Search,
+    slab: usize,
+    sector: usize,
+    sink: &mut S,
+) -> Pieces {
+    let empty = [[f64::INFINITY, f64::NEG_INFINITY]; PIECES];
+    let top = search.rho_max;
+    if !(top > 0.0 && top.is_finite()) {
+        return empty;
+    }
+    let blocks = blocks_of(layout, sector, slab, top);
+    let mut c = Column {
+        g,
+        s: search,
+        slab: slab as u32,
+        sector: sector as u32,
+        blocks,
+        block: [0; 3],
+        bad: BadSet {
+            n: 0,
+            r: [[0.0; 2]; BadSet::CAP],
+        },
+        sink,
+    };
+    let cell = SubCell {
+        rho: [0.0, top],
+        d: layout.sector_range(sector),
+        z: layout.slab_range(slab),
+    };
+    for ir in 0..blocks[0] {
+        for id in 0..blocks[1] {
+            for iz in 0..blocks[2] {
+                c.block = [ir, id, iz];
+                c.visit(cell.block(blocks, c.block), 0, 0);
+            }
+        }
+    }
+    // The complement of the bad set in [0, top], its largest intervals.
+    c.bad.sort();
+    let mut out = empty;
+    let mut consider = |lo: f64, hi: f64| {
+        if hi <= lo {
+            return;
+        }
+        let size = |p: [f64; 2]| {
+            if p[1] > p[0] {
+                p[1] * p[1] - p[0] * p[0]
+            } else {
+                -1.0
+            }
+        };
+        let mut cand = [lo, hi];
+        for slot in out.iter_mut() {
+            if size(cand) > size(*slot) {
+                core::mem::swap(slot, &mut cand);
+            }
+        }
+    };
+    let mut r = 0.0;
+    for k in 0..c.bad.n {
+        let [a, b] = c.bad.r[k];
+        consider(r, a);
+        r = r.max(b);
+    }
+    consider(r, top);
+    out
+}
+
+/// A certified table, borrowed: per cell (k, j), slab-major (index (k * sectors + j) * PIECES + q),
+/// [`PIECES`] radial pieces [rin_q, rout_q], m; an unused piece has rin > rout (`[inf, -inf]`).
+/// The cell holds the points of its slab and sector whose polar radius is in one of its pieces.
+#[derive(Clone, Copy, Debug)]
+pub struct Table<'a> {
+    /// The layout of the cells.
+    pub layout: Layout,
+    /// Inner radii, m.
+    pub rin: &'a [f64],
+    /// Outer radii, m.
+    pub rout: &'a [f64],
+}
+
+/// The relative margin the queries keep inside each piece's radii.
+pub const QUERY_MARGIN: f64 = 1e-12;
+
+impl Table<'_> {
+    /// Whether the table's arrays fit its layout.
+    pub fn is_valid(&self) -> bool {
+        let n = self.layout.slabs * self.layout.sectors * PIECES;
+        self.layout.is_valid() && self.rin.len() == n && self.rout.len() == n
+    }
+
+    /// The pieces of cell (k, j), with the query margin applied: (rin^2, rout^2) each.
+    #[inline(always)]
+    fn pieces(&self, k: usize, j: usize) -> [[f64; 2]; PIECES] {
+        let i = (k * self.layout.sectors + j) * PIECES;
+        let mut out = [[f64::INFINITY, f64::NEG_INFINITY]; PIECES];
+        for (q, o) in out.iter_mut().enumerate() {
+            if let (Some(a), Some(b)) = (self.rin.get(i + q), self.rout.get(i + q)) {
+                if a <= b {
+                    *o = [a * a * (1.0 + QUERY_MARGIN), b * b * (1.0 - QUERY_MARGIN)];
+                }
+            }
+        }
+        out
+    }
+
+    /// The piece of cell (k, j) holding squared radius `r2`, if any.
+    #[inline(always)]
+    fn piece_of(&self, k: usize, j: usize, r2: f64) -> Option<[f64; 2]> {
+        self.pieces(k, j)
+            .into_iter()
+            .find(|p| r2 >= p[0] && r2 <= p[1])
+    }
+
+    /// Whether `p` (base frame, m) is inside the envelope. False for non-finite input.
+    #[inline(always)]
+    pub fn contains(&self, p: Vec3) -> bool {
+        let Some(k) = self.layout.slab(p[2]) else {
+            return false;
+        };
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return false;
+        }
+        let j = self.layout.sector(p[0], p[1]);
+        self.piece_of(k, j, p[0] * p[0] + p[1] * p[1]).is_some()
+    }
+
+    /// The largest radius r such that the disc of radius r about the axis at height `z` is in
+    /// the envelope (0 where the axis is not; `None` outside the slabs).
+    pub fn radius(&self, z: f64) -> Option<f64> {
+        let k = self.layout.slab(z)?;
+        Some(self.slab_radius(k))
+    }
+
+    /// [`Self::radius`] for slab `k`.
+    pub fn slab_radius(&self, k: usize) -> f64 {
+        let mut r2 = f64::INFINITY;
+        for j in 0..self.layout.sectors {
+            match self.piece_of(k, j, 0.0) {
+                Some(p) => r2 = r2.min(p[1]),
+                None => return 0.0,
+            }
+        }
+        sqrt(r2)
+    }
+
+    /// Whether every cell of slab `k` holds the axis.
+    fn axis_in(&self, k: usize) -> bool {
+        (0..self.layout.sectors).all(|j| self.piece_of(k, j, 0.0).is_some())
+    }
+
+    /// The last point of the straight move from `p0` to `p1` (base frame, m) up to which every
+    /// point is in the envelope: `p1` itself if the whole move is, `None` if `p0` is not in it
+    /// (or an end is not finite).
+    ///
+    /// The move is walked cell by cell: in each cell the squared polar radius along the move,
+    /// |q0 + s dq|^2 (q the horizontal part, s in [0, 1]), is a quadratic in s, intersected
+    /// exactly with the circles of the piece the move is in; the cell ends where the move crosses
+    /// a slab plane, one of the sector's edge rays, or the axis. The point returned is backed off
+    /// toward `p0` (by about 1e-10 of the move at most) until `contains` holds for it.
+    pub fn clip(&self, p0: Vec3, p1: Vec3) -> Option<Vec3> {
+        if !self.contains(p0) || !(p1.iter().all(|v| v.is_finite())) {
+            return None;
+        }
+        let dp = [p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]];
+        let at = |s: f64| [p0[0] + s * dp[0], p0[1] + s * dp[1], p0[2] + s * dp[2]];
+        let lay = &self.layout;
+        let (a2, b1, c0) = (
+            dp[0] * dp[0] + dp[1] * dp[1],
+            p0[0] * dp[0] + p0[1] * dp[1],
+            p0[0] * p0[0] + p0[1] * p0[1],
+        );
+        let length = sqrt(a2 + dp[2] * dp[2]);
+        if length == 0.0 {
+            return Some(p1);
+        }
+        // Events closer than this (in s) are one event.
+        let eps = 1e-12 * (1.0 + 1.0 / length);
+        let mut s = 0.0;
+        let mut k = lay.slab(p0[2])?;
+        // Within this distance of the axis a move is taken as passing through it.
+        let near = 1e-9 * (sqrt(c0) + sqrt(a2));
+        let near2 = near * near;
+        let mut j = if c0 <= near2 && a2 > 0.0 {
+            if !self.axis_in(k) {
+                return Some(p0);
+            }
+            lay.sector(dp[0], dp[1])
+        } else {
+            lay.sector(p0[0], p0[1])
+        };
+        let mut guard = 4 * (lay.slabs + lay.sectors) + 16;
+        loop {
+            guard -= 1;
+            if guard == 0 {
+                return Some(self.back_off(at, s, length));
+            }
+            // Where the move leaves the cell's slab, sector, or passes the axis.
+            let [za, zb] = lay.slab_range(k);
+            let s_z = if dp[2] > 0.0 {
+                (zb - p0[2]) / dp[2]
+            } else if dp[2] < 0.0 {
+                (za - p0[2]) / dp[2]
+            } else {
+                f64::INFINITY
+            };
+            let [da, db] = lay.sector_range(j);
+            let mut s_ray = f64::INFINITY;
+            let mut next_j = j;
+            for (d, step) in [(da, -1i64), (db, 1i64)] {
+                let u = ray(d);
+                // cross(u, q(s)) = 0, with q(s) on the ray's side (u . q > 0).
+                let c_0 = u[0] * p0[1] - u[1] * p0[0];
+                let c_1 = u[0] * dp[1] - u[1] * dp[0];
+                if c_1 != 0.0 {
+                    let t = -c_0 / c_1;
+                    let q = at(t);
+                    if t > s + eps && t < s_ray && u[0] * q[0] + u[1] * q[1] > 0.0 {
+                        s_ray = t;
+                        next_j = (j as i64 + step).rem_euclid(lay.sectors as i64) as usize;
+                    }
+                }
+            }
+            let mut axis = false;
+            if a2 > 0.0 {
+                let sc = -b1 / a2;
+                let q = at(sc);
+                if sc > s + eps && q[0] * q[0] + q[1] * q[1] <= near2 && sc <= s_ray + eps {
+                    s_ray = sc;
+                    next_j = lay.sector(dp[0], dp[1]);
+                    axis = true;
+                }
+            }
+            let s_end = s_z.min(s_ray).min(1.0);
+            // Inside the piece on [s, s_end]: rin^2 <= A s^2 + 2 B s + C <= rout^2.
+            let q = at(s);
+            let r2 = q[0] * q[0] + q[1] * q[1];
+            let Some([rin2, rout2]) = self.piece_of(k, j, r2).or_else(|| {
+                // At the axis itself the sector is the move's: any piece with rin = 0.
+                if r2 <= near2 {
+                    self.piece_of(k, j, 0.0)
+                } else {
+                    None
+                }
+            }) else {
+                return Some(self.back_off(at, s, length));
+            };
+            let mut exit = f64::INFINITY;
+            if a2 > 0.0 {
+                // Outer circle: the later root of A s^2 + 2 B s + C = rout^2.
+                let disc = b1 * b1 - a2 * (c0 - rout2);
+                if disc >= 0.0 {
+                    let root = (-b1 + sqrt(disc)) / a2;
+                    if root < s_end {
+                        exit = root.max(s);
+                    }
+                } else {
+                    exit = s;
+                }
+                if rin2 > 0.0 {
+                    // Inner circle: the earlier root, if the move is still before it.
+                    let disc = b1 * b1 - a2 * (c0 - rin2);
+                    if disc > 0.0 {
+                        let root = (-b1 - sqrt(disc)) / a2;
+                        if root >= s - eps && root < s_end {
+                            exit = exit.min(root.max(s));
+                        }
+                    }
+                }
+            }
+            if exit < f64::INFINITY {
+                return Some(self.back_off(at, exit, length));
+            }
+            if s_end >= 1.0 {
+                return Some(p1);
+            }
+            // Into the next cell, if the boundary point is in it.
+            let mut nk = k;
+            let mut nj = j;
+            if s_z <= s_end + eps {
+                let step = if dp[2] > 0.0 { 1 } else { -1 };
+                let kk = k as i64 + step;
+                if kk < 0 || kk >= lay.slabs as i64 {
+                    return Some(self.back_off(at, s_end, length));
+                }
+                nk = kk as usize;
+            }
+            if s_ray <= s_end + eps {
+                nj = next_j;
+                if axis && !self.axis_in(nk) {
+                    return Some(self.back_off(at, s_end, length));
+                }
+            }
+            let q = at(s_end);
+            let r2 = q[0] * q[0] + q[1] * q[1];
+            if self.piece_of(nk, nj, r2).is_none() && !(axis && r2 <= near2) {
+                return Some(self.back_off(at, s_end, length));
+            }
+            s = s_end;
+            k = nk;
+            j = nj;
+        }
+    }
+
+    /// The point at `s` along the move, moved back toward the start until `contains` holds.
+    fn back_off(&self, at: impl Fn(f64) -> Vec3, s: f64, length: f64) -> Vec3 {
+        let step = 1e-12 * (1.0 + 1.0 / length);
+        let mut t = s;
+        for i in 0..40 {
+            let q = at(t);
+            if self.contains(q) {
+                return q;
+            }
+            t = (s - step * (1u64 << i) as f64).max(0.0);
+        }
+        at(0.0)
+    }
+}
