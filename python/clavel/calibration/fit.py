@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal, Optional, Sequence, Union, cast, overload
+from typing import Any, Literal, Optional, Sequence, Union, cast, overload
 
 import numpy as np
 
@@ -23,10 +23,8 @@ from .data import Data, Distances, Positions, Probes
 from .identifiability import (DEFAULT_RCOND, DEFAULT_RESOLUTION, Identifiability, IdentifiabilityError, analyse,
                               greedy_d_optimal, name_combination)
 from .parameters import ELEMENTARY, ParameterSet, RobotModel, parameter_set, scales
+from .klipper import KlipperSettings, klipper_settings
 from .residuals import Evaluation, PositionsModel, ResidualModel, residual_model, robot_or_none
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .klipper import KlipperSettings
 
 LOSSES = ("linear", "soft_l1", "huber", "cauchy")
 DEFICIENT = ("refuse", "fix")
@@ -138,11 +136,9 @@ class Calibration:
         return dumps_calibrated(self.robot, units=units, name=name, comment=self.summary_lines()[:3])
 
     def klipper(self, *, shoulder_height_mm: Optional[float] = None,
-                position_endstop_mm: Optional[Sequence[float]] = None) -> "KlipperSettings":
+                position_endstop_mm: Optional[Sequence[float]] = None) -> KlipperSettings:
         """The Klipper settings of the calibrated robot and what Klipper cannot express
         (:func:`clavel.calibration.klipper.klipper_settings`)."""
-        from .klipper import klipper_settings
-
         return klipper_settings(self, shoulder_height_mm=shoulder_height_mm, position_endstop_mm=position_endstop_mm)
 
     def suggest(self, k: int = 5, candidates: Optional[np.ndarray] = None) -> "Suggestion":

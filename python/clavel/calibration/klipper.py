@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Optional, Sequence
+from typing import Any, Optional, Protocol, Sequence
 
 import numpy as np
 
@@ -30,8 +30,21 @@ from ..errors import InputError
 from ..legs import Leg
 from ..robot import Delta
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .fit import Calibration
+
+class Fitted(Protocol):
+    """What :func:`klipper_settings` reads of a :class:`~clavel.calibration.Calibration` (by what it
+    has: clavel.calibration.fit builds on this module, for ``Calibration.klipper``)."""
+
+    @property
+    def robot(self) -> Delta: ...
+
+    @property
+    def start(self) -> Delta: ...
+
+    @property
+    def kind(self) -> str: ...
+
+    def parameter(self, name: str) -> Any: ...
 
 _STEPPERS = ("stepper_a", "stepper_b", "stepper_c")
 
@@ -103,7 +116,7 @@ def _deg(x: float) -> float:
     return math.degrees(x)
 
 
-def klipper_settings(result: "Calibration | Delta", shoulder_height_mm: Optional[float] = None,
+def klipper_settings(result: "Fitted | Delta", shoulder_height_mm: Optional[float] = None,
                      position_endstop_mm: Optional[Sequence[float]] = None) -> KlipperSettings:
     """The Klipper settings of a :class:`~clavel.calibration.Calibration` (or of a robot).
 
@@ -114,11 +127,9 @@ def klipper_settings(result: "Calibration | Delta", shoulder_height_mm: Optional
     corrected by the fitted zero offset, and put back through the new model); without, the
     zero offsets are given as endstop-angle corrections.
     """
-    from .fit import Calibration
-
-    calibration = result if isinstance(result, Calibration) else None
-    robot = result.robot if isinstance(result, Calibration) else result
-    start = result.start if isinstance(result, Calibration) else robot.nominal
+    calibration = None if isinstance(result, Delta) else result
+    robot = result if isinstance(result, Delta) else result.robot
+    start = robot.nominal if isinstance(result, Delta) else result.start
     legs = klipper_legs(robot)
     start_legs = klipper_legs(start)
     radius = float(np.mean([kl.radius for kl in legs]))
