@@ -19,7 +19,7 @@ import pytest
 
 import clavel
 from clavel import cli
-from clavel import conventions as cv
+from clavel import firmware as fw
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 KLIPPER_CFG = (EXAMPLES / "klipper-printer.cfg").read_text(encoding="utf-8")
@@ -199,7 +199,7 @@ def test_a_klipper_config_is_a_robot_file(here, capsys):
     code, out, err = run(["ik", "--robot", "printer.cfg", "--units", "m", "--format", "csv", "0", "0", "-0.3"],
                          capsys)
     assert (code, err) == (0, "")
-    robot, _ = cv.from_klipper(KLIPPER_CFG)
+    robot, _ = fw.klipper.from_klipper(KLIPPER_CFG)
     np.testing.assert_array_equal([float(x) for x in csv_rows(out)[1][3:6]], np.degrees(robot.ik([0, 0, -0.3])))
     # By content, not by extension.
     (here / "printer.txt").write_text(KLIPPER_CFG, encoding="utf-8")

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 
 import clavel
 from clavel import conventions as cv
+from clavel import firmware as fw
 from clavel import robotfile as rf
 from clavel.conventions import DroppedParameterWarning
 from clavel.legs import Leg
@@ -207,22 +208,22 @@ shoulder_height: 412.900
 
 
 def test_klipper_worked_example():
-    robot, height = cv.from_klipper(KLIPPER_EXAMPLE, platform_radius=0.030)
+    robot, height = fw.klipper.from_klipper(KLIPPER_EXAMPLE, platform_radius=0.030)
     assert height == 412.9
     assert (robot.upper_arm, robot.forearm, robot.platform_radius) == (0.17, 0.32, 0.03)
     assert robot.base_radius == pytest.approx(0.0639, abs=1e-15)
     assert robot.leg_angles == clavel.DEFAULT_LEG_ANGLES
     xyz = np.array([20.0, -30.0, 60.0])
-    p = cv.klipper_position_mm_to_p(xyz, height)
+    p = fw.klipper.klipper_position_mm_to_p(xyz, height)
     np.testing.assert_allclose(p, [0.0023205, -0.0359808, -0.3529], atol=1e-7)
     theirs = klipper_ik(33.9, 412.9, 170.0, 320.0, (30, 150, 270), xyz)[0]
     np.testing.assert_allclose(theirs, [-0.547858, -0.659081, -0.454219], atol=1e-6)
     np.testing.assert_allclose(np.degrees(theirs), [-31.3899, -37.7626, -26.0249], atol=1e-4)
-    np.testing.assert_allclose(cv.klipper_angles_to_theta1(theirs), robot.ik(p), rtol=0, atol=TOL)
+    np.testing.assert_allclose(fw.klipper.klipper_angles_to_theta1(theirs), robot.ik(p), rtol=0, atol=TOL)
 
 
 def test_klipper_default_platform_radius_is_the_shoulder_radius():
-    robot, _ = cv.from_klipper(KLIPPER_EXAMPLE)
+    robot, _ = fw.klipper.from_klipper(KLIPPER_EXAMPLE)
     assert robot.platform_radius == 0.0339
     assert robot.base_radius == 2 * 0.0339
 
@@ -259,17 +260,17 @@ def test_tutorial_ik_agrees_with_clavel_on_random_poses(robot_default_and_deskto
 def test_klipper_ik_agrees_with_clavel_on_random_poses(robot_default_and_desktop, sample_poses, angles_deg):
     base = robot_default_and_desktop
     height = 1234.5
-    cfg = cv.KlipperConfig(shoulder_radius_mm=1000 * (base.base_radius - base.platform_radius),
+    cfg = fw.klipper.KlipperConfig(shoulder_radius_mm=1000 * (base.base_radius - base.platform_radius),
                            shoulder_height_mm=height, upper_arm_length_mm=1000 * base.upper_arm,
                            lower_arm_length_mm=1000 * base.forearm, angles_deg=angles_deg)
-    robot, h = cv.from_klipper(cfg, platform_radius=base.platform_radius)
+    robot, h = fw.klipper.from_klipper(cfg, platform_radius=base.platform_radius)
     assert h == height
     np.testing.assert_allclose(np.degrees(robot.leg_angles), np.array(angles_deg) - 30.0, rtol=0, atol=1e-12)
     p = _poses(robot, sample_poses)
-    xyz = cv.p_to_klipper_position_mm(p, height)
+    xyz = fw.klipper.p_to_klipper_position_mm(p, height)
     theirs = klipper_ik(cfg.shoulder_radius_mm, height, cfg.upper_arm_length_mm, cfg.lower_arm_length_mm,
                         angles_deg, xyz)
-    np.testing.assert_allclose(cv.klipper_angles_to_theta1(theirs), robot.ik(p), rtol=0, atol=TOL)
+    np.testing.assert_allclose(fw.klipper.klipper_angles_to_theta1(theirs), robot.ik(p), rtol=0, atol=TOL)
 
 
 @pytest.fixture(params=["default", "desktop"])
@@ -289,7 +290,7 @@ def test_exporters_round_trip(robot_default_and_desktop):
     _same_robot(cv.from_paper(**cv.to_paper(robot)), robot, rel=0)
     _same_robot(cv.from_williams(**cv.to_williams(robot)), robot)
     _same_robot(cv.from_tutorial(**cv.to_tutorial(robot)), robot)
-    back, height = cv.from_klipper(cv.to_klipper(robot, 812.5), platform_radius=robot.platform_radius)
+    back, height = fw.klipper.from_klipper(fw.klipper.to_klipper(robot, 812.5), platform_radius=robot.platform_radius)
     assert height == 812.5
     _same_robot(back, robot)
 
@@ -300,8 +301,8 @@ def test_importers_round_trip():
     t = dict(f=457.3, e=115.0, rf=112.0, re=232.0)
     assert cv.to_tutorial(cv.from_tutorial(**t)) == pytest.approx(t, rel=1e-15)
     assert cv.to_tutorial(cv.from_tutorial(**t))["rf"] == 112.0  # millimetres written exactly
-    cfg = cv.read_klipper(KLIPPER_EXAMPLE)
-    again = cv.read_klipper(cv.to_klipper(cv.from_klipper(cfg).robot, cfg.shoulder_height_mm))
+    cfg = fw.klipper.read_klipper(KLIPPER_EXAMPLE)
+    again = fw.klipper.read_klipper(fw.klipper.to_klipper(fw.klipper.from_klipper(cfg).robot, cfg.shoulder_height_mm))
     assert again == cfg
 
 
@@ -350,9 +351,9 @@ def test_tutorial_round_trip_is_exact(robot):
 @given(_robots(default_legs=False, base_larger=True), st.floats(min_value=1e-3, max_value=1e6))
 def test_klipper_round_trip_is_exact(robot, height):
     assume(robot.base_radius > robot.platform_radius)
-    text = cv.to_klipper(robot, height)
-    for source in (text, cv.read_klipper(text)):
-        back, h = cv.from_klipper(source, platform_radius=robot.platform_radius)
+    text = fw.klipper.to_klipper(robot, height)
+    for source in (text, fw.klipper.read_klipper(text)):
+        back, h = fw.klipper.from_klipper(source, platform_radius=robot.platform_radius)
         assert _bits(back) == _bits(robot)
         assert h == height
 
@@ -365,7 +366,7 @@ def test_round_trips_that_were_one_ulp_off():
 
 
 def test_to_klipper_text():
-    text = cv.to_klipper(clavel.preset("default"), 1200)
+    text = fw.klipper.to_klipper(clavel.preset("default"), 1200)
     body = [line for line in text.splitlines() if line and not line.startswith("#")]
     assert body == ["[printer]", "kinematics: rotary_delta", "shoulder_radius: 150.0", "shoulder_height: 1200.0",
                     "[stepper_a]", "upper_arm_length: 300.0", "lower_arm_length: 800.0"]
@@ -375,10 +376,10 @@ def test_to_klipper_writes_the_angles_of_non_default_legs():
     robot = clavel.Delta(base_radius=0.2, platform_radius=0.05, upper_arm=0.3, forearm=0.8,
                          leg_angles=(clavel.robotfile.deg_to_rad(1.5), clavel.robotfile.deg_to_rad(118),
                                      clavel.robotfile.deg_to_rad(242.25)))
-    text = cv.to_klipper(robot, 500)
+    text = fw.klipper.to_klipper(robot, 500)
     assert "[stepper_a]\nangle: 31.5\n" in text
     assert "[stepper_b]\nangle: 148.0\n" in text and "[stepper_c]\nangle: 272.25\n" in text
-    back, _ = cv.from_klipper(text, platform_radius=0.05)
+    back, _ = fw.klipper.from_klipper(text, platform_radius=0.05)
     np.testing.assert_allclose(back.leg_angles, robot.leg_angles, rtol=0, atol=1e-15)
 
 
@@ -390,12 +391,13 @@ def test_angle_and_position_conversions_round_trip():
     h = 412.9
     for there, back in ((cv.theta1_to_williams_angles, cv.williams_angles_to_theta1),
                         (cv.theta1_to_tutorial_angles_deg, cv.tutorial_angles_deg_to_theta1),
-                        (cv.theta1_to_klipper_angles, cv.klipper_angles_to_theta1),
+                        (fw.klipper.theta1_to_klipper_angles, fw.klipper.klipper_angles_to_theta1),
                         (cv.clavel_legs_to_paper, cv.paper_legs_to_clavel)):
         np.testing.assert_allclose(back(there(theta1)), theta1, rtol=0, atol=1e-14)
     for there, back in ((cv.p_to_williams_position, cv.williams_position_to_p),
                         (cv.p_to_tutorial_position_mm, cv.tutorial_position_mm_to_p),
-                        (lambda q: cv.p_to_klipper_position_mm(q, h), lambda q: cv.klipper_position_mm_to_p(q, h)),
+                        (lambda q: fw.klipper.p_to_klipper_position_mm(q, h),
+                         lambda q: fw.klipper.klipper_position_mm_to_p(q, h)),
                         (cv.p_to_paper_position, cv.paper_position_to_p)):
         np.testing.assert_allclose(back(there(p)), p, rtol=0, atol=1e-15)
     # And from the other side: Williams' and Klipper's angles in (-pi, pi), the tutorial's in (-90, 270).
@@ -411,9 +413,10 @@ def test_conversions_are_the_documented_formulas():
     np.testing.assert_array_equal(cv.p_to_williams_position([1.0, 2.0, 3.0]), [2.0, -1.0, 3.0])
     np.testing.assert_array_equal(cv.tutorial_position_mm_to_p([1000.0, 2000.0, -3000.0]), [-2.0, 1.0, -3.0])
     np.testing.assert_array_equal(cv.p_to_tutorial_position_mm([1.0, 2.0, -3.0]), [2000.0, -1000.0, -3000.0])
-    np.testing.assert_allclose(cv.klipper_position_mm_to_p([0.0, 0.0, 100.0], 400.0), [0.0, 0.0, -0.3])
+    np.testing.assert_allclose(fw.klipper.klipper_position_mm_to_p([0.0, 0.0, 100.0], 400.0), [0.0, 0.0, -0.3])
     # Klipper's stepper_a arm at 30 deg is clavel's leg 0 along +x.
-    np.testing.assert_allclose(cv.klipper_position_mm_to_p([SQRT3 / 2, 0.5, 0.0], 0.0), [1e-3, 0.0, 0.0], atol=1e-18)
+    np.testing.assert_allclose(fw.klipper.klipper_position_mm_to_p([SQRT3 / 2, 0.5, 0.0], 0.0), [1e-3, 0.0, 0.0],
+                               atol=1e-18)
     np.testing.assert_array_equal(cv.williams_angles_to_theta1([0.5, -0.25, math.pi]), [-0.5, 0.25, math.pi])
     np.testing.assert_allclose(cv.theta1_to_tutorial_angles_deg([math.pi / 2, -math.pi / 2, -math.pi / 4]),
                                [270.0, 90.0, 45.0])
@@ -439,14 +442,14 @@ def test_to_klipper_needs_a_base_larger_than_the_platform():
     robot = clavel.Delta(base_radius=0.08, platform_radius=0.14, upper_arm=0.3, forearm=0.7)
     with pytest.raises(clavel.InputError, match=r"Klipper needs shoulder_radius = base_radius - platform_radius > 0; "
                                                 r"this robot has R = 0.08 m, r = 0.14 m"):
-        cv.to_klipper(robot, 400)
+        fw.klipper.to_klipper(robot, 400)
     with pytest.raises(clavel.InputError, match=r"shoulder_height_mm must be a finite number > 0 \(mm\), got -1"):
-        cv.to_klipper(clavel.preset("default"), -1)
+        fw.klipper.to_klipper(clavel.preset("default"), -1)
 
 
 def _cfg_error(text: str) -> str:
     with pytest.raises(clavel.InputError) as info:
-        cv.read_klipper(text)
+        fw.klipper.read_klipper(text)
     return str(info.value)
 
 
@@ -470,14 +473,14 @@ def test_klipper_errors_name_the_line_the_section_and_the_option():
     assert _cfg_error("[include base.cfg]\n[printer]\nkinematics: rotary_delta\n") == (
         f"{src}:2: [printer] shoulder_radius is missing (this file includes base.cfg: merge them first)")
     assert _cfg_error("[printer\nkinematics: rotary_delta\n").startswith(f"{src}:1: not a Klipper config: ")
-    with pytest.raises(cv.FirmwareConfigError) as info:
-        cv.read_klipper(KLIPPER_EXAMPLE.replace("33.900", "-2"), name="printer.cfg")
+    with pytest.raises(fw.FirmwareConfigError) as info:
+        fw.klipper.read_klipper(KLIPPER_EXAMPLE.replace("33.900", "-2"), name="printer.cfg")
     assert (info.value.path, info.value.line, info.value.field) == ("printer.cfg", 16, "printer.shoulder_radius")
 
 
 def test_klipper_per_arm_lengths_that_agree_are_accepted():
     text = KLIPPER_EXAMPLE.replace("step_pin: PF6", "upper_arm_length: 170\nlower_arm_length: 320.0")
-    assert cv.read_klipper(text).upper_arm_length_mm == 170.0
+    assert fw.klipper.read_klipper(text).upper_arm_length_mm == 170.0
 
 
 def test_klipper_save_config_block_overrides(tmp_path):
@@ -493,7 +496,7 @@ def test_klipper_save_config_block_overrides(tmp_path):
 """
     path = tmp_path / "printer.cfg"
     path.write_text(text, encoding="utf-8")
-    cfg = cv.read_klipper(path)
+    cfg = fw.klipper.read_klipper(path)
     assert cfg.shoulder_height_mm == 410.5
     assert cfg.angles_deg == (30.0, 151.0, 270.0)
     assert cfg.shoulder_radius_mm == 33.9
@@ -501,7 +504,7 @@ def test_klipper_save_config_block_overrides(tmp_path):
     other = tmp_path / "other.cfg"
     other.write_text(text.replace("rotary_delta", "corexy"), encoding="utf-8")
     with pytest.raises(clavel.InputError) as info:
-        cv.read_klipper(other)
+        fw.klipper.read_klipper(other)
     assert str(info.value).startswith(f"{other}:14: [printer] kinematics is 'corexy'")
 
 
@@ -562,11 +565,11 @@ def test_ideal_robots_export_without_warnings(robot_default_and_desktop):
     robot = robot_default_and_desktop
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        cv.to_paper(robot), cv.to_williams(robot), cv.to_tutorial(robot), cv.to_klipper(robot, 500)
+        cv.to_paper(robot), cv.to_williams(robot), cv.to_tutorial(robot), fw.klipper.to_klipper(robot, 500)
         # The paper's robot written as general legs, every leg nominal: nothing to drop either.
         general = clavel.Delta.from_legs(robot.legs, nominal=robot)
         cv.to_paper(general), cv.to_williams(general), cv.to_tutorial(general)
-        assert cv.to_klipper(general, 500) == cv.to_klipper(robot, 500)
+        assert fw.klipper.to_klipper(general, 500) == fw.klipper.to_klipper(robot, 500)
 
 
 @pytest.mark.parametrize("export, target, who, unit", FIXED, ids=[f[1] for f in FIXED])
@@ -597,7 +600,7 @@ def test_fixed_leg_exporters_name_every_difference_and_every_limit(export, targe
 
 def test_klipper_writes_per_stepper_lengths_and_angles_and_drops_the_rest():
     robot = rf.loads_robot(EVERYTHING)
-    text, warned = _exported(cv.to_klipper, robot, 400)
+    text, warned = _exported(fw.klipper.to_klipper, robot, 400)
     kept = {(2, "upper_arm"), (3, "forearm"), (3, "leg_angle")}
     assert [(w.leg, w.field) for w in warned] == [d for d in EVERY_DIFFERENCE if d not in kept] + EVERY_LIMIT
     text_of = {(w.leg, w.field): str(w) for w in warned}
@@ -609,7 +612,7 @@ def test_klipper_writes_per_stepper_lengths_and_angles_and_drops_the_rest():
     assert "[stepper_c]\nangle: 271.0\nlower_arm_length: 801.5\n" in text  # 241 deg written as it was read
     assert "shoulder_radius: 150.0" in text
     # What Klipper holds: per leg, the paper's leg of the nominal R, r, its lengths and its angle.
-    back, height = cv.from_klipper(text, platform_radius=0.05)
+    back, height = fw.klipper.from_klipper(text, platform_radius=0.05)
     assert height == 400 and not back.is_ideal
     deg = rf.deg_to_rad
     expected = [Leg.ideal(0.2, 0.05, 0.3, 0.8, 0.0), Leg.ideal(0.2, 0.05, 0.299, 0.8, deg(120)),
@@ -619,9 +622,9 @@ def test_klipper_writes_per_stepper_lengths_and_angles_and_drops_the_rest():
 
 def test_klipper_round_trips_a_robot_it_can_express_bit_for_bit():
     robot = rf.loads_robot(HEAD + "[legs.2]\nupper_arm = 301.25\nleg_angle = 118.5\n[legs.3]\nforearm = 799\n")
-    text, warned = _exported(cv.to_klipper, robot, 612.5)
+    text, warned = _exported(fw.klipper.to_klipper, robot, 612.5)
     assert warned == []
-    back, _ = cv.from_klipper(text, platform_radius=robot.platform_radius)
+    back, _ = fw.klipper.from_klipper(text, platform_radius=robot.platform_radius)
     assert [_leg_bits(leg) for leg in back.legs] == [_leg_bits(leg) for leg in robot.legs]
     assert back.nominal.upper_arm == 0.3 and back.nominal.forearm == 0.8  # stepper_a's
 
@@ -636,29 +639,29 @@ KLIPPER_ARMS = KLIPPER_EXAMPLE.replace("step_pin: PF6", "upper_arm_length: 175.5
 
 
 def test_klipper_per_arm_lengths_give_a_robot_as_built():
-    cfg = cv.read_klipper(KLIPPER_ARMS)
+    cfg = fw.klipper.read_klipper(KLIPPER_ARMS)
     assert cfg.upper_arm_lengths_mm == (170.0, 175.5, 170.0) and cfg.lower_arm_lengths_mm == (320.0, 320.0, 318.25)
     assert cfg.upper_arm_length_mm == 170.0 and cfg.angles_deg == (30.0, 150.0, 271.5)
-    robot, height = cv.from_klipper(cfg, platform_radius=0.03)
+    robot, height = fw.klipper.from_klipper(cfg, platform_radius=0.03)
     assert not robot.is_ideal and height == 412.9
     assert [leg.upper_arm for leg in robot.legs] == [0.17, 0.1755, 0.17]
     assert [leg.forearm for leg in robot.legs] == [0.32, 0.32, 0.31825]
     assert (robot.nominal.upper_arm, robot.nominal.forearm) == (0.17, 0.32)  # stepper_a's
     assert robot.legs[2] == Leg.ideal(robot.base_radius, 0.03, 0.17, 0.31825, rf.deg_to_rad("241.5"))
     # And back: the same settings, without a warning.
-    text, warned = _exported(cv.to_klipper, robot, cfg.shoulder_height_mm)
-    assert warned == [] and cv.read_klipper(text) == cfg
+    text, warned = _exported(fw.klipper.to_klipper, robot, cfg.shoulder_height_mm)
+    assert warned == [] and fw.klipper.read_klipper(text) == cfg
 
 
 def test_klipper_per_arm_ik_agrees_with_clavel(sample_poses):
-    cfg = cv.read_klipper(KLIPPER_ARMS)
-    robot, height = cv.from_klipper(cfg, platform_radius=0.03)
+    cfg = fw.klipper.read_klipper(KLIPPER_ARMS)
+    robot, height = fw.klipper.from_klipper(cfg, platform_radius=0.03)
     s = sample_poses(robot, 2000, theta_range=(-1.3, 1.0), min_leg_measure=1e-2, min_det=1e-2)
     p = s.p[s.p[:, 2] < -0.01][:300]
     assert len(p) >= 100
-    xyz = cv.p_to_klipper_position_mm(p, height)
+    xyz = fw.klipper.p_to_klipper_position_mm(p, height)
     theirs = klipper_ik(33.9, height, cfg.upper_arm_lengths_mm, cfg.lower_arm_lengths_mm, cfg.angles_deg, xyz)
-    np.testing.assert_allclose(cv.klipper_angles_to_theta1(theirs), robot.ik(p), rtol=0, atol=TOL)
+    np.testing.assert_allclose(fw.klipper.klipper_angles_to_theta1(theirs), robot.ik(p), rtol=0, atol=TOL)
     # The nominal robot (stepper_a's arms everywhere) does not: the per-arm values reached the robot.
     assert np.abs(robot.nominal.ik(p) - robot.ik(p)).max() > 1e-3
 
@@ -666,7 +669,7 @@ def test_klipper_per_arm_ik_agrees_with_clavel(sample_poses):
 def test_klipper_config_per_stepper_lengths_are_checked():
     with pytest.raises(clavel.InputError, match=r"upper_arm_lengths_mm must be three lengths \(stepper_a, b, c\), "
                                                 r"the first 170 \(stepper_a's\); got \(171, 170, 170\)"):
-        cv.KlipperConfig(33.9, 412.9, 170, 320, upper_arm_lengths_mm=(171, 170, 170))
+        fw.klipper.KlipperConfig(33.9, 412.9, 170, 320, upper_arm_lengths_mm=(171, 170, 170))
 
 
 @st.composite
@@ -689,7 +692,7 @@ def _klipper_robots(draw) -> clavel.Delta:
 
 @given(_klipper_robots(), st.floats(min_value=1.0, max_value=1e4))
 def test_klipper_round_trip_of_robots_as_built_is_exact(robot, height):
-    text, warned = _exported(cv.to_klipper, robot, height)
+    text, warned = _exported(fw.klipper.to_klipper, robot, height)
     assert warned == []
-    back, h = cv.from_klipper(text, platform_radius=robot.platform_radius)
+    back, h = fw.klipper.from_klipper(text, platform_radius=robot.platform_radius)
     assert [_leg_bits(leg) for leg in back.legs] == [_leg_bits(leg) for leg in robot.legs] and h == height

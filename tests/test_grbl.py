@@ -1,7 +1,8 @@
-"""FluidNC's parallel_delta and grblHAL's delta (clavel.export.grbl, ``--convention fluidnc`` and
-``grblhal``): each firmware's own kinematics, written here from its source (FluidNC's
-Kinematics/ParallelDelta.cpp, grblHAL's kinematics/delta.c) in double precision, against clavel's
-through the convention; its settings read and written exactly; its errors; the command line.
+"""FluidNC's parallel_delta and grblHAL's delta (clavel.firmware.fluidnc and clavel.firmware.grblhal,
+``--convention fluidnc`` and ``grblhal``): each firmware's own kinematics, written here from its
+source (FluidNC's Kinematics/ParallelDelta.cpp, grblHAL's kinematics/delta.c) in double precision,
+against clavel's through the convention; its settings read and written exactly; its errors; the
+command line.
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ from hypothesis import strategies as st
 import clavel
 from clavel import cli
 from clavel import conventions as cv
-from clavel.export import grbl
+from clavel import firmware as fw
+from clavel.firmware._shared import side_to_radius
 from clavel.robotfile import deg_to_rad, file_format, load_robot_file
 
 from test_cli_units import tutorial_forward
@@ -170,7 +172,7 @@ lengths = st.floats(min_value=1e-3, max_value=2.0, allow_nan=False, allow_infini
 @settings(max_examples=300, deadline=None)
 @given(lengths, lengths, lengths, lengths)
 def test_a_robot_written_and_read_again_is_the_same_bit_for_bit(R, r, a, b):
-    back = grbl.from_grblhal(grbl.to_grblhal(buildable(R, r, a, b)))
+    back = fw.grblhal.from_grblhal(fw.grblhal.to_grblhal(buildable(R, r, a, b)))
     assert (back.base_radius, back.platform_radius, back.upper_arm, back.forearm) == (R, r, a, b)
 
 
@@ -183,7 +185,7 @@ fluidnc_links = st.floats(min_value=0.02, max_value=0.5)
 @settings(max_examples=300, deadline=None)
 @given(fluidnc_radii, fluidnc_radii, fluidnc_cranks, fluidnc_links)
 def test_a_robot_written_for_fluidnc_and_read_again_is_the_same_bit_for_bit(R, r, a, b):
-    back = grbl.from_fluidnc(grbl.to_fluidnc(buildable(R, r, a, b)))
+    back = fw.fluidnc.from_fluidnc(fw.fluidnc.to_fluidnc(buildable(R, r, a, b)))
     assert (back.base_radius, back.platform_radius, back.upper_arm, back.forearm) == (R, r, a, b)
 
 
@@ -197,11 +199,11 @@ def test_a_files_decimals_come_back_as_written(f, e, rf, re_):
     buildable(float(f) / 3464.1, float(e) / 3464.1, float(rf) / 1000, float(re_) / 1000)
     text = (f"kinematics:\n  parallel_delta:\n    crank_mm: {rf}\n    base_triangle_mm: {f}\n"
             f"    linkage_mm: {re_}\n    end_effector_triangle_mm: {e}\n")
-    again = grbl.read_fluidnc(grbl.to_fluidnc(grbl.from_fluidnc(text)))
+    again = fw.fluidnc.read_fluidnc(fw.fluidnc.to_fluidnc(fw.fluidnc.from_fluidnc(text)))
     assert (again.base_triangle_mm, again.end_effector_triangle_mm, again.crank_mm, again.linkage_mm) \
         == (f, e, rf, re_)
     settings_text = f"$641={re_}\n$642={rf}\n$643={f}\n$644={e}\n"
-    back = grbl.read_grblhal(grbl.to_grblhal(grbl.from_grblhal(settings_text))).settings
+    back = fw.grblhal.read_grblhal(fw.grblhal.to_grblhal(fw.grblhal.from_grblhal(settings_text))).settings
     assert [back[k] for k in (641, 642, 643, 644)] == [re_, rf, f, e]
 
 
@@ -212,7 +214,7 @@ def test_the_examples_read_as_their_firmwares_and_keep_their_settings():
     assert file_format((EXAMPLES / "default.toml").read_text()) == "toml"
     fl = load_robot_file(EXAMPLES / "fluidnc-config.yaml")
     assert (fl.format, fl.units, fl.shoulder_height) == ("fluidnc", ("mm", "rad"), None)
-    cfg = grbl.read_fluidnc(FLUIDNC_YAML)
+    cfg = fw.fluidnc.read_fluidnc(FLUIDNC_YAML)
     assert (cfg.max_z_mm, cfg.soft_limits) == (Decimal("-110.0"), True)
     gh = load_robot_file(EXAMPLES / "grblhal-settings.txt")
     assert (gh.format, gh.units, gh.shoulder_height) == ("grblhal", ("mm", "deg"), 0.4)
@@ -225,22 +227,22 @@ def test_grblhal_without_a_maximum_angle_keeps_its_home_as_the_one_bound():
     # grblHAL's travel check is from $646 up (down positive) even when $648 = 0 lets it compute the
     # maximum: theta1 <= -$646 and no lower bound; without $646 in the list, no range.
     text = "$641=300\n$642=100\n$643=75\n$644=24\n$646=-20\n$648=0\n"
-    robot = grbl.from_grblhal(text)
+    robot = fw.grblhal.from_grblhal(text)
     assert robot.limits.actuator == ((-math.inf, deg_to_rad(20)),) * 3
-    written = dict(re.findall(r"^\$(\d+)=(\S+)", grbl.to_grblhal(robot), re.M))
+    written = dict(re.findall(r"^\$(\d+)=(\S+)", fw.grblhal.to_grblhal(robot), re.M))
     assert (written["646"], written["648"]) == ("-20.0", "0.0")
-    assert grbl.from_grblhal("$641=300\n$642=100\n$643=75\n$644=24\n").limits is None
+    assert fw.grblhal.from_grblhal("$641=300\n$642=100\n$643=75\n$644=24\n").limits is None
 
 
 def test_grblhal_writes_a_common_actuator_range_and_drops_what_it_cannot_take():
     robot = clavel.preset("desktop").with_limits(clavel.JointLimits(actuator=(-1.2, 0.4)))
-    text = grbl.to_grblhal(robot)
-    back = grbl.from_grblhal(text)
+    text = fw.grblhal.to_grblhal(robot)
+    back = fw.grblhal.from_grblhal(text)
     assert back.limits.actuator == ((-1.2, 0.4),) * 3
     per_leg = robot.with_limits(clavel.JointLimits(actuator=[(-1.2, 0.4), (-1.1, 0.4), (-1.2, 0.4)],
                                                    elbow_cone=0.6))
     with pytest.warns(cv.DroppedParameterWarning) as caught:
-        text = grbl.to_grblhal(per_leg)
+        text = fw.grblhal.to_grblhal(per_leg)
     assert "$646" not in text and "$648" not in text
     fields = sorted(w.message.field for w in caught)
     assert fields == ["limits.actuator_range"] * 3 + ["limits.elbow_cone"]
@@ -252,55 +254,55 @@ def test_fluidnc_drops_limits_and_leg_differences_with_a_warning_each():
     robot = desktop.as_built(forearm=[b, b + 1e-3, b])
     robot = robot.with_limits(clavel.JointLimits(actuator=(-1.2, 0.4)))
     with pytest.warns(cv.DroppedParameterWarning) as caught:
-        grbl.to_fluidnc(robot)
+        fw.fluidnc.to_fluidnc(robot)
     assert [(w.message.leg, w.message.field) for w in caught] == [(2, "forearm"), (None, "limits.actuator_range")]
     with pytest.raises(clavel.InputError, match="fixed angles"):
-        grbl.to_fluidnc(clavel.Delta(0.2, 0.05, 0.3, 0.8, leg_angles=(0.1, 2.2, 4.2)))
+        fw.fluidnc.to_fluidnc(clavel.Delta(0.2, 0.05, 0.3, 0.8, leg_angles=(0.1, 2.2, 4.2)))
 
 
 def test_settings_outside_the_firmwares_range_as_each_firmware_treats_them():
     # FluidNC constrains a value to its range (NutsBolts.h, constrain_with_message) and runs that robot:
     # clavel reads the same robot and says so; writing a robot FluidNC would change is an error.
-    with pytest.warns(grbl.FirmwareRangeWarning) as caught:
-        robot = grbl.from_fluidnc("kinematics:\n  parallel_delta:\n    crank_mm: 40\n    base_triangle_mm: 600\n")
+    with pytest.warns(fw.FirmwareRangeWarning) as caught:
+        robot = fw.fluidnc.from_fluidnc("kinematics:\n  parallel_delta:\n    crank_mm: 40\n    base_triangle_mm: 600\n")
     assert [w.message.field for w in caught] == ["crank_mm", "base_triangle_mm"]
     assert "FluidNC constrains it to 50.0 mm, and so does clavel" in str(caught[0].message)
-    assert robot.upper_arm == 0.05 and robot.base_radius == grbl.side_to_radius(Decimal(500))
+    assert robot.upper_arm == 0.05 and robot.base_radius == side_to_radius(Decimal(500))
     with pytest.raises(clavel.InputError, match="takes base_triangle_mm from 20 to 500 mm; 692.82 mm is outside"):
-        grbl.to_fluidnc(clavel.preset("default"))
+        fw.fluidnc.to_fluidnc(clavel.preset("default"))
     # grblHAL refuses to store an angle outside its range: such a list is not one grblHAL holds.
-    with pytest.raises(cv.FirmwareConfigError, match=r"text:5: \$648 \(max angle\): grblHAL takes \$648 from -90 "
+    with pytest.raises(fw.FirmwareConfigError, match=r"text:5: \$648 \(max angle\): grblHAL takes \$648 from -90 "
                                                      r"to 135 deg; 150 deg is outside it and refuses to store it"):
-        grbl.read_grblhal("$641=300\n$642=100\n$643=75\n$644=24\n$648=150\n")
+        fw.grblhal.read_grblhal("$641=300\n$642=100\n$643=75\n$644=24\n$648=150\n")
     wide = clavel.preset("desktop").with_limits(clavel.JointLimits(actuator=(-2.6, 0.4)))  # -149 deg: beyond $648
-    with pytest.warns(grbl.FirmwareRangeWarning, match="the actuator range is not written"):
-        assert "$648" not in grbl.to_grblhal(wide)
+    with pytest.warns(fw.FirmwareRangeWarning, match="the actuator range is not written"):
+        assert "$648" not in fw.grblhal.to_grblhal(wide)
 
 
 def test_exporters_refuse_what_their_readers_would_refuse():
     robot = clavel.preset("desktop")
     for bad in (float("nan"), float("inf"), -5.0, 0.0):
         with pytest.raises(clavel.InputError, match="base_to_floor_mm must be a finite number > 0"):
-            grbl.to_grblhal(robot, bad)
+            fw.grblhal.to_grblhal(robot, bad)
     with pytest.raises(clavel.InputError, match="max_z_mm must be a finite number"):
-        grbl.to_fluidnc(robot, max_z_mm=float("nan"))
+        fw.fluidnc.to_fluidnc(robot, max_z_mm=float("nan"))
     with pytest.raises(clavel.InputError, match="max_z_mm from -10000 to 0 mm; 5 mm is outside"):
-        grbl.to_fluidnc(robot, max_z_mm=5.0)
+        fw.fluidnc.to_fluidnc(robot, max_z_mm=5.0)
     from types import SimpleNamespace
     empty = SimpleNamespace(radius=float("nan"), z_min=float("nan"), z_max=float("nan"), half_widths=[math.nan] * 2)
     for target in ("fluidnc", "grblhal", "klipper"):
         with pytest.raises(clavel.InputError, match="no inscribed"):
-            cv.workspace_settings(target, empty, 400.0, robot, empty)
+            fw.workspace_settings(target, empty, 400.0, robot, empty)
 
 
 def test_fluidnc_keys_match_without_case_and_grblhal_files_may_carry_a_bom(tmp_path):
-    robot = grbl.from_fluidnc("Kinematics:\n  Parallel_Delta:\n    Crank_MM: 75\n")
+    robot = fw.fluidnc.from_fluidnc("Kinematics:\n  Parallel_Delta:\n    Crank_MM: 75\n")
     assert robot.upper_arm == 0.075
     path = tmp_path / "settings.txt"
     path.write_text("\ufeff$641=300\n$642=100\n$643=75\n$644=24\n", encoding="utf-8")
-    assert grbl.from_grblhal(path).forearm == 0.3
-    with pytest.raises(cv.FirmwareConfigError, match="missing \\$642"):
-        grbl.read_grblhal("$641=300")  # one line of settings is text, not a path
+    assert fw.grblhal.from_grblhal(path).forearm == 0.3
+    with pytest.raises(fw.FirmwareConfigError, match="missing \\$642"):
+        fw.grblhal.read_grblhal("$641=300")  # one line of settings is text, not a path
 
 
 @pytest.mark.parametrize("text, message", [
@@ -316,8 +318,8 @@ def test_fluidnc_keys_match_without_case_and_grblhal_files_may_carry_a_bom(tmp_p
     ("name: x\n", "no kinematics: section"),
 ])
 def test_fluidnc_errors_name_the_line_and_the_key(text, message):
-    with pytest.raises(cv.FirmwareConfigError, match=message):
-        grbl.from_fluidnc(text)
+    with pytest.raises(fw.FirmwareConfigError, match=message):
+        fw.fluidnc.from_fluidnc(text)
 
 
 @pytest.mark.parametrize("text, message", [
@@ -328,8 +330,8 @@ def test_fluidnc_errors_name_the_line_and_the_key(text, message):
     ("$641=300\n$642=0\n$643=75\n$644=24\n", r"text:2: \$642 \(bicep length\): must be positive"),
 ])
 def test_grblhal_errors_name_the_line_and_the_setting(text, message):
-    with pytest.raises(cv.FirmwareConfigError, match=message):
-        grbl.read_grblhal(text)
+    with pytest.raises(fw.FirmwareConfigError, match=message):
+        fw.grblhal.read_grblhal(text)
 
 
 def test_a_bad_firmware_file_is_an_input_error_on_the_command_line(tmp_path, capsys):
@@ -365,7 +367,7 @@ def test_convert_between_grblhal_toml_and_fluidnc(tmp_path, capsys):
     code, out, err = run(["convert", "--robot", tmp_path / "r.toml", "--to", "fluidnc"], capsys)
     assert code == 0
     assert "clavel: warning: FluidNC's parallel_delta: every leg's limits.actuator_range" in err
-    assert grbl.read_fluidnc(out).base_triangle_mm == Decimal("75.0")
+    assert fw.fluidnc.read_fluidnc(out).base_triangle_mm == Decimal("75.0")
     code, out, err = run(["convert", "--preset", "default", "--to", "fluidnc"], capsys)
     assert (code, out) == (2, "")
     assert "clavel: error: FluidNC's parallel_delta takes base_triangle_mm from 20 to 500 mm" in err
@@ -398,14 +400,14 @@ def test_workspace_limits_as_fluidncs_settings(capsys):
     top = doc["cylinder"]["fluidnc_z_max_mm"]
     max_z = float(re.search(r"max_z_mm: (\S+)", doc["settings"]).group(1))
     assert max_z <= min(top, 0.0) and max_z > top - 1e-3
-    assert grbl.read_fluidnc(doc["settings"]).soft_limits
+    assert fw.fluidnc.read_fluidnc(doc["settings"]).soft_limits
 
 
 def test_format_detection_does_not_mistake_klipper_for_fluidnc():
     continued = "[printer]\nkinematics:\n  rotary_delta\nshoulder_radius: 33.9\n"
     assert file_format(continued) == "klipper"
     assert file_format("kinematics: {parallel_delta: {crank_mm: 70}}\n") == "fluidnc"
-    assert grbl.from_fluidnc("kinematics: {parallel_delta: {crank_mm: 70}}\n").upper_arm == 0.07
+    assert fw.fluidnc.from_fluidnc("kinematics: {parallel_delta: {crank_mm: 70}}\n").upper_arm == 0.07
     assert file_format("name: x\nkinematics:\n  # the kinematics\n  Cartesian:\n") == "fluidnc"
 
 
@@ -425,7 +427,7 @@ def test_workspace_settings_for_grblhal_are_cut_by_its_floor_and_turn_the_cuboid
 def test_convert_keeps_a_fluidnc_configs_own_limits(capsys):
     code, out, err = run(["convert", "--robot", EXAMPLES / "fluidnc-config.yaml", "--to", "fluidnc"], capsys)
     assert code == 0, err
-    cfg = grbl.read_fluidnc(out)
+    cfg = fw.fluidnc.read_fluidnc(out)
     assert (cfg.max_z_mm, cfg.soft_limits, cfg.base_triangle_mm) == (Decimal("-110.0"), True, Decimal("179.437"))
 
 

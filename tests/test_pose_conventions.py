@@ -14,6 +14,7 @@ import pytest
 
 import clavel
 from clavel import conventions as cv
+from clavel import firmware as fw
 
 from test_cli_units import klipper_arm_angle, klipper_forward, tutorial_forward, tutorial_inverse
 from test_conventions import paper_ik, williams_ik
@@ -71,7 +72,7 @@ def test_klippers_own_kinematics_for_any_stepper_angles():
         text = ("[stepper_a]\nupper_arm_length: 170\nlower_arm_length: 320\n" +
                 "".join(f"[stepper_{s}]\nangle: {a}\n" for s, a in zip("abc", angles)) +
                 "[printer]\nkinematics: rotary_delta\nshoulder_radius: 33.9\nshoulder_height: 412.9\n")
-        robot, h = cv.from_klipper(text)
+        robot, h = fw.klipper.from_klipper(text)
         conv = cv.convention("klipper")
         for xyz in rng.uniform([-60, -60, 40], [60, 60, 200], size=(100, 3)):
             theirs = [klipper_arm_angle(33.9, 412.9, a, 170.0, 320.0, xyz) for a in angles]
@@ -127,10 +128,10 @@ M208 S1 Z0
 
 
 def test_reprapfirmwares_own_kinematics():
-    robot, h = cv.from_rrf(RRF_CONFIG)
+    robot, h = fw.rrf.from_rrf(RRF_CONFIG)
     assert h == 412.9
     conv = cv.convention("rrf")
-    towers = cv.RRF_TOWER_ANGLES_DEG
+    towers = fw.rrf.RRF_TOWER_ANGLES_DEG
     rng = np.random.default_rng(9)
     for xyz in rng.uniform([-60, -60, 40], [60, 60, 200], size=(200, 3)):
         theirs = [rrf_transform(170.0, 320.0, 412.9, 33.9, t, xyz) for t in towers]
@@ -148,31 +149,31 @@ def test_reprapfirmwares_own_kinematics():
             assert not np.allclose([rrf_transform(170.0, 320.0, 412.9, 33.9, t, (x, y, z)) for t in towers], theirs,
                                    atol=1e-3)
     # The same robot as Klipper's example: the frames differ by a turn of 180 degrees.
-    klipper, _ = cv.from_klipper("[stepper_a]\nupper_arm_length: 170\nlower_arm_length: 320\n[printer]\n"
+    klipper, _ = fw.klipper.from_klipper("[stepper_a]\nupper_arm_length: 170\nlower_arm_length: 320\n[printer]\n"
                                  "kinematics: rotary_delta\nshoulder_radius: 33.9\nshoulder_height: 412.9\n")
     assert klipper == robot
 
 
 def test_rrf_reads_per_tower_values_and_round_trips():
     text = "M669 K10 U170:171:170 L320:320:321.5 H412.9:413.4:412.9 R33.9 A-60:80 X0.5\n"
-    cfg = cv.read_rrf(text)
+    cfg = fw.rrf.read_rrf(text)
     assert cfg.U == (170.0, 171.0, 170.0) and cfg.A == (-60.0, 80.0) and cfg.X == 0.5
-    robot, h = cv.from_rrf(cfg, platform_radius=0.03)
+    robot, h = fw.rrf.from_rrf(cfg, platform_radius=0.03)
     assert not robot.is_ideal and robot.legs[1].shoulder[2] == pytest.approx(0.0005, abs=1e-15)
     assert robot.limits.actuator[0] == pytest.approx((math.radians(-60), math.radians(80)))
-    back, h2 = cv.from_rrf(cv.to_rrf(robot, h), platform_radius=0.03)
+    back, h2 = fw.rrf.from_rrf(fw.rrf.to_rrf(robot, h), platform_radius=0.03)
     assert (back, h2) == (robot, h)
     assert back.legs == robot.legs
 
 
 def test_rrf_errors_name_the_line_and_the_parameter():
-    with pytest.raises(cv.FirmwareConfigError) as info:
-        cv.read_rrf("; x\nM669 K10 U170:171 L320\n", name="config.g")
+    with pytest.raises(fw.FirmwareConfigError) as info:
+        fw.rrf.read_rrf("; x\nM669 K10 U170:171 L320\n", name="config.g")
     assert str(info.value) == "config.g:2: M669 U: takes one or three values (got 2)"
-    with pytest.raises(cv.FirmwareConfigError, match=r"config.g:1: M669 L: must be positive \(got -3 mm\)"):
-        cv.read_rrf("M669 K10 L-3\n", name="config.g")
-    with pytest.raises(cv.FirmwareConfigError, match="no M669 K10 line"):
-        cv.read_rrf("M669 K0\nM208 Z0\n", name="config.g")
+    with pytest.raises(fw.FirmwareConfigError, match=r"config.g:1: M669 L: must be positive \(got -3 mm\)"):
+        fw.rrf.read_rrf("M669 K10 L-3\n", name="config.g")
+    with pytest.raises(fw.FirmwareConfigError, match="no M669 K10 line"):
+        fw.rrf.read_rrf("M669 K0\nM208 Z0\n", name="config.g")
 
 
 def test_klipper_syntax_errors_name_the_files_line():
@@ -183,12 +184,12 @@ def test_klipper_syntax_errors_name_the_files_line():
     save = "\n#*# <---------------------- SAVE_CONFIG ---------------------->\n#*# DO NOT EDIT THIS BLOCK.\n#*#\n"
     for source, line in ((text + "garbage\n", 8), (text + save + "#*# [stepper_b]\n#*# angle = 151\n#*# junk\n", 14),
                          (text + save + "#*# [ stepper_b\n#*# angle = 151\n", 12)):
-        with pytest.raises(cv.FirmwareConfigError) as info:
-            cv.read_klipper(source, name="printer.cfg")
+        with pytest.raises(fw.FirmwareConfigError) as info:
+            fw.klipper.read_klipper(source, name="printer.cfg")
         assert info.value.line == line
         assert str(info.value).startswith(f"printer.cfg:{line}: not a Klipper config: ")
-    with pytest.raises(cv.FirmwareConfigError, match=r"'printer.cfg \(SAVE_CONFIG block\)' \[line 14\]: 'junk'"):
-        cv.read_klipper(text + save + "#*# [stepper_b]\n#*# angle = 151\n#*# junk\n", name="printer.cfg")
+    with pytest.raises(fw.FirmwareConfigError, match=r"'printer.cfg \(SAVE_CONFIG block\)' \[line 14\]: 'junk'"):
+        fw.klipper.read_klipper(text + save + "#*# [stepper_b]\n#*# angle = 151\n#*# junk\n", name="printer.cfg")
 
 
 def test_williams_and_the_paper_through_their_conventions(sample_poses):
@@ -226,13 +227,13 @@ def test_in_convention_speaks_each_firmwares_own_kinematics():
     in test_cli_units from their formulas: Klipper's, RRF's and the tutorial code's (FluidNC's and
     grblHAL's are the tutorial's, tests/test_grbl.py)."""
     rng = np.random.default_rng(21)
-    robot, h = cv.from_rrf(RRF_CONFIG)
+    robot, h = fw.rrf.from_rrf(RRF_CONFIG)
     rrf = robot.in_convention("rrf", shoulder_height=h / 1000)
     klipper = robot.in_convention("klipper", shoulder_height=h / 1000)
     for xyz in rng.uniform([-60, -60, 40], [60, 60, 200], size=(50, 3)):
-        theirs = [rrf_transform(170.0, 320.0, 412.9, 33.9, t, xyz) for t in cv.RRF_TOWER_ANGLES_DEG]
+        theirs = [rrf_transform(170.0, 320.0, 412.9, 33.9, t, xyz) for t in fw.rrf.RRF_TOWER_ANGLES_DEG]
         np.testing.assert_allclose(np.degrees(rrf.ik(xyz / 1000)), theirs, rtol=0, atol=1e-9)
-        theirs = [klipper_arm_angle(33.9, 412.9, a, 170.0, 320.0, xyz) for a in cv.KLIPPER_DEFAULT_ANGLES_DEG]
+        theirs = [klipper_arm_angle(33.9, 412.9, a, 170.0, 320.0, xyz) for a in fw.klipper.KLIPPER_DEFAULT_ANGLES_DEG]
         np.testing.assert_allclose(klipper.ik(xyz / 1000), theirs, rtol=0, atol=1e-12)
     tut = cv.from_tutorial(457.3, 115, 112, 232).in_convention("tutorial")
     np.testing.assert_allclose(np.degrees(tut.ik(np.array([30, -20, -200]) / 1000)),

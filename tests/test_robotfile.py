@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 
 import clavel
 from clavel import robotfile as rf
+from clavel.robotfile.read import _Reader
 from clavel.errors import ClavelError, GeometryError, RobotFileError
 from clavel.legs import JointLimits, Leg
 
@@ -455,7 +456,7 @@ def test_geometry_errors_of_delta_map_to_the_line_of_their_field():
 
 def test_the_line_of_a_key_not_in_the_file_is_that_of_its_table():
     # The fallback behind "missing" errors and behind a GeometryError on a field the file omits.
-    reader = rf._Reader(GEOMETRY_ONLY, "robot.toml")
+    reader = _Reader(GEOMETRY_ONLY, "robot.toml")
     assert reader.line_of("geometry", "leg_angles") == 2
     assert reader.line_of("nothing", "here") == 1
 
@@ -667,7 +668,7 @@ def test_a_leg_angle_with_build_errors_in_that_legs_frame():
     expected = Leg.ideal(0.2, 0.05, 0.3, 0.8, rf.deg_to_rad(241)).deviated(
         axis_tilt=(0.0, rf.deg_to_rad(1)), shoulder_offset=(0.0, 0.0, 0.003))
     assert _leg_bits(robot.legs[2]) == _leg_bits(expected)
-    read = [(d.field, rf._quantity_text(d.value, d.unit, "mm")) for d in rf.leg_differences(robot)]
+    read = [(d.field, rf.quantity_text(d.value, d.unit, "mm")) for d in rf.leg_differences(robot)]
     assert read == [("leg_angle", "241 deg"), ("shoulder_offset", "[0, 0, 3] mm"), ("axis_tilt", "[0, 1] deg")]
 
 

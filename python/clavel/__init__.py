@@ -6,8 +6,9 @@
 'none'
 
 Robot files (TOML with explicit units): ``clavel.load_robot`` / ``clavel.dump_robot``
-(``docs/ROBOT-FILES.md``). Other parameterisations (the paper, Williams, the tutorial code,
-Klipper): ``clavel.conventions``. The command line: ``clavel.cli`` (``docs/CLI.md``).
+(``docs/ROBOT-FILES.md``). Other parameterisations (the paper, Williams, the tutorial code):
+``clavel.conventions``; the firmwares (Klipper, RepRapFirmware, FluidNC, grblHAL):
+``clavel.firmware``. The command line: ``clavel.cli`` (``docs/CLI.md``).
 
 Calibration and tolerance analysis: ``clavel.calibration`` (``clavel.calibrate``,
 ``docs/CALIBRATION.md``).
@@ -16,7 +17,7 @@ Conventions: ``docs/CONVENTIONS.md`` (base frame z up, base plane z = 0, leg ang
 counter-clockwise, theta1 from x_i toward z, SI units).
 """
 
-from . import analysis, calibration, conventions, legs, status
+from . import analysis, calibration, conventions, firmware, legs, status
 from .calibration import calibrate
 from .errors import (
     AssemblyError,
@@ -62,5 +63,5 @@ __all__ = [
     "Delta", "GeometryError", "InconsistentPoseError", "InputError", "IntermediateJacobians", "Jacobians",
     "NonFiniteInputError", "PRESETS", "Pose", "PoseError", "Reason", "RobotFileError", "Singularity",
     "SingularPoseError", "UnreachableError", "DroppedParameterWarning", "JointLimitError", "JointLimits", "Leg", "NotIdealError", "legs", "branch_index", "branch_name", "default_robot", "dump_robot",
-    "dumps_robot", "load_robot", "loads_robot", "preset", "status", "calibration", "calibrate",
+    "dumps_robot", "load_robot", "loads_robot", "preset", "status", "calibration", "calibrate", "firmware",
 ]

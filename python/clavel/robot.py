@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable, Literal, Optional, Sequence, Union, cast, overload
+from typing import Any, Callable, Literal, Optional, Protocol, Sequence, Union, cast, overload
 
 import numpy as np
 
@@ -24,9 +24,6 @@ from . import _core
 from .errors import GeometryError, InputError, NonFiniteInputError, NotIdealError, error_class
 from .legs import JointLimits, Leg, PerLegVector, Vec3, _vec3, per_leg
 from .status import Reason, describe
-
-if TYPE_CHECKING:  # for the annotations only: conventions imports this module
-    from .conventions import Convention, InConvention
 
 DEFAULT_TOLERANCE: float = _core.DEFAULT_TOLERANCE
 
@@ -619,16 +616,16 @@ class Delta:
         return Delta.from_legs(legs, nominal=self.nominal,
                                limits=self._limits if limits == "keep" else limits)
 
-    def in_convention(self, name: "str | Convention", shoulder_height: float | None = None) -> "InConvention":
-        """This robot spoken to in another tool's convention (``"klipper"``, ``"tutorial"``, ...;
-        docs/CONVENTIONS.md, "Conventions of poses"): an :class:`~clavel.conventions.InConvention`
-        whose ``ik``, ``fk``, ``jacobians``, ``joint_rates``, ``platform_velocity``,
-        ``joint_torques`` and ``platform_force`` take and give that convention's positions, angles,
-        leg order, velocities and forces (SI units). ``shoulder_height`` (m): the shoulders' height
-        above the bed, for a bed frame (Klipper, RRF)."""
-        from .conventions import InConvention
-
-        return InConvention(self, name, shoulder_height)
+    def in_convention(self, name: Any, shoulder_height: float | None = None) -> "ConventionView":
+        """This robot spoken to in another tool's convention (``"klipper"``, ``"tutorial"``, ...,
+        or a :class:`~clavel.conventions.Convention`; docs/CONVENTIONS.md, "Conventions of
+        poses"): an :class:`~clavel.conventions.InConvention` whose ``ik``, ``fk``, ``jacobians``,
+        ``joint_rates``, ``platform_velocity``, ``joint_torques`` and ``platform_force`` take and
+        give that convention's positions, angles, leg order, velocities and forces (SI units).
+        ``shoulder_height`` (m): the shoulders' height above the bed, for a bed frame (Klipper, RRF)."""
+        if _convention_view is None:  # pragma: no cover - ``import clavel`` imports clavel.conventions
+            raise RuntimeError("Delta.in_convention needs clavel.conventions: import clavel")
+        return _convention_view(self, name, shoulder_height)
 
     def with_limits(self, limits: JointLimits | None) -> "Delta":
         """This robot with joint limits (``None``: without any)."""
@@ -1116,3 +1113,38 @@ def _diag(d: np.ndarray) -> np.ndarray:
 def _scalar(v: np.ndarray) -> Any:
     """A 0-d array as a Python scalar; other arrays unchanged (Any: an array or a Python scalar)."""
     return v.item() if isinstance(v, np.ndarray) and v.ndim == 0 else v
+
+
+# -- a robot spoken to in a convention: clavel.conventions.InConvention ----------------------------
+class ConventionView(Protocol):
+    """What :meth:`Delta.in_convention` returns (:class:`clavel.conventions.InConvention`), by what
+    it does: clavel.conventions builds on this module, which therefore does not import it."""
+
+    robot: Delta
+    shoulder_height: float | None
+
+    def ik(self, position: ArrayLike, branch: BranchLike = "out", *, return_status: bool = False) -> Any: ...
+
+    def fk(self, angles: ArrayLike, assembly: str = "below", *, return_status: bool = False) -> Any: ...
+
+    def jacobians(self, position: ArrayLike, branch: BranchLike = "out") -> tuple[np.ndarray, np.ndarray]: ...
+
+    def joint_rates(self, position: ArrayLike, velocity: ArrayLike, branch: BranchLike = "out") -> np.ndarray: ...
+
+    def platform_velocity(self, position: ArrayLike, rates: ArrayLike, branch: BranchLike = "out") -> np.ndarray: ...
+
+    def joint_torques(self, position: ArrayLike, force: ArrayLike, branch: BranchLike = "out") -> np.ndarray: ...
+
+    def platform_force(self, position: ArrayLike, torques: ArrayLike, branch: BranchLike = "out") -> np.ndarray: ...
+
+
+#: How :meth:`Delta.in_convention` builds its view: set by clavel.conventions when it is imported
+#: (:func:`set_convention_view`), as ``import clavel`` does.
+_convention_view: Callable[[Delta, Any, Optional[float]], ConventionView] | None = None
+
+
+def set_convention_view(factory: Callable[[Delta, Any, Optional[float]], ConventionView]) -> None:
+    """Sets what :meth:`Delta.in_convention` returns: ``factory(robot, convention, shoulder_height)``
+    (clavel.conventions sets :class:`~clavel.conventions.InConvention`)."""
+    global _convention_view
+    _convention_view = factory

@@ -10,7 +10,7 @@ import numpy as np
 
 from clavel.calibration import calibrate, simulate
 from clavel.calibration.klipper import klipper_legs, klipper_robot, klipper_settings
-from clavel.conventions import from_klipper, klipper_position_mm_to_p
+from clavel.firmware.klipper import from_klipper, klipper_position_mm_to_p
 
 # The example printer.cfg: shoulder_radius 33.9, shoulder_height 412.9, arms 170 and 320 mm.
 CFG = (Path(__file__).resolve().parents[2] / "examples" / "klipper-printer.cfg").read_text()

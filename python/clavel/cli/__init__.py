@@ -175,7 +175,7 @@ def _warnings_as_lines(err: TextIO) -> None:
     are written to ``err`` as ``clavel: warning: ...`` lines, every one (not once per place);
     other warnings as Python writes them. Call it within ``warnings.catch_warnings()``."""
     from ..conventions import DroppedParameterWarning
-    from ..export.grbl import FirmwareRangeWarning
+    from ..firmware import FirmwareRangeWarning
 
     ours = (DroppedParameterWarning, FirmwareRangeWarning)
     for category in ours:

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._files import decode_text
+from .. import firmware as _firmware  # noqa: F401 - the firmwares' conventions, in CONVENTIONS from then on
 from ..conventions import CONVENTIONS, Convention
 from ..errors import InputError
 from ..presets import PRESETS, preset

@@ -20,8 +20,8 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as _toml  # type: ignore[no-redef]  # tomllib's backport, the same API
 
 from .. import conventions as cv
-from ..export import grbl
-from ..robotfile import LENGTH_UNITS, RobotFile, _decimal_text, dumps_robot, load_robot_file
+from ..firmware import fluidnc, grblhal, klipper, rrf
+from ..robotfile import LENGTH_UNITS, RobotFile, decimal_text, dumps_robot, load_robot_file
 from ._common import (EXIT_OK, SOURCES, TARGETS, UsageError, _add_robot_options, _add_unit_options, _choice,
                       _emit, _metavar, _Parser, _robot_file, _units)
 
@@ -104,7 +104,7 @@ def _from_length(value: float, unit: str) -> float:
 
 
 def _to_length(metres: float, unit: str) -> str:
-    return _decimal_text(Decimal(repr(float(metres))).scaleb(-LENGTH_UNITS[unit]))
+    return decimal_text(Decimal(repr(float(metres))).scaleb(-LENGTH_UNITS[unit]))
 
 
 def _run_convert(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
@@ -127,8 +127,8 @@ def _run_convert(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                              f"use --from {f.format}")
         if args.platform_radius is not None and f.format in ("klipper", "rrf"):
             r = _from_length(args.platform_radius, length_in)
-            f = f._replace(robot=(cv.from_klipper(args.source, platform_radius=r) if f.format == "klipper"
-                                  else cv.from_rrf(args.source, platform_radius=r)).robot)
+            f = f._replace(robot=(klipper.from_klipper(args.source, platform_radius=r) if f.format == "klipper"
+                                  else rrf.from_rrf(args.source, platform_radius=r)).robot)
     elif kind == "tutorial":
         missing = [f"--{k}" for k in ("f", "e", "rf", "re") if getattr(args, k) is None]
         if missing:
@@ -174,26 +174,26 @@ def _run_convert(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         t = cv.to_tutorial(robot)
         text = ("# The tutorial code's parameters (mm): f base triangle side, e end-effector triangle side, "
                 "rf upper arm, re parallelogram length\n"
-                + "".join(f"{k} = {_decimal_text(Decimal(repr(v)))}\n" for k, v in t.items()))
+                + "".join(f"{k} = {decimal_text(Decimal(repr(v)))}\n" for k, v in t.items()))
     elif target == "fluidnc":
         max_z, soft = None, True
         if f.format == "fluidnc":  # a FluidNC config's own limits are kept
-            cfg = grbl.read_fluidnc(args.source or args.robot)
+            cfg = fluidnc.read_fluidnc(args.source or args.robot)
             if "max_z_mm" in cfg.given:
                 max_z, soft = float(cfg.max_z_mm), cfg.soft_limits
-        text = grbl.to_fluidnc(robot, max_z, soft)
+        text = fluidnc.to_fluidnc(robot, max_z, soft)
     elif target == "grblhal":
         h = args.shoulder_height if args.shoulder_height is not None else shoulder_height
-        text = grbl.to_grblhal(robot, h)
+        text = grblhal.to_grblhal(robot, h)
     else:
         h = args.shoulder_height if args.shoulder_height is not None else shoulder_height
         if h is None:
             raise UsageError(f"--to {target} needs --shoulder-height MM (the shoulders' height above the bed, "
                              "minus the toolhead's height)")
         if target == "klipper":
-            text = cv.to_klipper(robot, h)
+            text = klipper.to_klipper(robot, h)
         else:
-            text = cv.to_rrf(robot, h)
+            text = rrf.to_rrf(robot, h)
     _emit(text, args.output, out)
     return EXIT_OK
 

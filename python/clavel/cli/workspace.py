@@ -11,6 +11,7 @@ import math
 from typing import Any, TextIO
 
 from .. import conventions as cv
+from .. import firmware
 from ._common import (EXIT_OK, UsageError, _add_convention_options, _add_robot_options, _add_unit_options, _choice,
                       _emit, _format_from_extension, _metavar, _Parser, _Progress, _robot_file, _shoulder_height,
                       _stage, _units, from_si_text)
@@ -114,11 +115,11 @@ def _run_workspace(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if conv.turn_deg % 360:
         result["box"]["x_axis_turned_deg"] = -conv.turn_deg  # clavel's x axis in the convention's frame
     settings = None
-    if conv.name in ("klipper", "rrf", "fluidnc", "grblhal"):
+    if conv.name in firmware.FIRMWARES:
         # grblHAL's frame is the base's; its base to floor ($645, the file's height) cuts the box.
         given = f.shoulder_height if conv.name == "grblhal" else height
         h_mm = None if given is None else float(from_si_text([given], "mm")[0])
-        settings = cv.workspace_settings(conv.name, cyl, h_mm, robot, box)
+        settings = firmware.workspace_settings(conv.name, cyl, h_mm, robot, box)
         result["settings"] = settings
     fmt = args.format or _format_from_extension(args.output) or "table"
     if fmt == "json":
