@@ -1121,6 +1121,8 @@ class ConventionView(Protocol):
     it does: clavel.conventions builds on this module, which therefore does not import it."""
 
     robot: Delta
+    #: The :class:`~clavel.conventions.Convention` (a name given to in_convention is looked up).
+    convention: Any
     shoulder_height: float | None
 
     def ik(self, position: ArrayLike, branch: BranchLike = "out", *, return_status: bool = False) -> Any: ...
