@@ -30,6 +30,7 @@ them (tests/test_import_graph.py).
 from __future__ import annotations
 
 import dataclasses
+from types import ModuleType
 from typing import Any, Callable
 
 from .. import conventions
@@ -43,7 +44,7 @@ __all__ = ["FIRMWARES", "FirmwareConfigError", "FirmwareRangeWarning", "workspac
            "klipper", "rrf", "fluidnc", "grblhal"]
 
 #: The firmwares by name (``--convention``, ``convert --to``), in the order clavel lists them.
-FIRMWARES: dict[str, Any] = {"klipper": klipper, "rrf": rrf, "fluidnc": fluidnc, "grblhal": grblhal}
+FIRMWARES: dict[str, ModuleType] = {"klipper": klipper, "rrf": rrf, "fluidnc": fluidnc, "grblhal": grblhal}
 
 for _module in FIRMWARES.values():
     conventions.register_convention(_module.CONVENTION)
