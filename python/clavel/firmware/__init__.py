@@ -21,7 +21,9 @@ This ``__init__`` is the one place where the firmwares are registered: their con
 (:mod:`clavel.robotfile.formats`), their workspace settings in :func:`workspace_settings`, and the
 names that lived in :mod:`clavel.conventions` before as aliases there
 (:data:`clavel.conventions.MOVED_TO_FIRMWARE`). ``import clavel`` imports this package. A fifth
-firmware is a module beside these four, added to :data:`FIRMWARES` and registered below.
+firmware is a module beside these four, added to :data:`FIRMWARES` and registered below (its
+``--convention`` and ``workspace --convention`` then follow; ``convert --from/--to`` name each
+firmware's functions in :mod:`clavel.cli.convert`).
 
 The firmwares build on the model and on :mod:`clavel.conventions`; nothing below them imports
 them (tests/test_import_graph.py).
