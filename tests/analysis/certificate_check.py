@@ -257,10 +257,12 @@ def proven_min_eig(d, o):
         m[:, i, i] = d[i]
     for q, (i, j) in enumerate(((0, 1), (0, 2), (1, 2))):
         m[:, i, j] = m[:, j, i] = o[q]
+    finite = np.isfinite(m).all(axis=(1, 2))
+    m = np.where(finite[:, None, None], m, 0.0)
     est = np.linalg.eigvalsh(m)[:, 0]
     norm = np.abs(m).sum(2).max(1)
     s = est - 1e-12 * norm
-    proven = _sylvester_pd([d[i] - s for i in range(3)], o)
+    proven = _sylvester_pd([d[i] - s for i in range(3)], o) & finite
     return np.where(proven, s, -np.inf)
 
 
@@ -292,6 +294,11 @@ def verify_leaves(robot, env):
     """A bool array (N,): each leaf re-proven."""
     if robot.limits is not None:
         raise ValueError("the checker does not check joint limits")
+    with np.errstate(all="ignore"):
+        return _verify_leaves(robot, env)
+
+
+def _verify_leaves(robot, env):
     c = env.certificate
     lo, hi = boxes(env)
     mid = 0.5 * lo + 0.5 * hi
@@ -314,11 +321,10 @@ def verify_leaves(robot, env):
     jt2 = [legs[i]["jt2"].meet(jt2_c[i] + dot(g_jt2[i], dp)) for i in range(3)]
     mv = (jt2, off, jt2_c, off_c, g_jt2, g_off, h)
     kappa = env.condition_max
-    with np.errstate(invalid="ignore", over="ignore"):
-        ok &= min_eig(1.0 - mu * mu, 0.0, 1.0, mv) > 0
-        ok &= c.t_upper <= kappa * kappa * c.t * (1 + 1e-15)
-        ok &= min_eig(1.0, -c.t, 1.0, mv) > 0
-        ok &= min_eig(-1.0, c.t_upper, -1.0, mv) > 0
+    ok &= min_eig(1.0 - mu * mu, 0.0, 1.0, mv) > 0
+    ok &= c.t_upper <= kappa * kappa * c.t * (1 + 1e-15)
+    ok &= min_eig(1.0, -c.t, 1.0, mv) > 0
+    ok &= min_eig(-1.0, c.t_upper, -1.0, mv) > 0
     return ok
 
 

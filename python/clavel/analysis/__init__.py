@@ -16,6 +16,9 @@ One module per concept; every public name is importable from ``clavel.analysis``
 * ``loci``: the singular loci on a slice, :func:`inverse_locus` (type 1, condition (16)) and
   :func:`direct_locus` (type 2) (:class:`Locus`); in joint space :func:`joint_space_map`
   (:class:`JointSpaceMap`) and :func:`joint_space_locus` (:class:`JointLocus`).
+* ``envelope``: the certified envelope, :func:`envelope` (:class:`Envelope`): the region proven
+  reachable, free of singularities and within a condition bound, as an O(1) table with
+  ``contains``, ``clip`` and ``radius``, and its certificate (:class:`Certificate`).
 * ``inscribed``: the firmware limits, :func:`inscribed_cylinder` (:class:`Cylinder`) and
   :func:`inscribed_box` (:class:`InscribedBox`), and their section machinery.
 * ``postures``: the named postures (Figs. 3-5, conditions (17) and (20)) :func:`fully_extended`,
@@ -58,6 +61,7 @@ Facts the functions rely on (derived in ``docs/ANALYSIS.md``, checked in ``tests
 from __future__ import annotations
 
 from .claims import ClaimRow, format_claims, paper_claims
+from .envelope import CONDITION_MAX, MEASURE_MIN, Certificate, Envelope, envelope
 from .inscribed import Cylinder, InscribedBox, inscribed_box, inscribed_cylinder
 from .loci import JointLocus, JointSpaceMap, Locus, direct_locus, inverse_locus, joint_space_locus, joint_space_map
 from .postures import (Posture, condition18_postures, condition19_postures, condition20_postures,
@@ -74,5 +78,5 @@ __all__ = [
     "inscribed_cylinder", "inscribed_box",
     "fully_extended", "fully_contracted", "forearms_in_platform_plane", "named_postures",
     "condition18_postures", "condition19_postures", "condition20_postures",
-    "paper_claims", "format_claims",
+    "paper_claims", "format_claims", "Envelope", "Certificate", "envelope", "CONDITION_MAX", "MEASURE_MIN",
 ]

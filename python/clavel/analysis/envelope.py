@@ -292,7 +292,7 @@ class Envelope:
     def to_dict(self) -> dict[str, Any]:
         """The table as plain data (the ``--envelope`` JSON file; docs/ANALYSIS.md)."""
         def clean(a: F64) -> list[Any]:
-            return [[[None if not np.isfinite(v) else float(v) for v in piece] for piece in cell] for cell in a]
+            return [[None if not np.isfinite(v) else float(v) for v in cell] for cell in a]
         return {
             "format": "clavel-envelope", "version": 1, "units": "m",
             "frame": "base (z up, base plane at z = 0)",
@@ -476,7 +476,8 @@ def envelope(robot: Delta, condition_max: Optional[float] = CONDITION_MAX, measu
                     start = (k, j, q)
     if start is None:
         # The home pose is not certified: the largest piece's component instead.
-        size = np.where(rout > rin, rout ** 2 - rin ** 2, -1.0)
+        good = rout > rin
+        size = np.where(good, np.where(good, rout, 0.0) ** 2 - np.where(good, rin, 0.0) ** 2, -1.0)
         if size.max() > 0:
             idx = np.unravel_index(int(np.argmax(size)), size.shape)
             start = (int(idx[0]), int(idx[1]), int(idx[2]))
