@@ -190,7 +190,13 @@ fn kernels(path: Path, g: &Geometry, p: &[f64]) -> [f64; 4] {
         vec![0.0; 3 * n],
         vec![0.0; 3 * n],
     );
-    let (mut dp, mut dt, mut c, mut lm) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut dp, mut dt, mut c, mut lm, mut mu) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+    );
     let (mut kind, mut st) = (vec![0u8; n], vec![0u8; n]);
     let ik = best(n, || ik_theta1(path, g, p, &mut t1, &mut st));
     let theta1 = t1.clone();
@@ -209,6 +215,7 @@ fn kernels(path: Path, g: &Geometry, p: &[f64]) -> [f64; 4] {
                 det_inverse: &mut dt,
                 condition: &mut c,
                 leg_measure_min: &mut lm,
+                measure: &mut mu,
                 kind: &mut kind,
                 status: &mut st,
             },
@@ -223,7 +230,13 @@ fn kernels(path: Path, g: &Geometry, p: &[f64]) -> [f64; 4] {
 fn memory(p: &[f64]) -> [f64; 4] {
     let n = p.len() / 3;
     let (mut t1, mut t2, mut t3) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
-    let (mut dp, mut dt, mut c, mut lm) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut dp, mut dt, mut c, mut lm, mut mu) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+    );
     let (mut kind, mut st) = (vec![0u8; n], vec![0u8; n]);
     let one = best(n, || {
         t1.copy_from_slice(p);
@@ -239,7 +252,10 @@ fn memory(p: &[f64]) -> [f64; 4] {
         for t in [&mut t1, &mut t2, &mut t3] {
             t.copy_from_slice(p);
         }
-        for (k, o) in [&mut dp, &mut dt, &mut c, &mut lm].into_iter().enumerate() {
+        for (k, o) in [&mut dp, &mut dt, &mut c, &mut lm, &mut mu]
+            .into_iter()
+            .enumerate()
+        {
             o.copy_from_slice(&p[k * n / 4..k * n / 4 + n]);
         }
         kind.fill(black_box(0));

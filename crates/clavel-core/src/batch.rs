@@ -17,7 +17,7 @@ use crate::geometry::Geometry;
 use crate::ik::{self, knee_sign, Branch};
 use crate::linalg;
 use crate::math::{atan2, sin_cos_reduced, SIN_COS_POLY_LIMIT};
-use crate::singularity::Kind;
+use crate::singularity::{self, Kind};
 
 /// Poses per chunk: a chunk's scratch arrays stay in the L1 cache.
 pub const CHUNK: usize = 64;
@@ -344,6 +344,9 @@ pub struct Analysis<'a> {
     pub condition: &'a mut [f64],
     /// The smallest leg measure |sin theta2 sin theta3| (N).
     pub leg_measure_min: &'a mut [f64],
+    /// The singularity measure min(leg_measure_min, sigma_min(J_p)) (N, in [0, 1]; see
+    /// [`crate::singularity::measure`]), as [`crate::Jacobians::singularity_measure`] gives it.
+    pub measure: &'a mut [f64],
     /// [`Kind`] as u8 (N; 255 where the pose failed).
     pub kind: &'a mut [u8],
     /// Status (N).
@@ -360,6 +363,7 @@ pub fn analyse(g: &Geometry, branch: Branch, tol: f64, p: &[f64], out: Analysis<
         det_inverse,
         condition,
         leg_measure_min,
+        measure,
         kind,
         status,
     } = out;
@@ -372,10 +376,11 @@ pub fn analyse(g: &Geometry, branch: Branch, tol: f64, p: &[f64], out: Analysis<
     let mut dir = [[[0.0; CHUNK]; 3]; 3];
     let mut jt = [[0.0; CHUNK]; 3];
     let mut raw = [[0.0; CHUNK]; 10];
-    let (mut det_p, mut det_t, mut cond, mut measure) =
+    let (mut det_p, mut det_t, mut cond, mut leg_min) =
         ([0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK]);
+    let (mut sigma, mut mu) = ([0.0; CHUNK], [0.0; CHUNK]);
     let mut kinds = [0u8; CHUNK];
-    let mut redo = [false; CHUNK];
+    let (mut redo, mut redo_sigma) = ([false; CHUNK], [false; CHUNK]);
     let tiny = [0, 1, 2].map(|leg| 4.0 * f64::EPSILON * g.frame(leg).a);
     let mut start = 0;
     while start < n {
@@ -400,7 +405,7 @@ pub fn analyse(g: &Geometry, branch: Branch, tol: f64, p: &[f64], out: Analysis<
             let m0 = leg_measure(g, 0, jt[0][i]);
             let m1 = leg_measure(g, 1, jt[1][i]);
             let m2 = leg_measure(g, 2, jt[2][i]);
-            measure[i] = m0.min(m1).min(m2);
+            leg_min[i] = m0.min(m1).min(m2);
             let inverse = m0 <= tol || m1 <= tol || m2 <= tol;
             let direct = det_p[i].abs() <= tol;
             kinds[i] = match (inverse, direct) {
@@ -431,13 +436,35 @@ pub fn analyse(g: &Geometry, branch: Branch, tol: f64, p: &[f64], out: Analysis<
                 }
             }
         }
+        // The singularity measure (crate::singularity::measure):
+        //   mu = min( min_i |sin theta2_i sin theta3_i| , sigma_min(J_p) ),
+        // sigma_min(J_p) = |det J_p| / sigma_max(adj J_p) as linalg::smallest_singular_value
+        // computes it: the closed form over every lane, Jacobi for the lanes it flags.
+        let mut any_redo_sigma = false;
+        for i in 0..m {
+            let (s, accurate) = linalg::smallest_singular_value_closed_form(&rows_of(&dir, i));
+            sigma[i] = s;
+            redo_sigma[i] = !accurate && st[i] == 0;
+            any_redo_sigma |= redo_sigma[i];
+        }
+        if any_redo_sigma {
+            for i in 0..m {
+                if redo_sigma[i] {
+                    sigma[i] = linalg::smallest_singular_value_jacobi(&rows_of(&dir, i));
+                }
+            }
+        }
+        for i in 0..m {
+            mu[i] = singularity::measure(leg_min[i], sigma[i]);
+        }
         store(&t1, &st, start, m, theta1);
         store(&t2, &st, start, m, theta2);
         store(&t3, &st, start, m, theta3);
         store_scalar(&det_p, &st, start, m, det_direct);
         store_scalar(&det_t, &st, start, m, det_inverse);
         store_scalar(&cond, &st, start, m, condition);
-        store_scalar(&measure, &st, start, m, leg_measure_min);
+        store_scalar(&leg_min, &st, start, m, leg_measure_min);
+        store_scalar(&mu, &st, start, m, measure);
         for i in 0..m {
             kind[start + i] = if st[i] == 0 { kinds[i] } else { 255 };
         }

@@ -197,7 +197,14 @@ pub(crate) fn inverse_jacobian(g: &Geometry, leg: usize, sin2_rho: f64) -> f64 {
 /// J_theta_ii.
 #[inline(always)]
 pub(crate) fn leg_measure(g: &Geometry, leg: usize, inverse_jacobian: f64) -> f64 {
-    (inverse_jacobian * (1.0 / g.frame(leg).a)).abs()
+    leg_measure_of(g.frame(leg).a, inverse_jacobian)
+}
+
+/// |J_theta_ii| / a_i = |sin theta2 sin theta3|, from the upper arm `a` (m) and J_theta_ii (m):
+/// the one expression [`leg_measure`] and [`crate::Jacobians::leg_measures`] share (the same bits).
+#[inline(always)]
+pub(crate) fn leg_measure_of(a: f64, inverse_jacobian: f64) -> f64 {
+    (inverse_jacobian * (1.0 / a)).abs()
 }
 
 /// The chain of a pose given both its actuated angles and its platform position, e.g. from the

@@ -138,6 +138,31 @@ impl Jacobians {
         linalg::singular_values(&self.direct)
     }
 
+    /// The leg measures |sin theta2_i sin theta3_i| = |J_theta_ii| / a_i (dimensionless, in
+    /// [0, 1]; 0 where leg i is inverse-singular).
+    #[inline(always)]
+    pub fn leg_measures(&self) -> [f64; 3] {
+        [0, 1, 2].map(|i| crate::chain::leg_measure_of(self.upper_arm[i], self.inverse[i]))
+    }
+
+    /// The smallest singular value of J_p by [`linalg::smallest_singular_value`] (the closed
+    /// form, Jacobi where it is not accurate): the direct term of [`Self::singularity_measure`],
+    /// within 16 eps of the exact value.
+    #[inline(always)]
+    pub fn direct_sigma_min(&self) -> f64 {
+        linalg::smallest_singular_value(&self.direct)
+    }
+
+    /// The singularity measure, dimensionless in [0, 1] ([`crate::singularity::measure`]):
+    ///   mu = min( min_i |J_theta_ii| / a_i , sigma_min(J_p) )
+    /// zero exactly at a singularity of either type, below
+    /// [`crate::singularity::MEASURE_MIN`] near one. The batch kernel gives the same bits.
+    #[inline(always)]
+    pub fn singularity_measure(&self) -> f64 {
+        let [m0, m1, m2] = self.leg_measures();
+        crate::singularity::measure(m0.min(m1).min(m2), self.direct_sigma_min())
+    }
+
     /// 2-norm condition number of J_p.
     pub fn direct_condition(&self) -> f64 {
         linalg::condition_number(&self.direct)

@@ -44,7 +44,7 @@ pub use fk::Assembly;
 pub use geometry::{Geometry, Ideal, Leg};
 pub use jacobian::Jacobians;
 pub use limits::Limits;
-pub use singularity::{Classification, Kind, DEFAULT_TOLERANCE};
+pub use singularity::{Classification, Kind, DEFAULT_TOLERANCE, MEASURE_MIN};
 
 /// Relative tolerance within which a square-root or arc-cosine argument that rounding pushed
 /// just past its domain is clamped to it. Beyond it the pose is reported unreachable; see

@@ -384,6 +384,77 @@ pub fn row_scaled_condition(m: &Mat3, d: Vec3) -> f64 {
     }
 }
 
+/// The smallest singular value sigma_3 of `m` in closed form, and whether the closed form is
+/// accurate there (see [`smallest_singular_value`], which falls back when it is not).
+///
+/// The singular values of adj(m) are sigma_1 sigma_2 >= sigma_1 sigma_3 >= sigma_2 sigma_3, so
+///   sigma_3 = |det m| / sigma_max(adj m) = |det m| / sqrt(lambda_max(C)),
+/// C_jk = c_j . c_k with c_j the columns of adj(m), the cross products of the rows (C is the
+/// Gram matrix of adj(m)). lambda_max(C) comes from [`largest_eigenvalue_psd`] and det m, as in
+/// [`row_scaled_condition_closed_form`], from r_0 projected off r_1: w = |r_1|^2 r_0 - (r_0 . r_1)
+/// r_1, w . (r_1 x r_2) = |r_1|^2 det m. Branch-free, one division, no iteration. Unlike the
+/// square root of the smallest eigenvalue of m m^T (whose absolute error eps |m|^2 becomes
+/// sqrt(eps) |m| in sigma_3 near a singular m), both factors keep a small relative error: det m
+/// a few eps kappa (kappa = sigma_1 / sigma_3) and sigma_max(adj m) a few eps sigma_1 / sigma_2
+/// relative (adj m is known to about eps sigma_1^2 absolute). So sigma_3 is within a few
+/// eps (sigma_1 + sigma_1 sigma_3 / sigma_2) <= a few eps sigma_1 absolutely, exactly 0 where
+/// the computed det m is 0, and exactly 1 for m = I. Measured, on matrices with chosen singular
+/// values, unit rows and nearly singular ones included: within 16 eps sigma_1 where the flag
+/// is set (crates/clavel-core/tests/measure.rs; the Python suite checks it against a 50-digit
+/// SVD).
+///
+/// m is first scaled by the power of two that brings its largest entry near 1 (sigma_3 scales
+/// with it exactly), so the fourth powers inside C stay in range. The flag is false where the
+/// closed form of lambda_max(C) is not accurate: its two largest eigenvalues nearly coincide
+/// (sigma_2 near sigma_3, e.g. on the axis of a symmetric robot), and for non-finite input;
+/// zero C (rank m <= 1) gives sigma_3 = 0, accurate.
+#[inline(always)]
+pub fn smallest_singular_value_closed_form(m: &Mat3) -> (f64, bool) {
+    let s = power_of_two_scale(max_abs(m.as_flattened()));
+    let [r0, r1, r2] = m.map(|row| row.map(|x| x * s));
+    let c = [cross(r1, r2), cross(r2, r0), cross(r0, r1)];
+    let v = |j: usize, k: usize| dot(c[j], c[k]);
+    let gram = [v(0, 0), v(1, 1), v(2, 2), v(0, 1), v(0, 2), v(1, 2)];
+    let (lambda, accurate) = largest_eigenvalue_psd(&gram);
+    // |r_1|^2 det m, from r_0 projected off r_1 (see row_scaled_condition_closed_form).
+    let n1 = dot(r1, r1);
+    let g = dot(r0, r1);
+    let w = [
+        n1 * r0[0] - g * r1[0],
+        n1 * r0[1] - g * r1[1],
+        n1 * r0[2] - g * r1[2],
+    ];
+    let num = dot(w, c[0]).abs();
+    // s is a power of two: dividing by it is exact (barring underflow).
+    let sigma = num / (n1 * sqrt(lambda)) / s;
+    if num == 0.0 {
+        (0.0, true)
+    } else {
+        (sigma, accurate && sigma.is_finite())
+    }
+}
+
+/// The smallest singular value of `m` by [`singular_values`] (Jacobi): the route where
+/// [`smallest_singular_value_closed_form`] is not accurate.
+#[cold]
+#[inline(never)]
+pub fn smallest_singular_value_jacobi(m: &Mat3) -> f64 {
+    let s = power_of_two_scale(max_abs(m.as_flattened()));
+    let scaled = m.map(|row| row.map(|x| x * s));
+    singular_values(&scaled)[2] / s
+}
+
+/// The smallest singular value of `m`, the 2-norm distance from `m` to the nearest singular
+/// matrix (Eckart-Young): the closed form where it is accurate, Jacobi where it is not. Within
+/// 16 eps sigma_1 absolutely either way (tests/measure.rs).
+#[inline(always)]
+pub fn smallest_singular_value(m: &Mat3) -> f64 {
+    match smallest_singular_value_closed_form(m) {
+        (s, true) => s,
+        _ => smallest_singular_value_jacobi(m),
+    }
+}
+
 /// The 2-norm condition number |m| |m^-1| (infinite when det m = 0): [`row_scaled_condition`]
 /// with unit scales. Relative error at most 16 eps times the condition number itself.
 #[inline(always)]

@@ -8,6 +8,7 @@ use crate::batch::{self, Analysis, CHUNK};
 use crate::geometry::Geometry;
 use crate::ik::Branch;
 use crate::math::Vec3;
+use crate::singularity::MEASURE_MIN;
 
 /// A regular grid: node (i, j, k) is `origin + (i step_x, j step_y, k step_z)`, x fastest.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -113,6 +114,11 @@ pub struct Summary {
     pub condition_range: [f64; 2],
     /// Extrema of the smallest leg measure |sin theta2 sin theta3|.
     pub leg_measure_range: [f64; 2],
+    /// Extrema of the singularity measure ([`crate::singularity::measure`]).
+    pub measure_range: [f64; 2],
+    /// Reachable nodes near a singularity: singularity measure below
+    /// [`crate::singularity::MEASURE_MIN`] (the singular nodes included).
+    pub near_singular: u64,
     /// Histogram of the condition number (see [`condition_bin`]).
     pub condition_histogram: [u64; CONDITION_BINS],
 }
@@ -142,6 +148,8 @@ impl Summary {
             det_inverse_range: EMPTY_RANGE,
             condition_range: EMPTY_RANGE,
             leg_measure_range: EMPTY_RANGE,
+            measure_range: EMPTY_RANGE,
+            near_singular: 0,
             condition_histogram: [0; CONDITION_BINS],
         }
     }
@@ -151,6 +159,7 @@ impl Summary {
         self.count += other.count;
         self.reachable += other.reachable;
         self.usable += other.usable;
+        self.near_singular += other.near_singular;
         for (a, b) in self.by_status.iter_mut().zip(other.by_status.iter()) {
             *a += b;
         }
@@ -182,6 +191,7 @@ impl Summary {
             (&mut self.det_inverse_range, other.det_inverse_range),
             (&mut self.condition_range, other.condition_range),
             (&mut self.leg_measure_range, other.leg_measure_range),
+            (&mut self.measure_range, other.measure_range),
         ] {
             a[0] = a[0].min(b[0]);
             a[1] = a[1].max(b[1]);
@@ -245,8 +255,13 @@ pub fn summarise(
             p[3 * i..3 * i + 3].copy_from_slice(&q);
         }
         let (mut t1, mut t2, mut t3) = ([0.0; 3 * CHUNK], [0.0; 3 * CHUNK], [0.0; 3 * CHUNK]);
-        let (mut dp, mut dt, mut cond, mut lm) =
-            ([0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK]);
+        let (mut dp, mut dt, mut cond, mut lm, mut mu) = (
+            [0.0; CHUNK],
+            [0.0; CHUNK],
+            [0.0; CHUNK],
+            [0.0; CHUNK],
+            [0.0; CHUNK],
+        );
         let (mut kind, mut status) = ([0u8; CHUNK], [0u8; CHUNK]);
         batch::analyse(
             g,
@@ -259,6 +274,7 @@ pub fn summarise(
                 det_inverse: &mut dt[..m],
                 condition: &mut cond[..m],
                 leg_measure_min: &mut lm[..m],
+                measure: &mut mu[..m],
                 kind: &mut kind[..m],
                 status: &mut status[..m],
             },
@@ -277,6 +293,8 @@ pub fn summarise(
             widen(&mut out.det_inverse_range, dt[i]);
             widen(&mut out.condition_range, cond[i]);
             widen(&mut out.leg_measure_range, lm[i]);
+            widen(&mut out.measure_range, mu[i]);
+            out.near_singular += u64::from(mu[i] < MEASURE_MIN);
             out.condition_histogram[condition_bin(cond[i])] += 1;
             if cond[i] <= condition_max {
                 out.usable += 1;

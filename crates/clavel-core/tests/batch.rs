@@ -113,8 +113,9 @@ fn analysis_kernel_equals_chain_jacobians_and_classification() {
 
 #[test]
 fn analysis_kernel_hands_the_same_lanes_to_jacobi_as_the_scalar_path() {
-    // On the axis of a symmetric robot J has a repeated pair of singular values: the closed-form
-    // condition number is not accurate there and both paths take Jacobi's.
+    // On the axis of a symmetric robot J (and J_p) has a repeated pair of singular values: the
+    // closed-form condition number and sigma_min(J_p) are not accurate there and both paths take
+    // Jacobi's.
     let g = clavel_core::Geometry::with_default_legs(0.2, 0.05, 0.3, 0.8).unwrap();
     let mut rng = Rng::new(43);
     let mut p = positions(&mut rng, &g, 300);
@@ -132,8 +133,13 @@ fn check_analysis(g: &clavel_core::Geometry, branch: Branch, p: &[f64]) {
     let n = p.len() / 3;
     let tol = 1e-6;
     let (mut t1, mut t2, mut t3) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
-    let (mut dp, mut dt, mut cond, mut lm) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut dp, mut dt, mut cond, mut lm, mut mu) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+    );
     let (mut kind, mut st) = (vec![0u8; n], vec![0u8; n]);
     batch::analyse(
         &g,
@@ -146,6 +152,7 @@ fn check_analysis(g: &clavel_core::Geometry, branch: Branch, p: &[f64]) {
             det_inverse: &mut dt,
             condition: &mut cond,
             leg_measure_min: &mut lm,
+            measure: &mut mu,
             kind: &mut kind,
             status: &mut st,
         },
@@ -171,12 +178,13 @@ fn check_analysis(g: &clavel_core::Geometry, branch: Branch, p: &[f64]) {
                     lm[i],
                     s.leg_measure.iter().fold(f64::INFINITY, |a, b| a.min(*b))
                 ));
+                assert!(same(mu[i], j.singularity_measure()) && same(mu[i], s.measure));
                 assert_eq!(kind[i], s.kind as u8);
             }
             Err(e) => {
                 assert_eq!(st[i], e.code());
                 assert_eq!(kind[i], 255);
-                assert!(dp[i].is_nan() && cond[i].is_nan());
+                assert!(dp[i].is_nan() && cond[i].is_nan() && mu[i].is_nan());
             }
         }
     }

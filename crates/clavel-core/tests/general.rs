@@ -549,8 +549,13 @@ fn batch_kernels_equal_the_scalar_path_bit_for_bit() {
             );
             batch::ik_chain(&g, br, &p, [&mut c1, &mut c2, &mut c3], &mut st2);
             let (mut a1, mut a2, mut a3) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
-            let (mut dp, mut dt, mut cond, mut lm) =
-                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            let (mut dp, mut dt, mut cond, mut lm, mut mu) = (
+                vec![0.0; n],
+                vec![0.0; n],
+                vec![0.0; n],
+                vec![0.0; n],
+                vec![0.0; n],
+            );
             let (mut kind, mut st3) = (vec![0u8; n], vec![0u8; n]);
             batch::analyse(
                 &g,
@@ -563,6 +568,7 @@ fn batch_kernels_equal_the_scalar_path_bit_for_bit() {
                     det_inverse: &mut dt,
                     condition: &mut cond,
                     leg_measure_min: &mut lm,
+                    measure: &mut mu,
                     kind: &mut kind,
                     status: &mut st3,
                 },
@@ -595,6 +601,8 @@ fn batch_kernels_equal_the_scalar_path_bit_for_bit() {
                         );
                         let m = cl.leg_measure.iter().fold(f64::INFINITY, |a, b| a.min(*b));
                         assert!(same(lm[i], m), "{id}");
+                        assert!(same(mu[i], j.singularity_measure()), "{id}");
+                        assert!(same(mu[i], cl.measure), "{id}");
                         assert_eq!(kind[i], cl.kind as u8, "{id}");
                     }
                     Err(e) => {

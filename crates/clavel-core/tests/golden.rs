@@ -83,6 +83,16 @@ fn every_branch_of_every_case_matches_the_table() {
                 b["Jp_sigma_min"].as_f64().unwrap(),
                 1e-12
             ));
+            // The singularity measure from the table's own numbers: the leg measures
+            // |J_theta_ii| / a and the 50-digit sigma_min(J_p).
+            let sigma = b["Jp_sigma_min"].as_f64().unwrap();
+            assert!(close(j.direct_sigma_min(), sigma, 1e-12), "{id}");
+            let a = t["geometries"][case["geometry"].as_str().unwrap()]["a"]
+                .as_f64()
+                .unwrap();
+            let legs = vec3(&b["Jtheta_diag"]).map(|d| (d / a).abs());
+            let mu = legs[0].min(legs[1]).min(legs[2]).min(sigma);
+            assert!(close(j.singularity_measure(), mu, 1e-12), "{id}");
             assert!(close(
                 j.platform_to_joint_condition(),
                 b["J_cond2"].as_f64().unwrap(),
@@ -198,6 +208,9 @@ fn singular_poses_get_the_tabulated_verdict_and_conditions() {
             other => panic!("{other}"),
         };
         assert_eq!(c.kind, expected, "{id}: {c:?}");
+        // The singularity measure is zero there, to the rounding of the pose (the README's
+        // tolerance of the type-1 measures, 1e-7).
+        assert!(c.measure <= 1e-7, "{id}: measure {}", c.measure);
         let legs = |k: &str| -> [bool; 3] {
             let l: Vec<u64> = case["conditions"][k]
                 .as_array()
