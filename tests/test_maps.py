@@ -32,6 +32,8 @@ def test_analyse_equals_chain_jacobians_and_singularity(robot):
         assert np.array_equal(getattr(a, name)[ok], getattr(pose, name)[ok])
     assert np.array_equal(a.det_direct[ok], s.det_direct[ok])
     assert np.array_equal(a.condition[ok], s.platform_to_joint_condition[ok])
+    assert np.array_equal(a.measure, s.measure, equal_nan=True) and np.isnan(a.measure[~ok]).all()
+    assert np.array_equal(a.near_singular, s.measure < clavel.MEASURE_MIN) and a.near_singular.any()
     assert np.array_equal(a.kind[ok], s.kind[ok])
     assert np.all(a.kind[~ok] == "not computed") and np.all(np.isnan(a.theta1[~ok]))
     # The codes behind the names: 0 none, 1 inverse, 2 direct, 3 combined, 255 failed.
@@ -71,6 +73,8 @@ def test_map_grid_summary_equals_the_nodes_one_by_one(robot):
     usable = p[ok][a.condition[ok] <= 4.0]
     assert np.allclose(s.usable_box[0], usable.min(0)) and np.allclose(s.usable_box[1], usable.max(0))
     assert s.condition_range == (a.condition[ok].min(), a.condition[ok].max())
+    assert s.measure_range == (a.measure[ok].min(), a.measure[ok].max())
+    assert s.near_singular == np.count_nonzero(a.measure[ok] < clavel.MEASURE_MIN) > 0
     assert s.by_kind["none"] == np.count_nonzero(a.kind == "none")
     assert sum(s.by_status.values()) == s.count
     cell = (2.2 / 40) * (2.0 / 36) * (1.8 / 30)

@@ -51,7 +51,7 @@ def outputs(robot, p):
     out = {"ik": theta1, "ik status": st, "fk": q, "fk status": fk_st}
     out.update({f"chain {k}": np.asarray(getattr(chain, k)) for k in ("theta1", "theta2", "theta3", "status")})
     for k in ("theta1", "theta2", "theta3", "det_direct", "det_inverse", "condition", "leg_measure_min",
-              "kind_code", "status"):
+              "measure", "kind_code", "status"):
         out[f"analyse {k}"] = np.asarray(getattr(a, k))
     for f in dataclasses.fields(grid):  # floats by repr, which round-trips them exactly
         v = getattr(grid, f.name)

@@ -14,7 +14,8 @@ use crate::kernels;
 use crate::pool::{pool, run_tasks, TASK};
 
 /// The full per-pose analysis: a dict of flat arrays theta1, theta2, theta3 (3N), det_direct,
-/// det_inverse, condition, leg_measure_min (N), kind, status (N, uint8; kind 255 where failed).
+/// det_inverse, condition, leg_measure_min, measure (N), kind, status (N, uint8; kind 255 where
+/// failed).
 #[pyfunction]
 pub(crate) fn analyse<'py>(
     py: Python<'py>,
@@ -33,15 +34,16 @@ pub(crate) fn analyse<'py>(
         "det_inverse",
         "condition",
         "leg_measure_min",
+        "measure",
     ];
-    let widths = [3, 3, 3, 1, 1, 1, 1];
+    let widths = [3, 3, 3, 1, 1, 1, 1, 1];
     let (cols, bytes) = filled(py, widths.map(|w| w * n), [n, n], |cols, [kind, status]| {
         run_tasks(
             n,
             cols,
             widths,
             [kind, status],
-            |first, [a, b, c, d, e, f, h], [k, st]| {
+            |first, [a, b, c, d, e, f, h, mu], [k, st]| {
                 kernels::analyse(
                     &g,
                     branch,
@@ -53,6 +55,7 @@ pub(crate) fn analyse<'py>(
                         det_inverse: e,
                         condition: f,
                         leg_measure_min: h,
+                        measure: mu,
                         kind: k,
                         status: st,
                     },
@@ -154,6 +157,8 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     d.set_item("det_inverse_range", s.det_inverse_range.to_vec())?;
     d.set_item("condition_range", s.condition_range.to_vec())?;
     d.set_item("leg_measure_range", s.leg_measure_range.to_vec())?;
+    d.set_item("measure_range", s.measure_range.to_vec())?;
+    d.set_item("near_singular", s.near_singular)?;
     d.set_item("condition_histogram", s.condition_histogram.to_vec())?;
     d.set_item(
         "condition_bins_per_decade",

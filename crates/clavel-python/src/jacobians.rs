@@ -178,20 +178,21 @@ struct Columns {
     per_leg_f: [Vec<f64>; 2], // leg_measure, tripod_lengths
     per_leg_b: [Vec<u8>; 4],  // leg_inverse, cond17, cond18, cond26
     per_pose_b: [Vec<u8>; 4], // cond19, cond20, cond27, cond28
-    per_pose_f: [Vec<f64>; 6], // det_direct, det_inverse, direct_sigma_min, direct_condition,
-                              // platform_to_joint_condition, det_intermediate_direct
+    per_pose_f: [Vec<f64>; 7], // det_direct, det_inverse, direct_sigma_min, direct_condition,
+                              // platform_to_joint_condition, det_intermediate_direct, measure
 }
 
 const LEG_F: [&str; 2] = ["leg_measure", "tripod_lengths"];
 const LEG_B: [&str; 4] = ["leg_inverse", "cond17", "cond18", "cond26"];
 const POSE_B: [&str; 4] = ["cond19", "cond20", "cond27", "cond28"];
-const POSE_F: [&str; 6] = [
+const POSE_F: [&str; 7] = [
     "det_direct",
     "det_inverse",
     "direct_sigma_min",
     "direct_condition",
     "platform_to_joint_condition",
     "det_intermediate_direct",
+    "measure",
 ];
 
 impl Columns {
@@ -202,7 +203,7 @@ impl Columns {
             per_leg_f: [nan(3 * n), nan(3 * n)],
             per_leg_b: [0; 4].map(|_| vec![0; 3 * n]),
             per_pose_b: [0; 4].map(|_| vec![0; n]),
-            per_pose_f: [0; 6].map(|_| nan(n)),
+            per_pose_f: [0; 7].map(|_| nan(n)),
         }
     }
     fn fill(&mut self, i: usize, c: &singularity::Classification) {
@@ -230,6 +231,7 @@ impl Columns {
             c.direct_condition,
             c.platform_to_joint_condition,
             c.det_intermediate_direct,
+            c.measure,
         ];
         for (col, v) in self.per_pose_f.iter_mut().zip(f) {
             col[i] = v;

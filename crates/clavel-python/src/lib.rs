@@ -52,6 +52,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_THREADS", pool::MAX_THREADS)?;
     m.add("REACH_TOLERANCE", core::REACH_TOLERANCE)?;
     m.add("DEFAULT_TOLERANCE", core::DEFAULT_TOLERANCE)?;
+    m.add("MEASURE_MIN", core::MEASURE_MIN)?;
     m.add("PROJECTION_EPS", core::chain::PROJECTION_EPS)?;
     m.add("DEFAULT_LEG_ANGLES", core::geometry::DEFAULT_LEG_ANGLES)?;
     m.add("LENGTH_RANGE", core::geometry::LENGTH_RANGE)?;
