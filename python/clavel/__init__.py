@@ -42,6 +42,7 @@ from .robot import (
     set_num_threads,
     DEFAULT_LEG_ANGLES,
     DEFAULT_TOLERANCE,
+    MEASURE_MIN,
     BatchFailureWarning,
     Delta,
     IntermediateJacobians,
@@ -59,7 +60,7 @@ __version__ = "0.1.0"
 __all__ = [
     "Analysis", "GridSummary", "get_num_threads", "set_num_threads",
     "AssemblyError", "BatchFailureWarning", "ClavelError", "DEFAULT_LEG_ANGLES", "DEFAULT_TOLERANCE",
-    "Delta", "GeometryError", "InconsistentPoseError", "InputError", "IntermediateJacobians", "Jacobians",
+    "MEASURE_MIN", "Delta", "GeometryError", "InconsistentPoseError", "InputError", "IntermediateJacobians", "Jacobians",
     "NonFiniteInputError", "PRESETS", "Pose", "PoseError", "Reason", "RobotFileError", "Singularity",
     "SingularPoseError", "UnreachableError", "DroppedParameterWarning", "JointLimitError", "JointLimits", "Leg", "NotIdealError", "legs", "branch_index", "branch_name", "default_robot", "dump_robot",
     "dumps_robot", "load_robot", "loads_robot", "preset", "status", "calibration", "calibrate",

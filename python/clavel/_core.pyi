@@ -16,6 +16,7 @@ U8 = npt.NDArray[np.uint8]
 
 REACH_TOLERANCE: float
 DEFAULT_TOLERANCE: float
+MEASURE_MIN: float
 #: The lengths a geometry accepts, metres [min, max] (a Rust array: a list of two).
 LENGTH_RANGE: list[float]
 PROJECTION_EPS: float
@@ -108,7 +109,7 @@ def classify(
 ) -> dict[str, npt.NDArray[np.generic]]:
     """Flat arrays: kind, status, leg_measure, tripod_lengths, leg_inverse, cond17, cond18,
     cond26 (3N); cond19, cond20, cond27, cond28, det_direct, det_inverse, direct_sigma_min,
-    direct_condition, platform_to_joint_condition, det_intermediate_direct (N)."""
+    direct_condition, platform_to_joint_condition, det_intermediate_direct, measure (N)."""
 
 def describe_status(code: int) -> Optional[tuple[str, int, str]]:
     """(reason name, leg 1-based or 0, sentence), None for 0 or an unknown code."""
@@ -134,7 +135,7 @@ def get_num_threads() -> int:
 
 def analyse(g: Geometry, p: F64, branch: int, tol: float) -> dict[str, npt.NDArray[np.generic]]:
     """Flat arrays theta1, theta2, theta3 (3N), det_direct, det_inverse, condition,
-    leg_measure_min (N), kind (N, uint8, 255 where failed), status (N)."""
+    leg_measure_min, measure (N), kind (N, uint8, 255 where failed), status (N)."""
 
 class GridDict(TypedDict):
     """What :func:`map_grid` returns (Rust arrays as lists)."""
@@ -154,6 +155,9 @@ class GridDict(TypedDict):
     det_inverse_range: list[float]
     condition_range: list[float]
     leg_measure_range: list[float]
+    measure_range: list[float]
+    #: Reachable nodes whose singularity measure is below MEASURE_MIN.
+    near_singular: int
     condition_histogram: list[int]
     condition_bins_per_decade: int
 

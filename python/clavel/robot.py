@@ -29,6 +29,10 @@ if TYPE_CHECKING:  # for the annotations only: conventions imports this module
     from .conventions import Convention, InConvention
 
 DEFAULT_TOLERANCE: float = _core.DEFAULT_TOLERANCE
+#: The singularity measure's threshold, 0.05 (the core's value): a pose whose measure
+#: min(min_i |sin theta2_i sin theta3_i|, sigma_min(J_p)) is below it is near a singularity
+#: (docs/CONVENTIONS.md, "The singularity measure").
+MEASURE_MIN: float = _core.MEASURE_MIN
 
 
 #: The most threads :func:`set_num_threads` takes: 1024.
@@ -299,7 +303,10 @@ class Singularity:
     ``cond28``, ``det_direct`` (its absolute value is the direct measure), ``det_inverse``
     (m^3), ``direct_sigma_min``, ``direct_condition`` (2-norm, of J_p),
     ``platform_to_joint_condition`` (2-norm, of J_theta^-1 J_p, 1/m units cancel; inf at type
-    1), ``det_intermediate_direct`` (m^3), ``status``. ``tol``: the tolerance used.
+    1), ``measure`` (the singularity measure min(min_i leg_measure_i, sigma_min(J_p)),
+    dimensionless in [0, 1]: 0 exactly at a singularity of either type, below
+    :data:`MEASURE_MIN` near one, which the condition numbers can miss), ``det_intermediate_direct``
+    (m^3), ``status``. ``tol``: the tolerance used.
     The intermediate conditions (26)-(28) are reported as the paper states them; they are not
     the Delta's singularities in general (erratum 6). The paper defines them for its robot only:
     for a robot with general legs ``cond26``, ``cond27``, ``cond28`` and
@@ -321,6 +328,7 @@ class Singularity:
     direct_sigma_min: np.ndarray
     direct_condition: np.ndarray
     platform_to_joint_condition: np.ndarray
+    measure: np.ndarray
     det_intermediate_direct: Optional[np.ndarray]
     tripod_lengths: np.ndarray
     status: np.ndarray
@@ -335,13 +343,28 @@ class Singularity:
         flagged: np.ndarray = np.any(self.cond26, axis=-1) | self.cond27 | self.cond28
         return flagged
 
+    @property
+    def measure_term(self) -> Union[str, np.ndarray]:
+        """Which term of ``measure`` is the smallest, shape ``(...)`` (a str for a single pose):
+        ``"leg 1"`` .. ``"leg 3"`` (that leg's |sin theta2 sin theta3|) or ``"direct"``
+        (sigma_min(J_p)); ``""`` where the pose was not computed. A tie names the leg."""
+        legs = np.asarray(self.leg_measure, dtype=float)
+        mu = np.asarray(self.measure, dtype=float)
+        leg = np.argmin(np.where(np.isnan(legs), np.inf, legs), axis=-1)
+        names = np.array(["leg 1", "leg 2", "leg 3"])[leg]
+        term = np.where(np.take_along_axis(legs, leg[..., None], axis=-1)[..., 0] <= mu, names, "direct")
+        term = np.where(np.isnan(mu), "", term)
+        return str(term) if term.ndim == 0 else term
+
     def summary(self) -> str:
         """A one-line reading of a single pose's verdict."""
         if np.ndim(self.kind) != 0:
             raise InputError("summary() is for a single pose; index the batch first")
         if int(self.status) != 0:
             return f"not computed: {describe(int(self.status))}"
-        parts = [f"{self.kind}"]
+        mu = float(self.measure)
+        near = self.kind == "none" and mu < MEASURE_MIN
+        parts = [f"{self.kind}, near a singularity" if near else f"{self.kind}"]
         legs = [str(i + 1) for i in range(3) if self.leg_inverse[i]]
         if legs:
             conds = []
@@ -363,6 +386,7 @@ class Singularity:
         parts.append(f"|det J_p| = {abs(float(self.det_direct)):.3g}")
         parts.append(f"min leg measure = {float(np.min(self.leg_measure)):.3g}")
         parts.append(f"cond(J) = {float(self.platform_to_joint_condition):.3g}")
+        parts.append(f"singularity measure = {mu:.3g} ({self.measure_term})")
         return "; ".join(parts)
 
 
@@ -373,8 +397,12 @@ class Analysis:
     ``theta1``, ``theta2``, ``theta3``: ``(..., 3)`` rad. Per pose ``(...)``: ``det_direct``
     (det J_p), ``det_inverse`` (det J_theta, m^3), ``condition`` (2-norm condition number of
     J = J_theta^-1 J_p, infinite at type 1), ``leg_measure_min`` (the smallest |sin theta2
-    sin theta3|), ``kind_code`` (uint8: 0 none, 1 inverse, 2 direct, 3 combined, 255 where the
-    pose failed), ``status`` (uint8). Failed poses are NaN. ``kind`` gives the class names.
+    sin theta3|), ``measure`` (the singularity measure min(leg_measure_min, sigma_min(J_p)),
+    dimensionless in [0, 1]: 0 exactly at a singularity of either type, below
+    :data:`MEASURE_MIN` near one; equal bit for bit to :attr:`Singularity.measure`),
+    ``kind_code`` (uint8: 0 none, 1 inverse, 2 direct, 3 combined, 255 where the pose failed),
+    ``status`` (uint8). Failed poses are NaN. ``kind`` gives the class names;
+    ``near_singular`` flags the measure below :data:`MEASURE_MIN`.
     """
 
     theta1: np.ndarray
@@ -384,8 +412,17 @@ class Analysis:
     det_inverse: np.ndarray
     condition: np.ndarray
     leg_measure_min: np.ndarray
+    measure: np.ndarray
     kind_code: np.ndarray
     status: np.ndarray
+
+    @property
+    def near_singular(self) -> np.ndarray:
+        """``(...)`` bool: the singularity measure is below :data:`MEASURE_MIN` (singular poses
+        included; False where the pose failed)."""
+        with np.errstate(invalid="ignore"):
+            near: np.ndarray = np.asarray(self.measure) < MEASURE_MIN
+        return near
 
     @property
     def kind(self) -> np.ndarray:
@@ -412,6 +449,9 @@ class GridSummary:
     midpoint rule: they converge to the true volumes as the grid is refined.
     ``condition_histogram[k]`` counts reachable nodes with 10^(k/b) <= condition < 10^((k+1)/b),
     b = ``condition_bins_per_decade``; the last bin holds everything larger (and infinite).
+    ``measure_range``: the extrema of the singularity measure; ``near_singular``: the reachable
+    nodes whose measure is below :data:`MEASURE_MIN` (singular ones included), counted whatever
+    ``condition_max`` is (``usable`` bounds the condition number only).
     """
 
     shape: tuple[int, int, int]
@@ -428,6 +468,8 @@ class GridSummary:
     det_inverse_range: tuple[float, float]
     condition_range: tuple[float, float]
     leg_measure_range: tuple[float, float]
+    measure_range: tuple[float, float]
+    near_singular: int
     condition_histogram: np.ndarray
     condition_bins_per_decade: int
     condition_max: float
@@ -990,17 +1032,20 @@ class Delta:
     # -- batch analysis -----------------------------------------------------------------------
     def analyse(self, p: ArrayLike, branch: BranchLike = "out", tol: float = DEFAULT_TOLERANCE) -> Analysis:
         """The full analysis at every position of ``p`` ``(..., 3)``: angles, both determinants,
-        the condition number and the class, from the core's batch kernel on all threads
-        (:func:`clavel.set_num_threads`). Never raises for failed poses, also for one pose:
-        read ``status``. Equal, pose by pose, to :meth:`chain`, :meth:`jacobians` and
-        :meth:`singularity`."""
+        the condition number, the smallest leg measure, the singularity measure (``measure``,
+        shape ``(...)``, dimensionless in [0, 1], 0 at a singularity of either type, below
+        :data:`MEASURE_MIN` near one) and the class, from the core's batch kernel on all
+        threads (:func:`clavel.set_num_threads`); see :class:`Analysis`. Never raises for
+        failed poses, also for one pose: read ``status``. Equal, pose by pose, to :meth:`chain`,
+        :meth:`jacobians` and :meth:`singularity`."""
         flat, lead = _prepare(p, "p", rows_may_fail=True)
         d = _core.analyse(self._g, flat, branch_index(branch), _tolerance(tol))
         return Analysis(
             theta1=d["theta1"].reshape(lead + (3,)), theta2=d["theta2"].reshape(lead + (3,)),
             theta3=d["theta3"].reshape(lead + (3,)), det_direct=d["det_direct"].reshape(lead),
             det_inverse=d["det_inverse"].reshape(lead), condition=d["condition"].reshape(lead),
-            leg_measure_min=d["leg_measure_min"].reshape(lead), kind_code=d["kind"].reshape(lead),
+            leg_measure_min=d["leg_measure_min"].reshape(lead), measure=d["measure"].reshape(lead),
+            kind_code=d["kind"].reshape(lead),
             status=d["status"].reshape(lead))
 
     def map_grid(self, x: tuple[float, float, int], y: tuple[float, float, int], z: tuple[float, float, int],
@@ -1011,7 +1056,8 @@ class Delta:
         ``x``, ``y``, ``z``: ``(lo, hi, n)`` each (m; n nodes from lo to hi inclusive, n >= 1).
         Memory stays constant whatever the number of nodes (the core reduces each chunk into
         counts, extrema and a histogram). ``condition_max``: the bound on the condition number
-        of J = J_theta^-1 J_p that makes a node "usable". ``progress(done, total)`` is called
+        of J = J_theta^-1 J_p that makes a node "usable" (the singularity measure is summarised
+        apart: ``measure_range``, ``near_singular``). ``progress(done, total)`` is called
         after each wave of nodes; Ctrl-C interrupts. Returns a :class:`GridSummary`.
         """
         axes = []
@@ -1042,6 +1088,7 @@ class Delta:
             usable_box=(_vec3(d["usable_min"], "usable_min"), _vec3(d["usable_max"], "usable_max")),
             det_direct_range=_pair(d["det_direct_range"]), det_inverse_range=_pair(d["det_inverse_range"]),
             condition_range=_pair(d["condition_range"]), leg_measure_range=_pair(d["leg_measure_range"]),
+            measure_range=_pair(d["measure_range"]), near_singular=d["near_singular"],
             condition_histogram=np.asarray(d["condition_histogram"], dtype=np.int64),
             condition_bins_per_decade=d["condition_bins_per_decade"], condition_max=cmax,
         )
@@ -1086,6 +1133,7 @@ class Delta:
             det_inverse=per_pose("det_inverse"), direct_sigma_min=per_pose("direct_sigma_min"),
             direct_condition=per_pose("direct_condition"),
             platform_to_joint_condition=per_pose("platform_to_joint_condition"),
+            measure=per_pose("measure"),
             det_intermediate_direct=per_pose("det_intermediate_direct") if ideal else None,
             tripod_lengths=per_leg("tripod_lengths"), status=status, tol=float(tol),
         )
