@@ -106,6 +106,9 @@ CASES = {
     "convert-as-built-klipper": "convert --robot as-built.toml --to klipper --shoulder-height 400",
     "convert-as-built-tutorial": "convert --robot as-built.toml --to tutorial",
     "convert-as-built-toml": "convert --robot as-built.toml --to toml --units mm",
+    # near a singularity: a note on stderr, exit 0
+    "ik-near-singular": "ik --units mm 0 0 -1089.7",
+    "singularity-near": "singularity 0 0 -1.0897",
     # the answer is no, exit 1
     "ik-unreachable": "ik 0.15 0 -1.1",
     "ik-batch-unreachable": "ik --input poses.csv",
@@ -209,11 +212,13 @@ def test_csv_output_is_the_api_at_full_precision(workdir, capsys):
     code, out, err = run(["ik", "--input", "ok.csv", "--format", "csv"], capsys)
     assert (code, err) == (0, "")
     rows = list(csv.reader(io.StringIO(out)))
-    assert rows[0] == ["x_m", "y_m", "z_m", "theta1_1_deg", "theta1_2_deg", "theta1_3_deg", "status"]
-    theta = np.degrees(clavel.preset("default").ik([[0, 0, -0.7], [0.05, -0.02, -0.7]]))
+    assert rows[0] == ["x_m", "y_m", "z_m", "theta1_1_deg", "theta1_2_deg", "theta1_3_deg", "measure", "status"]
+    p = [[0, 0, -0.7], [0.05, -0.02, -0.7]]
+    theta = np.degrees(clavel.preset("default").ik(p))
     got = np.array([[float(x) for x in row[3:6]] for row in rows[1:]])
     np.testing.assert_array_equal(got, theta)
-    assert [row[6] for row in rows[1:]] == ["ok", "ok"]
+    np.testing.assert_array_equal([float(row[6]) for row in rows[1:]], clavel.preset("default").singularity(p).measure)
+    assert [row[7] for row in rows[1:]] == ["ok", "ok"]
 
 
 def test_json_output_parses_and_failed_rows_are_null(workdir, capsys):
@@ -222,6 +227,106 @@ def test_json_output_parses_and_failed_rows_are_null(workdir, capsys):
     rows = json.loads(out)
     assert rows == [{"theta1_1_rad": 0.0, "theta1_2_rad": 0.0, "theta1_3_rad": 0.0, "x_m": None, "y_m": None,
                      "z_m": None, "status": "the forearms cannot meet (no assembly)"}]
+
+
+# -- near a singularity: the note -----------------------------------------------------------------------------
+NOTE = re.compile(r"^clavel: note: p = \[(.*)\] (m|mm)(, .*'s frame)? is (near|at) a singularity "
+                  r"\((.*), below 0\.05\)$")
+
+
+def test_the_all_legs_stretched_pose_gets_a_note_and_exit_0(workdir, capsys):
+    # The issue's pose, 0.02 mm from every leg stretched: cond(J) = 9.97, leg measures 0.015.
+    robot = clavel.preset("default")
+    s = robot.singularity([0.0, 0.0, -1.0897])
+    assert s.kind == "none" and s.platform_to_joint_condition < 10 and s.measure < clavel.MEASURE_MIN
+    for argv in (["ik", "--units", "mm", "0", "0", "-1089.7"], ["singularity", "--units", "mm", "0", "0", "-1089.7"]):
+        code, out, err = run(argv + ["--format", "json"], capsys)
+        assert code == 0, err
+        (line,) = err.splitlines()
+        m = NOTE.match(line)
+        assert m and m.group(1) == "0.0, 0.0, -1089.7" and m.group(2) == "mm" and m.group(4) == "near", line
+        assert m.group(5) == f"leg 1's measure |sin theta2 sin theta3| = {float(s.measure):.3g}" == \
+            "leg 1's measure |sin theta2 sin theta3| = 0.015"
+        (row,) = json.loads(out)
+        assert row["measure"] == float(s.measure)  # the shortest text that reads back to the API's bits
+    # A regular pose far from every singularity: no note.
+    code, out, err = run(["ik", "0", "0", "-0.7"], capsys)
+    assert (code, err) == (0, "")
+    # The singular pose itself: ik answers (exit 0) and notes it at a singularity; singularity
+    # answers "no" (exit 1) with its verdict and notes nothing more.
+    code, _, err = run(["ik", "0", "0", "-1.0897247358851685"], capsys)
+    assert code == 0 and NOTE.match(err.strip()).group(4) == "at" and "inverse singular: leg 1's" in err
+    code, _, err = run(["singularity", "0", "0", "-1.0897247358851685"], capsys)
+    assert code == 1 and len(err.splitlines()) == 1 and err.startswith("clavel: no: ")
+
+
+def _bisect_det(robot, branch, at, lo, hi):
+    """A root of det J_p along at(s) between lo and hi (opposite signs)."""
+    det = lambda s: float(robot.singularity(at(s), branch).det_direct)  # noqa: E731
+    assert det(lo) * det(hi) < 0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if det(lo) * det(mid) <= 0 else (mid, hi)
+    return lo
+
+
+def test_the_note_names_the_direct_term_near_a_type_2_singularity(workdir, capsys):
+    # The golden table's sing-type2-generic: det J_p = 0 on p = (0, s, -0.7), knees out, out, in,
+    # for the default robot's dimensions. 0.1 mm off it the pose is regular, every leg far from
+    # its own singularity, and sigma_min(J_p) small.
+    robot = clavel.preset("default")
+    s_grid = np.linspace(-0.6, 0.6, 241)
+    d = robot.analyse(np.column_stack([np.zeros_like(s_grid), s_grid, np.full_like(s_grid, -0.7)]),
+                      ("out", "out", "in")).det_direct
+    k = int(np.flatnonzero(np.isfinite(d[:-1]) & np.isfinite(d[1:]) & (np.sign(d[:-1]) != np.sign(d[1:])))[0])
+    root = _bisect_det(robot, ("out", "out", "in"), lambda t: [0.0, t, -0.7], s_grid[k], s_grid[k + 1])
+    y = repr(float(root) + 1e-4)
+    code, out, err = run(["singularity", "--branch", "out,out,in", "--format", "csv", "0", y, "-0.7"], capsys)
+    assert code == 0, err
+    row = list(csv.DictReader(io.StringIO(out)))[0]
+    assert row["kind"] == "none" and min(float(row[f"leg_measure_{i}"]) for i in (1, 2, 3)) > 0.05
+    sigma = np.linalg.svd(robot.jacobians([0.0, float(y), -0.7], ("out", "out", "in")).direct,
+                          compute_uv=False)[-1]
+    assert float(row["measure"]) == pytest.approx(sigma, abs=1e-15) and sigma < clavel.MEASURE_MIN
+    m = NOTE.match(err.strip())
+    assert m and m.group(5) == f"the direct measure sigma_min(J_p) = {float(row['measure']):.3g}"
+
+
+def test_the_note_of_a_batch_counts_the_poses_and_names_the_first(workdir, capsys):
+    (workdir / "near.csv").write_text("0,0,-0.7\n0,0,-1.0897\n0,0,-1.0897247\n0.5,0.5,-0.1\n", encoding="utf-8")
+    code, out, err = run(["ik", "--input", "near.csv", "--format", "csv"], capsys)
+    rows = list(csv.DictReader(io.StringIO(out)))
+    measures = [float(r["measure"]) for r in rows]
+    near = [m < clavel.MEASURE_MIN for m in measures]  # nan (row 4, unreachable) is not near
+    assert near == [False, True, True, False]
+    lines = err.splitlines()
+    assert code == 1 and len(lines) == 2 and lines[1].startswith("clavel: no: 1 of 4 poses unreachable")
+    assert lines[0] == ("clavel: note: 2 of 4 poses near a singularity (singularity measure below 0.05; first at "
+                        f"near.csv:2: leg 1's measure |sin theta2 sin theta3| = {measures[1]:.3g})")
+
+
+def test_the_note_numbers_the_leg_in_the_conventions_order(workdir, capsys):
+    # Clavel's leg 2 nearly stretched (0.2 mm inside the workspace along -u_2): the paper numbers
+    # the legs 1, 3, 2 (its phi is clockwise), so its note and its columns name leg 3.
+    robot = clavel.preset("default")
+    phi = 2 * np.pi / 3
+    d = -np.array([np.cos(phi), np.sin(phi), 0.0])
+    lo, hi = 0.0, 1.5
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if robot.ik([mid * d + [0, 0, -0.9]], return_status=True)[1][0] == 0 else (lo, mid)
+    p = (lo - 2e-4) * d + np.array([0.0, 0.0, -0.9])
+    s = robot.singularity(p)
+    assert s.measure_term == "leg 2" and s.measure < clavel.MEASURE_MIN and s.kind == "none"
+    paper = clavel.conventions.convention("paper")
+    q = paper.p_to_position(p)
+    code, out, err = run(["singularity", "--convention", "paper", "--format", "json"] + [repr(float(x)) for x in q],
+                         capsys)
+    assert code == 0, err
+    (row,) = json.loads(out)
+    legs = [row[f"leg_measure_{i}_paper"] for i in (1, 2, 3)]
+    assert int(np.argmin(legs)) == 2 and row["measure"] == pytest.approx(float(s.measure), abs=1e-12)
+    assert NOTE.match(err.strip()).group(5).startswith("leg 3's measure")
 
 
 def test_units_scale_input_and_output(workdir, capsys):
@@ -247,7 +352,7 @@ def test_output_file_and_format_from_its_extension(workdir, capsys):
 def test_stdin_input(workdir, capsys, monkeypatch):
     monkeypatch.setattr(sys, "stdin", io.StringIO("0 0 -0.7\n"))
     code, out, _ = run(["ik", "--input", "-", "--format", "csv", "--precision", "3"], capsys)
-    assert (code, out.splitlines()[1]) == (0, "0.000,0.000,-0.700,-7.086,-7.086,-7.086,ok")
+    assert (code, out.splitlines()[1]) == (0, "0.000,0.000,-0.700,-7.086,-7.086,-7.086,0.685,ok")
 
 
 def test_stdin_with_a_byte_order_mark_keeps_its_first_pose(workdir, capsys, monkeypatch):

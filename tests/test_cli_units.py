@@ -301,7 +301,7 @@ def test_npy_output_is_a_real_npy_file_read_back_by_the_input(here, capsys):
     code, out, err = run(["ik", "0", "0", "-0.7", "--output", "a.npy"], capsys)
     assert (code, out, err) == (0, "", "")
     a = np.load(here / "a.npy", allow_pickle=False)
-    assert a.dtype.names == ("x_m", "y_m", "z_m", "theta1_1_deg", "theta1_2_deg", "theta1_3_deg", "status")
+    assert a.dtype.names == ("x_m", "y_m", "z_m", "theta1_1_deg", "theta1_2_deg", "theta1_3_deg", "measure", "status")
     np.testing.assert_array_equal([a[0][k] for k in a.dtype.names[3:6]],
                                   np.degrees(clavel.preset("default").ik([0, 0, -0.7])))
     assert a[0]["status"] == "ok"

@@ -1,6 +1,8 @@
 """The pose subcommands ``ik``, ``fk``, ``jacobian`` and ``singularity``: a single pose from the
 command line or a batch from a file, computed in chunks, written as a table, CSV or JSON, with the
-answer "no" (unreachable, no assembly, singular) as exit status 1 and a line on stderr."""
+answer "no" (unreachable, no assembly, singular) as exit status 1 and a line on stderr. ``ik`` and
+``singularity`` also note on stderr (exit status unchanged) the poses whose singularity measure is
+below MEASURE_MIN: near a singularity, which the condition number can miss."""
 
 from __future__ import annotations
 
@@ -11,7 +13,7 @@ from typing import TextIO
 import numpy as np
 from numpy.typing import NDArray
 
-from ..robot import DEFAULT_TOLERANCE, Delta, Singularity
+from ..robot import DEFAULT_TOLERANCE, MEASURE_MIN, Delta, Singularity
 from ..status import describe
 from ..conventions import Convention, convention
 from ._common import (ASSEMBLIES, CHUNK, EXIT_NO, EXIT_OK, FORMATS, Columns, ColumnValues, UsageError,
@@ -28,7 +30,10 @@ examples:
   clavel ik --branch out,in,out --robot my-delta.toml 0 0 -800   in the file's units (mm)
   clavel ik --input poses.csv --format csv --output angles.csv
   clavel ik --robot printer.cfg --convention klipper 0 0 60      the nozzle at z = 60 mm above the bed
-output columns: x, y, z (the input), theta1_1..theta1_3 (legs 1-3), status.
+output columns: x, y, z (the input), theta1_1..theta1_3 (legs 1-3), measure (the singularity
+measure min(|sin theta2 sin theta3| of every leg, sigma_min(J_p)): 0 singular, 1 best), status.
+A pose whose measure is below {measure_min:g} gets a note on stderr: near a singularity (the term and
+its value).
 exit status: 0 every pose reachable, 1 some pose unreachable, 2 usage or input error.""",
     "fk": """\
 examples:
@@ -50,11 +55,15 @@ exit status: 0 every pose reachable, 1 some pose unreachable, 2 usage or input e
 examples:
   clavel singularity 0.05 -0.02 -0.7
   clavel singularity 0 0 -1.0897247358851685    every leg stretched: inverse singular, exit 1
+  clavel singularity 0 0 -1.0897                0.02 mm from it: regular, a note says near, exit 0
   clavel singularity --tol 1e-4 --input poses.csv --format csv
 output columns: x, y, z (the input), kind (none, inverse, direct, combined), leg_measure_1..3
 (|sin theta2 sin theta3|, 0 singular, 1 best), abs_det_jp (|det J_p|), cond_j (the condition
-number of J_theta^-1 J_p), conditions (the paper's conditions that hold: (17), (18) per leg,
-(19), (20)), status.
+number of J_theta^-1 J_p), measure (the singularity measure: the smallest leg measure or
+sigma_min(J_p), whichever is smaller; 0 singular, 1 best), conditions (the paper's conditions
+that hold: (17), (18) per leg, (19), (20)), status.
+A regular pose whose measure is below {measure_min:g} gets a note on stderr: near a singularity (the
+term and its value); the condition number alone can miss it (every leg stretched together).
 exit status: 0 no pose singular, 1 some pose singular or unreachable, 2 usage or input error.""",
 }
 
@@ -70,7 +79,7 @@ def add_pose_parsers(sub: argparse._SubParsersAction[_Parser]) -> None:
     }
     for name, (help_text, fields, kind) in specs.items():
         p = sub.add_parser(name, help=help_text, description=help_text[0].upper() + help_text[1:] + ".",
-                           epilog=_EPILOGS[name])
+                           epilog=_EPILOGS[name].format(measure_min=MEASURE_MIN))
         for f in fields:
             p.add_argument(f, nargs="?", type=_number_text,
                            help=f"{'an actuated angle, in --angles' if kind == 'angle' else 'a coordinate, in --units'}"
@@ -108,21 +117,30 @@ _number_text.__name__ = "float"
 
 
 def _compute(command: str, robot: Delta, args: argparse.Namespace, si: NDArray[np.float64], conv: Convention,
-             height: float | None, length: str, angle: str) -> tuple[Columns, NDArray[np.uint8], NDArray[np.bool_]]:
+             height: float | None, length: str, angle: str
+             ) -> tuple[Columns, NDArray[np.uint8], NDArray[np.bool_], NDArray[np.bool_]]:
     """Columns (without the echoed input and status; SI values with their unit), status (N,),
-    and the rows whose answer is no. ``si``: the input in SI units, in clavel's frame."""
+    the rows whose answer is no, and the rows to note as near a singularity (``ik``: a reachable
+    pose whose singularity measure is below MEASURE_MIN; ``singularity``: such a pose that is not
+    singular, which the answer "no" reports). ``si``: the input in SI units, in clavel's frame."""
     tag = "" if conv.name == "clavel" else f"_{conv.name}"
     branch = conv.branch_to_clavel(args.branch) if command != "fk" else "out"  # per leg in the convention's order
+    none = np.zeros(len(si), dtype=bool)
     if command == "ik":
         theta, status = robot.ik(si, branch, return_status=True)
+        # The measure by the analysis kernel (its theta1 and status are ik's, bit for bit).
+        measure = robot.analyse(si, branch).measure
         t = conv.theta1_to_angles(theta)
         cols: Columns = [(f"theta1_{i + 1}{tag}_{angle}", "num", t[:, i], angle) for i in range(3)]
-        return cols, status, status != 0
+        cols.append(("measure", "num", measure, None))
+        with np.errstate(invalid="ignore"):
+            near = (status == 0) & (measure < MEASURE_MIN)
+        return cols, status, status != 0, near
     if command == "fk":
         p, status = robot.fk(si, args.assembly, return_status=True)
         q = conv.p_to_position(p, height) if conv.bed_frame else conv.p_to_position(p)
         cols = [(f"{axis}{tag}_{length}", "num", q[:, i], length) for i, axis in enumerate("xyz")]
-        return cols, status, status != 0
+        return cols, status, status != 0, none
     if command == "jacobian":
         j = robot.jacobians(si, branch)
         jp, jt = conv.jacobians_from_clavel(j.direct, j.inverse)
@@ -132,7 +150,7 @@ def _compute(command: str, robot: Delta, args: argparse.Namespace, si: NDArray[n
             det = j.det_direct if conv.name == "clavel" else np.linalg.det(np.nan_to_num(jp)) * np.where(
                 np.isnan(j.det_direct), np.nan, 1.0)
         cols.append((f"det_jp{tag}", "num", det, None))
-        return cols, j.status, j.status != 0
+        return cols, j.status, j.status != 0, none
     s = robot.singularity(si, branch, args.tol)
     conditions = _conditions(s, conv)
     kinds = [str(k) for k in s.kind]  # "not computed" where the pose failed
@@ -140,9 +158,12 @@ def _compute(command: str, robot: Delta, args: argparse.Namespace, si: NDArray[n
     cols = [("kind", "str", kinds)]
     cols += [(f"leg_measure_{i + 1}{tag}", "num", measure[:, i], None) for i in range(3)]
     cols += [("abs_det_jp", "num", np.abs(s.det_direct), None),
-             ("cond_j", "num", s.platform_to_joint_condition, None), ("conditions", "str", conditions)]
+             ("cond_j", "num", s.platform_to_joint_condition, None), ("measure", "num", s.measure, None),
+             ("conditions", "str", conditions)]
     no = (s.status != 0) | (np.asarray(s.kind) != "none")
-    return cols, s.status, no
+    with np.errstate(invalid="ignore"):
+        near = ~no & (np.asarray(s.measure) < MEASURE_MIN)
+    return cols, s.status, no, near
 
 
 def _conditions(s: Singularity, conv: Convention | None = None) -> list[str]:
@@ -203,19 +224,20 @@ def _run_poses(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         raise UsageError("--format npy is binary: give --output FILE.npy")
     writer = _Writer(fmt, args.precision)
     progress = _Progress(command, n, err)
-    parts, statuses, nos, verdicts = [], [], [], []
+    parts, statuses, nos, nears, verdicts = [], [], [], [], []
     names: list[str] = []
     kinds: list[str] = []
     for start in range(0, n, CHUNK):
         stop = min(n, start + CHUNK)
-        cols, status, no = _compute(command, robot, args, np.ascontiguousarray(si_all[start:stop]), conv, height,
-                                    length, angle)
+        cols, status, no, near = _compute(command, robot, args, np.ascontiguousarray(si_all[start:stop]), conv,
+                                          height, length, angle)
         echo = [(name, "num", given[start:stop, i], unit) for i, name in enumerate(echo_names)]
         cols = echo + cols + [("status", "str", _describe_all(status, conv))]
         names, kinds = [c[0] for c in cols], [c[1] for c in cols]
         parts.append(writer.chunk(cols))
         statuses.append(status)
         nos.append(no)
+        nears.append(near)
         if command == "singularity":
             verdicts += [f"{k}: {c}" if c else k for k, c in zip(_column(cols, "kind"), _column(cols, "conditions"))]
         progress.update(stop)
@@ -224,11 +246,47 @@ def _run_poses(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
     status = np.concatenate(statuses)
     no = np.concatenate(nos)
+    near = np.concatenate(nears)
+    shown_unit = unit if conv.name == "clavel" else f"{unit}, {conv.title}'s frame"
+    if near.any():
+        first = int(np.flatnonzero(near)[0])
+        term = _measure_term(robot, si_all[first], conv.branch_to_clavel(args.branch), conv)
+        err.write(_near_message(inputs, near, first, shown_unit, term) + "\n")
     if not no.any():
         return EXIT_OK
-    shown_unit = unit if conv.name == "clavel" else f"{unit}, {conv.title}'s frame"
     err.write(_no_message(command, inputs, status, no, shown_unit, verdicts, conv) + "\n")
     return EXIT_NO
+
+
+def _measure_term(robot: Delta, p: NDArray[np.float64], branch: tuple[str, str, str], conv: Convention) -> str:
+    """The smallest term of the singularity measure at one reachable pose ``p`` (3,) m, in words:
+    "leg 2's measure |sin theta2 sin theta3| = 0.015" (the leg numbered in the convention's
+    order) or "the direct measure sigma_min(J_p) = 0.003", after the class where it is singular
+    ("inverse singular: ...")."""
+    s = robot.singularity(p, branch)
+    mu, term = float(s.measure), str(s.measure_term)
+    if term == "direct":
+        text = f"the direct measure sigma_min(J_p) = {mu:.3g}"
+    else:
+        leg = conv.legs.index(int(term.split()[1]) - 1) + 1
+        text = f"leg {leg}'s measure |sin theta2 sin theta3| = {mu:.3g}"
+    return text if s.kind == "none" else f"{s.kind} singular: {text}"
+
+
+def _where(inputs: _Inputs, k: int) -> str:
+    """Where row ``k`` (0-based) of a batch came from: its file and line, or its number."""
+    return inputs.rows[k] if inputs.rows else f"row {k + 1}"
+
+
+def _near_message(inputs: _Inputs, near: np.ndarray, first: int, unit: str, term: str) -> str:
+    """The stderr note on the poses near a singularity (singularity measure below MEASURE_MIN):
+    which, how many, and the smallest term of the first."""
+    if inputs.single:
+        shown = "[" + ", ".join(_plain(float(x)) for x in inputs.values[0]) + f"] {unit}"
+        where = "at" if " singular: " in term else "near"
+        return f"clavel: note: p = {shown} is {where} a singularity ({term}, below {MEASURE_MIN:g})"
+    return (f"clavel: note: {int(near.sum())} of {len(near)} poses near a singularity (singularity measure below "
+            f"{MEASURE_MIN:g}; first at {_where(inputs, first)}: {term})")
 
 
 def _column(cols: Columns, name: str) -> ColumnValues:
@@ -249,15 +307,13 @@ def _no_message(command: str, inputs: _Inputs, status: np.ndarray, no: np.ndarra
     n = len(status)
     parts = []
 
-    def where(k: int) -> str:
-        return inputs.rows[k] if inputs.rows else f"row {k + 1}"
-
     if failed.any():
         first = int(np.flatnonzero(failed)[0])
-        parts.append(f"{int(failed.sum())} of {n} poses {what} (first at {where(first)}: "
+        parts.append(f"{int(failed.sum())} of {n} poses {what} (first at {_where(inputs, first)}: "
                      f"{_describe(int(status[first]), conv)})")
     singular = no & ~failed
     if singular.any():
         first = int(np.flatnonzero(singular)[0])
-        parts.append(f"{int(singular.sum())} of {n} poses singular (first at {where(first)}: {verdicts[first]})")
+        parts.append(f"{int(singular.sum())} of {n} poses singular (first at {_where(inputs, first)}: "
+                     f"{verdicts[first]})")
     return "clavel: no: " + "; ".join(parts)
