@@ -56,6 +56,17 @@ def test_moving_the_platform_solves_it_on_the_chosen_knees(viewer):
     assert 'id="clavel-readout"' in viewer.readout_html.content
 
 
+def test_the_panel_does_not_call_the_all_legs_stretched_pose_regular(viewer):
+    # 0.02 mm from every leg stretched: cond(J) = 9.97, below the panel's bound of 10, but the
+    # singularity measure is 0.015 (docs/CONVENTIONS.md, "The singularity measure").
+    r = viewer.move_to([0.0, 0.0, -1.0897], knees="out")
+    assert r.reachable and r.kind == "none" and r.condition < float(viewer.near.value)
+    html = viewer.readout_html.content
+    assert "reachable, regular" not in html and "near a singularity: singularity measure 0.015" in html
+    viewer.move_to(clavel.view.home_pose(viewer.robot))
+    assert "reachable, regular" in viewer.readout_html.content
+
+
 def test_setting_the_motors_solves_the_direct_kinematics(viewer):
     theta = np.radians([5.0, -30.0, -12.5])
     r = viewer.set_angles(theta, assembly="below")

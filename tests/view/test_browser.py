@@ -152,6 +152,24 @@ def test_an_unreachable_target_shows_its_message(view):
     assert f"unreachable: {r['message']}" in page.locator("#clavel-readout").inner_text()
 
 
+def test_the_all_legs_stretched_pose_is_not_shown_regular(view):
+    # The pose: 0.02 mm from every leg stretched, condition number 9.97 (below the
+    # view's bound of 10), singularity measure 0.015. What the page shows for it.
+    page, log, served = view
+    old = page.get_attribute("#clavel-readout", "data-readout")
+    served.move_to([0.0, 0.0, -1.0897], knees="out")
+    r = _wait_readout(page, old)
+    assert r["reachable"] and r["target"] == [0.0, 0.0, -1.0897]
+    s = ROBOT.singularity(np.array(r["p"]), r["branch"])
+    assert r["kind"] == "none" and r["measure"] == float(s.measure) < clavel.MEASURE_MIN
+    assert r["condition"] < 10
+    mark = page.locator("#clavel-readout .clavel-mark").first
+    assert mark.inner_text().startswith("near a singularity: singularity measure 0.015")
+    assert "reachable, regular" not in page.locator("#clavel-readout").inner_text()
+    assert mark.evaluate("e => getComputedStyle(e).color") != "rgb(10, 122, 10)"  # not the green of "regular"
+    assert log.errors == []
+
+
 def test_switching_a_layer_off_changes_the_picture(view):
     page, log, served = view
     served.move_to(clavel.view.home_pose(ROBOT))

@@ -6,6 +6,7 @@ limits' statuses; the marks say what the pose is."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -27,7 +28,8 @@ def _api(robot, pose, payload):
         "theta3": np.asarray(pose.theta3), "branch": int(pose.branch), "det_direct": float(s.det_direct),
         "det_inverse": float(s.det_inverse), "condition": float(s.platform_to_joint_condition),
         "direct_condition": float(s.direct_condition), "direct_sigma_min": float(s.direct_sigma_min),
-        "kind": str(s.kind), "leg_measure": np.asarray(s.leg_measure),
+        "kind": str(s.kind), "leg_measure": np.asarray(s.leg_measure), "measure": float(s.measure),
+        "measure_term": str(s.measure_term),
         "torques": np.asarray(robot.joint_torques(pose, [0.0, 0.0, payload * ro.GRAVITY])),
     }
 
@@ -93,6 +95,61 @@ def test_singular_and_near_singular_poses_are_marked():
     assert near.marks == (f"near a singularity: condition number {near.condition:.3g} above 5",)
     home = ro.ik_readout(ROBOT, clavel.view.home_pose(ROBOT))
     assert home.marks == () and not home.near_singularity and "reachable, regular" in ro.readout_html(home, ("#000",) * 3)
+
+
+GREEN = "#0a7a0a"  # the colour of the mark "reachable, regular"
+
+
+def _mark_colours(html: str) -> list[str]:
+    return re.findall(r'class="clavel-mark" style="color:(#[0-9a-f]{6})', html)
+
+
+def test_the_all_legs_stretched_pose_is_not_regular():
+    # The issue's pose: 0.02 mm from every leg stretched, cond(J) = 9.97 below the view's bound of
+    # 10 (J_theta = eps I), leg measures 0.015. Its measure by the law of cosines in the leg plane
+    # (theta3 = pi/2 on the axis): d^2 = a^2 + b^2 + 2 a b cos theta2, d^2 = (R - r)^2 + z^2.
+    z = -1.0897
+    r = ro.ik_readout(ROBOT, [0.0, 0.0, z])
+    assert r.reachable and r.kind == "none" and r.condition < ro.NEAR_CONDITION
+    cos2 = (0.15 ** 2 + z * z - 0.3 ** 2 - 0.8 ** 2) / (2 * 0.3 * 0.8)
+    assert r.measure == pytest.approx(math.sqrt(1 - cos2 * cos2), abs=1e-9) and r.measure < clavel.MEASURE_MIN
+    assert r.near_singularity and len(r.marks) == 1
+    assert r.marks[0].startswith("near a singularity: singularity measure 0.015 below 0.05 (leg 1 nearly stretched")
+    html = ro.readout_html(r, ("#000",) * 3)
+    assert "reachable, regular" not in html and GREEN not in _mark_colours(html) and _mark_colours(html)
+    assert "singularity measure (near below 0.05)" in html
+    # The motor angles of that pose give the same verdict through the direct kinematics.
+    f = ro.fk_readout(ROBOT, r.theta1)
+    assert f.kind == "none" and f.near_singularity and f.marks[0].startswith("near a singularity: singularity measure")
+    assert f.measure == pytest.approx(r.measure, abs=1e-9)
+    # 1 mm higher the pose is regular again: the mark is not "everything near the edge".
+    up = ro.ik_readout(ROBOT, [0.0, 0.0, z + 0.001])
+    assert up.measure > clavel.MEASURE_MIN and up.marks == ()
+    assert GREEN in _mark_colours(ro.readout_html(up, ("#000",) * 3))
+
+
+def test_forearms_nearly_coplanar_are_marked_by_the_direct_term():
+    # Bisect det J_p = 0 on the line p = (0, s, -0.7), knees out, out, in (the golden table's
+    # sing-type2-generic for these dimensions), then step 0.1 mm off it: regular, and near a
+    # singularity by sigma_min(J_p) while every leg is far from its own.
+    knees = ("out", "out", "in")
+
+    def det(s):
+        return float(ROBOT.singularity([0.0, s, -0.7], knees).det_direct)
+
+    s_grid = np.linspace(-0.6, 0.6, 241)
+    d = np.array([ROBOT.analyse([[0.0, s, -0.7]], knees).det_direct[0] for s in s_grid])
+    k = int(np.flatnonzero(np.isfinite(d[:-1]) & np.isfinite(d[1:]) & (np.sign(d[:-1]) != np.sign(d[1:])))[0])
+    lo, hi = s_grid[k], s_grid[k + 1]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if det(lo) * det(mid) <= 0 else (mid, hi)
+    r = ro.ik_readout(ROBOT, [0.0, lo + 1e-4, -0.7], knees)
+    assert r.kind == "none" and r.measure_term == "direct" and r.measure < clavel.MEASURE_MIN
+    assert min(r.leg_measure) > clavel.MEASURE_MIN
+    assert any(m.startswith("near a singularity: singularity measure") and "forearms nearly coplanar" in m
+               for m in r.marks)
+    assert "reachable, regular" not in ro.readout_html(r, ("#000",) * 3)
 
 
 LIMITS = JointLimits(actuator=[(-1.2, 0.4), (-1.2, 0.4), (-1.0, 0.3)], elbow_cone=math.radians(60),

@@ -35,7 +35,9 @@ def add_view_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     vp.add_argument("--payload", type=float, default=1.0, metavar="KG",
                     help="the payload of the torque readout, kg (default: 1)")
     vp.add_argument("--near-condition", type=float, default=10.0, metavar="K",
-                    help="mark a pose near a singularity above this condition number of J (default: 10)")
+                    help="mark a pose near a singularity above this condition number of J (default: 10); a pose "
+                         "whose singularity measure is below 0.05 (clavel.MEASURE_MIN) is marked whatever its "
+                         "condition number")
     vp.add_argument("--duration", type=float, default=None, metavar="SECONDS",
                     help="stop after this long (default: run until Ctrl-C)")
     vp.set_defaults(_parser=vp)

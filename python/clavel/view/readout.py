@@ -1,7 +1,8 @@
 """What the view reads out for a pose, computed by clavel's own API so that the numbers in the
 browser are the library's: the angles, det J_p, det J_theta, the condition numbers, the
 singularity class and its measures, the motor torques that hold a payload, the joint-limit
-margins, and the marks (unreachable, at a joint limit, near a singularity).
+margins, and the marks (unreachable, at a joint limit, near a singularity: a singularity measure
+below :data:`clavel.MEASURE_MIN`, or a condition number above the view's bound).
 
 :func:`ik_readout` solves a platform position on a branch (the view's drag), :func:`fk_readout`
 a set of motor angles in an assembly mode (the view's sliders); both return a :class:`Readout`.
@@ -31,7 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import status as _status
-from ..robot import ArrayLike, BranchLike, Delta, Pose, branch_index, branch_name
+from ..robot import MEASURE_MIN, ArrayLike, BranchLike, Delta, Pose, branch_index, branch_name
 from .style import fixed, sig as fmt
 
 __all__ = ["Readout", "LimitMargins", "ik_readout", "fk_readout", "limit_margins", "readout_html",
@@ -39,7 +40,9 @@ __all__ = ["Readout", "LimitMargins", "ik_readout", "fk_readout", "limit_margins
 
 #: Standard gravity, m/s^2: a payload of m kg weighs m * GRAVITY N.
 GRAVITY = 9.80665
-#: A regular pose is marked "near a singularity" above this condition number of J = J_theta^-1 J_p.
+#: A regular pose is marked "near a singularity" above this condition number of J = J_theta^-1 J_p,
+#: and, whatever its condition number, where its singularity measure is below
+#: :data:`clavel.MEASURE_MIN` (the condition number misses every leg stretching together).
 NEAR_CONDITION = 10.0
 #: A pose is marked "at a joint limit" within this margin (rad, 1 degree) of one.
 LIMIT_MARGIN = math.radians(1.0)
@@ -51,6 +54,16 @@ _PLAIN_KIND = {
     "direct": "the platform can move with the motors locked (type 2, direct singularity, det J_p = 0)",
     "combined": "both at once (type 3, combined singularity)",
 }
+
+
+#: The terms of the singularity measure in words (Singularity.measure_term -> the mark's text).
+_TERM_WORDS = {"leg 1": "leg 1 nearly stretched, folded or along its axis",
+               "leg 2": "leg 2 nearly stretched, folded or along its axis",
+               "leg 3": "leg 3 nearly stretched, folded or along its axis",
+               "direct": "the forearms nearly coplanar"}
+#: The terms by what they are (the panel's row, near a singularity or not).
+_TERM_NAMES = {"leg 1": "leg 1's |sin theta2 sin theta3|", "leg 2": "leg 2's |sin theta2 sin theta3|",
+               "leg 3": "leg 3's |sin theta2 sin theta3|", "direct": "sigma_min(J_p)"}
 
 
 @dataclass(frozen=True)
@@ -85,7 +98,9 @@ class Readout:
     these angles); ``det_direct`` (det J_p), ``det_inverse`` (det J_theta, m^3);
     ``condition`` (2-norm condition number of J = J_theta^-1 J_p), ``direct_condition`` (of
     J_p), ``direct_sigma_min`` (its smallest singular value); ``kind`` and ``summary``
-    (:meth:`Delta.singularity`), ``leg_measure`` (3,) |sin theta2 sin theta3|; ``payload_kg``
+    (:meth:`Delta.singularity`), ``leg_measure`` (3,) |sin theta2 sin theta3|; ``measure`` (the
+    singularity measure min(min leg_measure, sigma_min(J_p)), in [0, 1]) and ``measure_term``
+    (its smallest term: "leg 1".."leg 3" or "direct"); ``payload_kg``
     and ``torques`` (3,) N m, the motor torques that hold it against gravity (tau = J_theta
     J_p^-T F with F = (0, 0, m g)); ``margins`` (:class:`LimitMargins`, None without limits);
     ``marks``: the warnings, plain words first.
@@ -111,6 +126,8 @@ class Readout:
     kind: str = "not computed"
     summary: str = ""
     leg_measure: Optional[NDArray[np.float64]] = None
+    measure: float = math.nan
+    measure_term: str = ""
     payload_kg: float = 0.0
     torques: Optional[NDArray[np.float64]] = None
     margins: Optional[LimitMargins] = None
@@ -128,7 +145,8 @@ class Readout:
 
     @property
     def near_singularity(self) -> bool:
-        """Singular, or a condition number above the view's bound."""
+        """Singular, a singularity measure below :data:`clavel.MEASURE_MIN`, or a condition number
+        above the view's bound."""
         return any(m.startswith("singular") or m.startswith("near a singularity") for m in self.marks)
 
     def as_dict(self) -> dict[str, Any]:
@@ -154,7 +172,8 @@ class Readout:
             "assembly": self.assembly, "det_direct": num(self.det_direct), "det_inverse": num(self.det_inverse),
             "condition": num(self.condition), "direct_condition": num(self.direct_condition),
             "direct_sigma_min": num(self.direct_sigma_min), "kind": self.kind,
-            "leg_measure": num(self.leg_measure), "payload_kg": float(self.payload_kg), "torques": num(self.torques),
+            "leg_measure": num(self.leg_measure), "measure": num(self.measure), "measure_term": self.measure_term,
+            "payload_kg": float(self.payload_kg), "torques": num(self.torques),
             "marks": list(self.marks),
         }
 
@@ -242,12 +261,20 @@ def _pose_readout(robot: Delta, mode: str, target: NDArray[np.float64], pose: Po
     assembly = robot.assembly_of(theta1, p)
     kind = str(np.asarray(s.kind).reshape(-1)[0])
     cond = float(np.asarray(s.platform_to_joint_condition).reshape(-1)[0])
+    mu = float(np.asarray(s.measure).reshape(-1)[0])
+    term = str(s.measure_term)
     margins = limit_margins(robot, p, theta1)
     marks = []
     if kind != "none":
         marks.append("singular: " + _PLAIN_KIND.get(kind, kind))
-    elif not cond <= near_condition:
-        marks.append(f"near a singularity: condition number {cond:.3g} above {near_condition:g}")
+    else:
+        # The singularity measure first: the condition number stays bounded where every leg
+        # stretches (or folds) together.
+        if not mu >= MEASURE_MIN:
+            marks.append(f"near a singularity: singularity measure {mu:.3g} below {MEASURE_MIN:g} "
+                         f"({_TERM_WORDS.get(term, term)})")
+        if not cond <= near_condition:
+            marks.append(f"near a singularity: condition number {cond:.3g} above {near_condition:g}")
     if margins is not None:
         m, joint, leg = margins.smallest
         if m <= LIMIT_MARGIN:
@@ -262,7 +289,8 @@ def _pose_readout(robot: Delta, mode: str, target: NDArray[np.float64], pose: Po
         branch=branch, knees=branch_name(branch), assembly=str(assembly), det_direct=one(s.det_direct),
         det_inverse=one(s.det_inverse), condition=cond, direct_condition=one(s.direct_condition),
         direct_sigma_min=one(s.direct_sigma_min), kind=kind, summary=str(s.summary()),
-        leg_measure=np.asarray(s.leg_measure, float).reshape(3), payload_kg=float(payload_kg), torques=tau,
+        leg_measure=np.asarray(s.leg_measure, float).reshape(3), measure=mu, measure_term=term,
+        payload_kg=float(payload_kg), torques=tau,
         margins=margins, marks=tuple(marks))
 
 
@@ -334,6 +362,8 @@ def readout_html(r: Readout, leg_colours: Sequence[str]) -> str:
         ("condition number of J_p", fmt(r.direct_condition)),
         ("smallest singular value of J_p", fmt(r.direct_sigma_min)),
         ("leg measures |sin theta2 sin theta3|", ", ".join(fmt(v, 3) for v in r.leg_measure)),
+        (f"singularity measure (near below {MEASURE_MIN:g})",
+         f"{fmt(r.measure, 3)} ({html.escape(_TERM_NAMES.get(r.measure_term, r.measure_term))})"),
         ("class", html.escape(_PLAIN_KIND.get(r.kind, r.kind))),
     ]
     if r.margins is not None:
