@@ -13,6 +13,7 @@ import time
 import xml.etree.ElementTree as ET
 
 import matplotlib.image as mpimg
+import matplotlib.path as mpath
 import numpy as np
 import pytest
 
@@ -131,12 +132,47 @@ def test_the_figure_check_fails_on_an_empty_plot():
     svg = figures.svg_bytes(fig)
     # The old check (enough non-white pixels and shades in a PNG) passes such a plot: it has a
     # frame, ticks, labels and a colour bar. What is inside the plot area is empty.
-    assert drawn == [{"title": "empty", "mesh_cells": 0, "points": 0, "lines": 0}]
+    assert drawn == [{"title": "empty", "mesh_cells": 0, "points": 0, "lines": 0, "near_regions": 0}]
     assert _panel_share(_svg_panels(svg)[0]) == 0.0
     full = dict(empty, condition=np.where(np.hypot(*np.meshgrid(u, u)) < 400, 3.0, np.nan))
     fig = figures.slices_figure([full])
     assert figures.drawn(fig)[0]["mesh_cells"] > 500
     assert _panel_share(_svg_panels(figures.svg_bytes(fig))[0]) > 0.3
+
+
+def test_the_maps_hatch_the_poses_near_a_singularity(built):
+    # The report's own slices: the vertical slice of the default robot crosses its type-2 sphere,
+    # where the singularity measure falls below MEASURE_MIN; the captions say what the hatching is.
+    _, robot, r = built
+    assert any(ax["near_regions"] >= 1 for ax in r.drawn["slice_xz"] + r.drawn["slices_z"])
+    text = _visible_text(r.html)
+    assert "hatched: near a singularity (singularity measure below 0.05)" in text
+    assert "Hatched: the poses near a singularity, whose singularity measure is below 0.05" in text
+    assert "singularity measure" in text and b"near a singularity (singularity measure below 0.05)" in \
+        r.figures["slice_xz"]
+    # A synthetic panel: the hatched region holds exactly the nodes below the threshold.
+    u = np.linspace(-500, 500, 61)
+    uu, vv = np.meshgrid(u, u)
+    rad = np.hypot(uu, vv)
+    condition = np.where(rad < 450, 3.0, np.nan)
+    measure = np.where(rad < 450, np.clip(np.abs(rad - 250) / 400, 0, 1), np.nan)  # below 0.05 within 20 of 250
+    panel = {"u": u, "v": u, "condition": condition, "measure": measure, "xlabel": "x", "ylabel": "y", "title": "ring"}
+    fig = figures.slices_figure([panel])
+    assert figures.drawn(fig)[0]["near_regions"] == 1
+    (coll,) = [c for c in fig.axes[0].collections if c.get_gid() == figures.NEAR_SINGULAR_GID]
+    nodes = np.column_stack([uu.ravel(), vv.ravel()])
+    inside = np.zeros(len(nodes), dtype=bool)
+    for path in coll.get_paths():
+        for poly in path.to_polygons():
+            inside ^= mpath.Path(poly).contains_points(nodes)  # even-odd: holes toggle back
+    near = (measure < clavel.MEASURE_MIN).ravel()
+    assert near.sum() > 50 and np.array_equal(inside, near)
+    assert b"<pattern" in figures.svg_bytes(fig)
+    # Nothing hatched where every measure is above the threshold, or where it is unknown.
+    for m in (np.where(rad < 450, 0.5, np.nan), None):
+        quiet = dict(panel, measure=m) if m is not None else {k: v for k, v in panel.items() if k != "measure"}
+        fig = figures.slices_figure([quiet])
+        assert figures.drawn(fig)[0]["near_regions"] == 0 and b"<pattern" not in figures.svg_bytes(fig)
 
 
 def test_it_stays_within_its_size_budget(built):

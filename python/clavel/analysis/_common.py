@@ -110,13 +110,13 @@ def _analyse(robot: Delta, p: F64, branch: int, tol: float = DEFAULT_TOLERANCE) 
     flat = p.reshape(-1, 3)
     if flat.shape[0] == 0:
         empty = np.zeros(lead)
-        return dict(det_direct=empty, det_inverse=empty, condition=empty, leg_measure_min=empty,
+        return dict(det_direct=empty, det_inverse=empty, condition=empty, leg_measure_min=empty, measure=empty,
                     kind=np.zeros(lead, dtype="<U12"), status=np.zeros(lead, dtype=np.uint8),
                     theta1=np.zeros(lead + (3,)), theta2=np.zeros(lead + (3,)), theta3=np.zeros(lead + (3,)))
     an = robot.analyse(flat, branch=branch, tol=tol)
     return dict(det_direct=an.det_direct.reshape(lead), det_inverse=an.det_inverse.reshape(lead),
                 condition=an.condition.reshape(lead), leg_measure_min=an.leg_measure_min.reshape(lead),
-                kind=an.kind.reshape(lead), status=an.status.reshape(lead),
+                measure=an.measure.reshape(lead), kind=an.kind.reshape(lead), status=an.status.reshape(lead),
                 theta1=an.theta1.reshape(lead + (3,)), theta2=an.theta2.reshape(lead + (3,)),
                 theta3=an.theta3.reshape(lead + (3,)))
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import status as _status
 from ..errors import InputError
-from ..robot import DEFAULT_TOLERANCE, BranchLike, Delta, branch_index
+from ..robot import DEFAULT_TOLERANCE, MEASURE_MIN, BranchLike, Delta, branch_index
 from ._common import F64, _EZ, _analyse, _bisect, _grid_edges, _interval, _nn, _positive, _reachable, _status_of
 from .workspace import bounding_box
 
@@ -28,9 +28,11 @@ class Slice:
     ``u`` (nu,), ``v`` (nv,) (m); ``points`` (nv, nu, 3); per node (nv, nu): ``status``
     (uint8, 0 = reachable), ``reachable`` (bool), ``det_direct`` (det J_p), ``det_inverse``
     (det J_theta, m^3), ``condition`` (2-norm condition number of J_theta^-1 J_p; inf at type
-    1), ``leg_measure_min`` (min |sin theta2 sin theta3|), ``kind`` ("none", "inverse",
-    "direct", "combined", "not computed"); NaN where unreachable. ``branch``: the branch index;
-    ``tol``: the classification tolerance.
+    1), ``leg_measure_min`` (min |sin theta2 sin theta3|), ``measure`` (the singularity measure
+    min(leg_measure_min, sigma_min(J_p)), in [0, 1]; below :data:`clavel.MEASURE_MIN` near a
+    singularity: :attr:`near_singular`), ``kind`` ("none", "inverse", "direct", "combined",
+    "not computed"); NaN where unreachable. ``branch``: the branch index; ``tol``: the
+    classification tolerance.
     """
 
     origin: np.ndarray
@@ -44,9 +46,18 @@ class Slice:
     det_inverse: np.ndarray
     condition: np.ndarray
     leg_measure_min: np.ndarray
+    measure: np.ndarray
     kind: np.ndarray
     branch: int
     tol: float
+
+    @property
+    def near_singular(self) -> np.ndarray:
+        """(nv, nu) bool: reachable with the singularity measure below :data:`clavel.MEASURE_MIN`
+        (singular nodes included)."""
+        with np.errstate(invalid="ignore"):
+            near: np.ndarray = self.reachable & (self.measure < MEASURE_MIN)
+        return near
 
     @property
     def step(self) -> tuple[float, float]:
@@ -77,7 +88,7 @@ def _make_slice(robot: Delta, origin: F64, axes: F64, u: F64, v: F64, branch: Br
     return Slice(origin=np.asarray(origin, float), axes=np.asarray(axes, float), u=u, v=v, points=pts,
                  status=d["status"], reachable=d["status"] == 0, det_direct=d["det_direct"],
                  det_inverse=d["det_inverse"], condition=d["condition"], leg_measure_min=d["leg_measure_min"],
-                 kind=d["kind"], branch=k, tol=float(tol))
+                 measure=d["measure"], kind=d["kind"], branch=k, tol=float(tol))
 
 
 def horizontal_slice(robot: Delta, z: float, branch: BranchLike = "out",

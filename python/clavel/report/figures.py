@@ -26,10 +26,10 @@ from matplotlib.patches import Circle, Patch, Rectangle  # noqa: E402
 from matplotlib import patheffects  # noqa: E402
 from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter  # noqa: E402
 
-from ..robot import Delta, Pose  # noqa: E402
+from ..robot import MEASURE_MIN, Delta, Pose  # noqa: E402
 from ..view.geometry import robot_points, sizes  # noqa: E402
 from ..view.style import (BASE_COLOUR, BOX_COLOUR, CONDITION_CMAP, CONDITION_RANGE, CYLINDER_COLOUR,  # noqa: E402
-                          LEG_COLOURS, PLATFORM_COLOUR)
+                          LEG_COLOURS, NEAR_SINGULAR_COLOUR, PLATFORM_COLOUR)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -83,13 +83,15 @@ class Drawn(TypedDict):
     mesh_cells: int
     points: int
     lines: int
+    near_regions: int
 
 
 def drawn(fig: Figure) -> list[Drawn]:
     """What each plotting axes of ``fig`` draws (colour bars left out), one dict per axes:
     ``"title"``; ``"mesh_cells"``: finite cells of its colour meshes; ``"points"``: finite
     vertices of its lines and marker sets (2D and 3D); ``"lines"``: lines with at least two
-    finite vertices. An all-NaN slice has 0 mesh cells however complete its frame looks."""
+    finite vertices; ``"near_regions"``: the hatched regions of poses near a singularity
+    (:func:`slices_figure`). An all-NaN slice has 0 mesh cells however complete its frame looks."""
     out: list[Drawn] = []
     colorbar_axes = {getattr(getattr(a, "_colorbar", None), "ax", None) for a in fig.axes}
     for ax in fig.axes:
@@ -118,7 +120,12 @@ def drawn(fig: Figure) -> list[Drawn]:
                 if offs.ndim == 2 and offs.shape[0] == 3 and hasattr(coll, "_offsets3d"):
                     offs = offs.T
                 points += int(np.count_nonzero(np.isfinite(offs).all(axis=-1))) if offs.size else 0
-        out.append({"title": ax.get_title(), "mesh_cells": cells, "points": points, "lines": lines})
+        near = 0
+        for coll in ax.collections:
+            if coll.get_gid() == NEAR_SINGULAR_GID:
+                near += sum(1 for path in coll.get_paths() if np.asarray(path.vertices).size)
+        out.append({"title": ax.get_title(), "mesh_cells": cells, "points": points, "lines": lines,
+                    "near_regions": near})
     return out
 
 
@@ -202,18 +209,44 @@ class _PanelRequired(TypedDict):
 
 class SlicePanel(_PanelRequired, total=False):
     """One panel of :func:`slices_figure`: ``u``, ``v`` (mm, 1-D), ``condition`` (nv, nu; NaN
-    unreachable), the labels and title; optional ``loci`` [(label, (m, 2) mm, colour)] and
-    ``shapes`` (:data:`Shape`)."""
+    unreachable), the labels and title; optional ``measure`` (nv, nu; the singularity measure,
+    NaN unreachable: nodes below :data:`clavel.MEASURE_MIN` are hatched), ``loci`` [(label,
+    (m, 2) mm, colour)] and ``shapes`` (:data:`Shape`)."""
 
+    measure: NDArray[np.floating[Any]]
     loci: Sequence[tuple[str, NDArray[np.floating[Any]], str]]
     shapes: Sequence[Shape]
+
+
+#: The gid of the hatched regions near a singularity (what :func:`drawn` counts).
+NEAR_SINGULAR_GID = "near-singular"
+#: Their legend entry.
+NEAR_SINGULAR_LABEL = f"near a singularity (singularity measure below {MEASURE_MIN:g})"
+
+
+def _near_singular(ax: Axes, u: NDArray[np.floating[Any]], v: NDArray[np.floating[Any]],
+                   measure: NDArray[np.floating[Any]], handles: dict[str, Any]) -> None:
+    """Hatches the nodes whose singularity measure is below MEASURE_MIN (the region between
+    nodes split at the midpoints, as the colour mesh's cells are), whatever their colour."""
+    mu = np.asarray(measure, dtype=float)
+    with np.errstate(invalid="ignore"):
+        near = np.isfinite(mu) & (mu < MEASURE_MIN)
+    if not near.any() or len(u) < 2 or len(v) < 2:
+        return
+    with plt.rc_context({"hatch.color": NEAR_SINGULAR_COLOUR, "hatch.linewidth": 0.9}):
+        cs = ax.contourf(u, v, near.astype(float), levels=[0.5, 1.5], colors="none", hatches=["////"])
+    cs.set_gid(NEAR_SINGULAR_GID)
+    cs.set_edgecolor(NEAR_SINGULAR_COLOUR)
+    cs.set_linewidth(0.0)
+    handles.setdefault("near", Patch(facecolor="none", edgecolor=NEAR_SINGULAR_COLOUR, hatch="////",
+                                     label=NEAR_SINGULAR_LABEL))
 
 
 def _condition_norm() -> LogNorm:
     return LogNorm(vmin=CONDITION_RANGE[0], vmax=CONDITION_RANGE[1], clip=True)
 
 
-def _shape_patches(ax: Axes, shapes: Sequence[Shape], handles: dict[str, Line2D]) -> None:
+def _shape_patches(ax: Axes, shapes: Sequence[Shape], handles: dict[str, Any]) -> None:
     """Draws the inscribed shapes' sections: ("circle" | "rect", label, (x0, y0, w, h) or (cx, cy, r)) in mm."""
     for kind, label, geom in shapes:
         colour = CYLINDER_COLOUR if "cylinder" in label else BOX_COLOUR
@@ -235,7 +268,9 @@ def slices_figure(panels: Sequence[SlicePanel], *, condition_max: Optional[float
     legend under the panels, outside the data.
 
     Each panel is a dict: ``u``, ``v`` (mm, 1-D), ``condition`` (nv, nu; NaN unreachable),
-    ``xlabel``, ``ylabel``, ``title``; optional ``loci``: [(label, (m, 2) mm, colour)] and
+    ``xlabel``, ``ylabel``, ``title``; optional ``measure`` (nv, nu), the singularity measure:
+    the nodes below :data:`clavel.MEASURE_MIN` are hatched, whatever their condition number (it
+    stays small where every leg stretches together); ``loci``: [(label, (m, 2) mm, colour)] and
     ``shapes``: [("circle", label, (cx, cy, r)) or ("rect", label, (x0, y0, w, h))] in mm. With
     ``condition_max`` the bound of the usable workspace is drawn as a contour.
     """
@@ -244,7 +279,7 @@ def slices_figure(panels: Sequence[SlicePanel], *, condition_max: Optional[float
     rows = int(np.ceil(n / cols))
     fig = _figure(PAGE_WIDTH_IN, rows * panel_height + 1.1)
     norm = _condition_norm()
-    handles: dict[str, Line2D] = {}
+    handles: dict[str, Any] = {}
     mesh: Optional[QuadMesh] = None
     with plt.rc_context(_STYLE):
         grid = fig.add_gridspec(rows, cols, left=0.07, right=0.88, bottom=0.2 if rows == 1 else 0.12, top=0.93,
@@ -263,6 +298,8 @@ def slices_figure(panels: Sequence[SlicePanel], *, condition_max: Optional[float
                 if cs.allsegs and any(len(s) for s in cs.allsegs[0]):
                     handles.setdefault("usable", Line2D([], [], color="white", lw=1.2, path_effects=_OUTLINE,
                                                         label=f"usable limit (condition number {condition_max:g})"))
+            if "measure" in panel:
+                _near_singular(ax, panel["u"], panel["v"], panel["measure"], handles)
             for label, pts, colour in panel.get("loci", ()):
                 pts = np.asarray(pts, dtype=float).reshape(-1, 2)
                 if len(pts):

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from .. import __version__
 from .. import analysis as an
-from ..robot import DEFAULT_TOLERANCE, Delta, Pose, branch_name
+from ..robot import DEFAULT_TOLERANCE, MEASURE_MIN, Delta, Pose, branch_name
 from ..view.poses import PLAIN_POSTURE_NAMES, home_pose
 from ..view.readout import GRAVITY
 from ..view.style import (BOX_COLOUR, CONDITION_SCALE_TEXT, CYLINDER_COLOUR, LEG_COLOURS,
@@ -57,6 +57,12 @@ _GLOSSARY = (
      "how unevenly the robot moves: over all directions, the largest motor speed needed for a unit "
      "platform speed divided by the smallest. 1 is ideal (isotropic); it grows without bound near a "
      "singularity. J = J_theta^-1 J_p maps the platform's velocity to the motors' speeds."),
+    ("singularity measure",
+     f"how far the pose is from losing a direction or losing control, as a number from 0 (singular) to 1: "
+     f"the smallest of each leg's |sin theta2 sin theta3| (0 when a leg is stretched, folded or along its "
+     f"motor's axis) and of the smallest singular value of J_p (0 when the forearms are coplanar). Below "
+     f"{MEASURE_MIN:g} the pose is near a singularity, which the maps hatch: the condition number alone can "
+     f"miss it, for instance where every leg nears its full stretch together."),
     ("leg stretched or folded (type 1, inverse singularity, det J_theta = 0)",
      "a leg is straight or folded flat, or a forearm lies along its motor's axis: the platform "
      "cannot move in some direction. It happens where the workspace ends."),
@@ -254,6 +260,8 @@ class ReportBuilder:
             ["condition number of J_p (2-norm)", num(float(s.direct_condition))],
             ["condition number of J = J_theta^-1 J_p (1 is isotropic)", num(float(s.platform_to_joint_condition))],
             ["smallest leg measure |sin theta2 sin theta3| (0 at type 1)", num(float(np.min(s.leg_measure)))],
+            [f"singularity measure (0 singular, near a singularity below {MEASURE_MIN:g}; its smallest term)",
+             f"{num(float(s.measure))} ({esc(str(s.measure_term))})"],
             ["classification", esc(s.summary())],
         ])
         v = np.array([0.1, 0.0, 0.0])
@@ -368,14 +376,15 @@ class ReportBuilder:
             if box is not None and box.z_min <= z <= box.z_max:
                 hx, hy = box.half_widths[0] * MM, box.half_widths[1] * MM
                 shapes.append(("rect", "inscribed box", (-hx, -hy, 2 * hx, 2 * hy)))
-            panels.append({"u": sl.u * MM, "v": sl.v * MM, "condition": sl.condition, "xlabel": "x (mm)",
-                           "ylabel": "y (mm)", "title": f"z = {fixed(z * MM, 0)} mm", "loci": self._loci(sl),
-                           "shapes": shapes})
+            panels.append({"u": sl.u * MM, "v": sl.v * MM, "condition": sl.condition, "measure": sl.measure,
+                           "xlabel": "x (mm)", "ylabel": "y (mm)", "title": f"z = {fixed(z * MM, 0)} mm",
+                           "loci": self._loci(sl), "shapes": shapes})
         figs = self.figure("slices_z", figures.slices_figure(panels, condition_max=condition_max),
                            f"Horizontal slices at {', '.join(fixed(z * MM, 0) for z in zs)} mm, every knee out; "
                            "white: out of reach. Where the colour darkens the robot moves unevenly; the red edge is "
                            "where a leg stretches or folds (type 1), black points where the motors lose control "
-                           "(type 2).")
+                           f"(type 2); hatched: near a singularity (singularity measure below {MEASURE_MIN:g}), "
+                           "whatever the colour.")
         self.progress("vertical slice")
         sl = an.vertical_slice(r, 0.0, n=n)
         shapes = []
@@ -385,13 +394,19 @@ class ReportBuilder:
         if box is not None:
             hx = box.half_widths[0] * MM
             shapes.append(("rect", "inscribed box", (-hx, box.z_min * MM, 2 * hx, (box.z_max - box.z_min) * MM)))
-        panel: SlicePanel = {"u": sl.u * MM, "v": sl.v * MM, "condition": sl.condition, "xlabel": "x (mm)",
-                             "ylabel": "z (mm)", "title": "vertical slice through the z axis (y = 0)",
+        panel: SlicePanel = {"u": sl.u * MM, "v": sl.v * MM, "condition": sl.condition, "measure": sl.measure,
+                             "xlabel": "x (mm)", "ylabel": "z (mm)",
+                             "title": "vertical slice through the z axis (y = 0)",
                              "loci": self._loci(sl), "shapes": shapes}
         figs += self.figure("slice_xz", figures.slices_figure([panel], condition_max=condition_max, panel_height=4.4),
-                            "The plane y = 0, every knee out, on the same colour scale.")
+                            "The plane y = 0, every knee out, on the same colour scale and with the same "
+                            "hatching near a singularity.")
         body = (f"<p>Colour: {esc(CONDITION_SCALE_TEXT)}. The white line is the usable limit (condition number "
                 f"{condition_max:g}); dashed outlines are the inscribed cylinder and box where the slice cuts them. "
+                f"Hatched: the poses near a singularity, whose singularity measure is below {MEASURE_MIN:g} "
+                "(the smallest of the legs' |sin theta2 sin theta3| and of the smallest singular value of J_p; "
+                "docs/CONVENTIONS.md), whatever their colour: the condition number stays small where every leg "
+                "nears its stretch together, the measure does not. "
                 "Red points: where a leg stretches or folds (the type-1 locus, det J_theta = 0, located on the "
                 "slice's edge by bisection); black points: where the motors lose control of the platform (the type-2 "
                 "locus, det J_p = 0, located by root finding between grid nodes of opposite sign).</p>") + figs

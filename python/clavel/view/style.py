@@ -30,6 +30,9 @@ CYLINDER_COLOUR = "#9467bd"
 BOX_COLOUR = "#8c564b"
 #: A target the robot cannot reach.
 UNREACHABLE_COLOUR = "#e0001b"
+#: The hatching of poses near a singularity (singularity measure below clavel.MEASURE_MIN) on
+#: the report's conditioning maps.
+NEAR_SINGULAR_COLOUR = "#e377c2"
 
 #: The colour map of the condition number (matplotlib's name) and its range: a logarithmic scale
 #: from 1 (isotropic) to 100; larger values take the colour of 100.
