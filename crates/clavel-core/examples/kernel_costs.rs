@@ -143,8 +143,10 @@ const COUNTS: [(&str, &str, Counts); 4] = [
     // the height's square root.
     ("fk", "(c) FK", [2, 2, 0, 3, 0]),
     // (b), then the condition number's closed form: per eigenvalue p = sqrt(p^2),
-    // u = sqrt((1 + r) / 2), r = det / (2 p^3) and the polynomial; then sqrt(la lb) / denom.
-    ("analyse", "(d) analysis", [14, 6, 9, 0, 2]),
+    // u = sqrt((1 + r) / 2), r = det / (2 p^3) and the polynomial; then sqrt(la lb) / denom;
+    // and sigma_min(J_p) of the singularity measure: one more eigenvalue (p, u, r and the
+    // polynomial), then |w . c_0| / (|r_1|^2 sqrt(lambda)).
+    ("analyse", "(d) analysis", [17, 8, 9, 0, 3]),
 ];
 
 /// The best of 7 runs of `f`, in ns per item.

@@ -345,6 +345,19 @@ fn power_of_two_scale(x: f64) -> f64 {
     }
 }
 
+/// The reciprocal of [`power_of_two_scale`]`(x)`, exactly: 2^e for x in [2^e, 2^(e+1)), and one
+/// where that scale is one. Multiplying by it gives the same bits as dividing by the scale (both
+/// are exact powers of two in the normal range, and both operations are correctly rounded).
+#[inline(always)]
+fn inverse_power_of_two_scale(x: f64) -> f64 {
+    let biased = (x.to_bits() >> 52) & 0x7ff;
+    if biased == 0 || biased >= 2046 {
+        1.0
+    } else {
+        f64::from_bits(biased << 52)
+    }
+}
+
 /// The 2-norm condition number of J = diag(d)^-1 m by [`singular_values`] of J formed
 /// explicitly: the accurate route where [`row_scaled_condition_closed_form`] is not (relative
 /// error measured at most 4 eps kappa, also with nearly parallel rows).
@@ -425,8 +438,8 @@ pub fn smallest_singular_value_closed_form(m: &Mat3) -> (f64, bool) {
         n1 * r0[2] - g * r1[2],
     ];
     let num = dot(w, c[0]).abs();
-    // s is a power of two: dividing by it is exact (barring underflow).
-    let sigma = num / (n1 * sqrt(lambda)) / s;
+    // Undo the scale: times 1 / s, a power of two too (the same bits as dividing by s).
+    let sigma = num / (n1 * sqrt(lambda)) * inverse_power_of_two_scale(max_abs(m.as_flattened()));
     if num == 0.0 {
         (0.0, true)
     } else {
