@@ -222,3 +222,25 @@ def fk_height2(robot, theta1):
     rel = (np.sum(e1 * e1, -1)[..., None] * np.cross(e2, n)
            + np.sum(e2 * e2, -1)[..., None] * np.cross(n, e1)) / (2 * np.sum(n * n, -1)[..., None])
     return robot.forearm ** 2 - np.sum(rel * rel, -1)
+
+
+def certified_ok(robot, p, kappa, mu):
+    """What a certified pose promises, by this model: reachable on the knee-out branch (the loops
+    closed to 1e-9 m), every leg measure |sin theta2 sin theta3| >= mu, sigma_min(J_p) >= mu and
+    the condition number of J_theta^-1 J_p <= kappa. p (N, 3) -> (N,) bool. (For the paper's
+    robot without joint limits.)"""
+    p = np.asarray(p, float)
+    theta1 = np.stack([ik_leg(robot, i, p) for i in range(3)], -1)
+    ok = np.all(np.isfinite(theta1), -1)
+    t = np.where(ok[:, None], theta1, 0.0)
+    u = forearm_dirs(robot, t, p)
+    th2, th3 = passive_angles(robot, t, p)
+    legm = np.abs(np.sin(th2) * np.sin(th3))
+    jt = robot.upper_arm * np.sin(th2) * np.sin(th3)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        j = u / jt[..., None]
+        s = np.linalg.svd(np.where(ok[:, None, None], j, np.eye(3)), compute_uv=False)
+        cond = s[:, 0] / s[:, 2]
+        su = np.linalg.svd(np.where(ok[:, None, None], u, np.eye(3)), compute_uv=False)[:, 2]
+    res = loop_residual(robot, t, p).max(-1)
+    return ok & (res < 1e-9) & (legm.min(-1) >= mu) & (su >= mu) & (cond <= kappa)

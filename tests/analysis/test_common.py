@@ -12,12 +12,12 @@ from clavel import analysis as A
 def test_bad_arguments_are_input_errors_not_hangs_or_tracebacks(robot):
     # accuracy <= 0 made the cylinder's bisection loop forever; these must all be InputErrors.
     calls = [
-        lambda: A.inscribed_cylinder(robot, accuracy=0),
-        lambda: A.inscribed_box(robot, accuracy=-1e-5, square=True),
-        lambda: A.inscribed_cylinder(robot, accuracy=float("nan")),
-        lambda: A.inscribed_cylinder(robot, ray_samples=0),
-        lambda: A.inscribed_cylinder(robot, heights=1),
-        lambda: A.inscribed_cylinder(robot, azimuths=0),
+        lambda: A.inscribed_cylinder(robot, slabs=0),
+        lambda: A.inscribed_box(robot, sectors=6, square=True),
+        lambda: A.inscribed_cylinder(robot, condition_max=float("nan")),
+        lambda: A.inscribed_cylinder(robot, measure_min=0.0),
+        lambda: A.envelope(robot, max_level=-1),
+        lambda: A.envelope(robot, side="both"),
         lambda: A.workspace(robot, seed=-1),
         lambda: A.workspace(robot, cells=2),
         lambda: A.bounding_box(robot, cells=-3),

@@ -27,24 +27,7 @@ MU = env_mod.MEASURE_MIN
 
 
 def reference_ok(robot, p, kappa=KAPPA, mu=MU):
-    """Reachable on the knee-out branch, every leg measure >= mu, sigma_min(J_p) >= mu and
-    cond(J_theta^-1 J_p) <= kappa, by the reference model (p (N, 3))."""
-    p = np.asarray(p, float)
-    theta1 = np.stack([ref.ik_leg(robot, i, p) for i in range(3)], -1)
-    ok = np.all(np.isfinite(theta1), -1)
-    t = np.where(ok[:, None], theta1, 0.0)
-    u = ref.forearm_dirs(robot, t, p)
-    th2, th3 = ref.passive_angles(robot, t, p)
-    legm = np.abs(np.sin(th2) * np.sin(th3))
-    jt = robot.upper_arm * np.sin(th2) * np.sin(th3)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        j = u / jt[..., None]
-        s = np.linalg.svd(np.where(ok[:, None, None], j, np.eye(3)), compute_uv=False)
-        cond = s[:, 0] / s[:, 2]
-        su = np.linalg.svd(np.where(ok[:, None, None], u, np.eye(3)), compute_uv=False)[:, 2]
-    # The reference IK is exact only to rounding: a loop residual beyond 1e-9 m is "unreachable".
-    res = ref.loop_residual(robot, t, p).max(-1)
-    return ok & (res < 1e-9) & (legm.min(-1) >= mu) & (su >= mu) & (cond <= kappa)
+    return ref.certified_ok(robot, p, kappa, mu)
 
 
 @pytest.fixture(scope="module")

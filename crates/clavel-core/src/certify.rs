@@ -47,9 +47,9 @@ use crate::math::Vec3;
 /// The relative slack every certified test keeps (see the module docs).
 pub const SLACK: f64 = 1e-9;
 
-/// The default threshold of the singularity measure below which a pose counts as near a
-/// singularity (docs/ANALYSIS.md).
-pub const DEFAULT_MEASURE_MIN: f64 = 0.05;
+/// The default least singularity measure of a certified box: the threshold below which a pose
+/// counts as near a singularity ([`crate::singularity::MEASURE_MIN`]).
+pub const DEFAULT_MEASURE_MIN: f64 = crate::singularity::MEASURE_MIN;
 
 /// What a certified box must satisfy.
 #[derive(Clone, Copy, Debug, PartialEq)]

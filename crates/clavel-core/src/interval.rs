@@ -4,9 +4,9 @@
 //! returns an interval that contains the exact result of the operation applied to every pair of
 //! numbers in its arguments: the float result of each end is computed in the default rounding
 //! (round to nearest, at most half an ulp off for `+ - * /` and `sqrt`, which IEEE 754 rounds
-//! correctly) and then moved one ulp outward (`next_down` / `next_up`), which more than covers
-//! that error. The enclosure is therefore rigorous whatever the rounding of the computation, at a
-//! cost of one ulp per operation.
+//! correctly) and then moved outward by |x| 2^-52 plus the smallest normal number (one to two
+//! ulps), which more than covers that error. The enclosure is therefore rigorous, at a cost of
+//! about two ulps per operation.
 //!
 //! Only what the certifier needs is here: sums, differences, products, squares, quotients by an
 //! interval without zero, and square roots of non-negative intervals. An operation whose result
@@ -27,14 +27,22 @@ pub struct Interval {
     pub hi: f64,
 }
 
+/// 2^-52: |x| 2^-52 is at least one ulp of x (and less than two).
+const ULP_RATIO: f64 = f64::EPSILON;
+
+/// A float below the real number whose round-to-nearest value is `x` (at most half an ulp of x
+/// away): x - (|x| 2^-52 + the smallest normal), itself rounded to nearest, is below x by more
+/// than half an ulp. Branch-free (two flops), unlike `next_down`. Infinite x gives NaN, which
+/// [`Interval::new`] turns into [`Interval::EMPTY_ERROR`].
 #[inline(always)]
 fn down(x: f64) -> f64 {
-    x.next_down()
+    x - (x.abs() * ULP_RATIO + f64::MIN_POSITIVE)
 }
 
+/// The mirror of [`down`].
 #[inline(always)]
 fn up(x: f64) -> f64 {
-    x.next_up()
+    x + (x.abs() * ULP_RATIO + f64::MIN_POSITIVE)
 }
 
 impl Interval {

@@ -247,7 +247,33 @@ class Envelope:
             return CertifiedCylinder(0.0, math.nan, math.nan, 0.0, self)
         shrink = 1e-9 * self.dz
         z_lo, z_hi = self.z0 + a * self.dz + shrink, self.z0 + (b + 1) * self.dz - shrink
+        m *= 1 - 1e-9  # inside the table's radii by more than rounding
         return CertifiedCylinder(m, z_lo, z_hi, math.pi * m * m * (z_hi - z_lo), self)
+
+    def cylinder_on(self, z_bed: float) -> "CertifiedCylinder":
+        """The largest upright cylinder about the z axis inside the envelope standing on the plane
+        z = ``z_bed`` (m, base frame; a printer's bed): its bottom at ``z_bed``, its top at a slab's
+        end (shrunk by 1e-9 of a slab), its radius the smallest disc radius from the bed up to the
+        top. Empty (radius 0, NaN ends) when the bed's slab holds no disc about the axis."""
+        k = int(math.floor((z_bed - self.z0) / self.dz))
+        if not (0 <= k < self.slabs):
+            return CertifiedCylinder(0.0, math.nan, math.nan, 0.0, self)
+        r = self.slab_radii
+        best = (0.0, -1, 0.0)
+        m = math.inf
+        for b in range(k, self.slabs):
+            m = min(m, float(r[b]))
+            if m <= 0:
+                break
+            vol = math.pi * m * m * (self.z0 + (b + 1) * self.dz - z_bed)
+            if vol > best[0]:
+                best = (vol, b, m)
+        vol, b, m = best
+        if b < k:
+            return CertifiedCylinder(0.0, math.nan, math.nan, 0.0, self)
+        z_hi = self.z0 + (b + 1) * self.dz - 1e-9 * self.dz
+        m *= 1 - 1e-9  # inside the table's radii by more than rounding
+        return CertifiedCylinder(m, float(z_bed), z_hi, math.pi * m * m * (z_hi - z_bed), self)
 
     def box(self, square: bool = False, aspects: int = 49) -> "CertifiedBox":
         """The largest axis-aligned box [-hx, hx] x [-hy, hy] x [z_min, z_max] centred on the z
@@ -282,6 +308,7 @@ class Envelope:
                     if vol > best[0]:
                         best = (vol, m, m * alpha, a, b)
         vol, hx, hy, a, b = best
+        hx, hy = hx * (1 - 1e-9), hy * (1 - 1e-9)
         if b < a:
             return CertifiedBox(np.array([0.0, 0.0]), math.nan, math.nan, 0.0, square, self)
         shrink = 1e-9 * self.dz

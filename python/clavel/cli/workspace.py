@@ -1,5 +1,7 @@
 """``clavel workspace``: the workspace volume of the knee-out branch below the base, its usable part
-within a condition-number bound, and the inscribed cylinder and box (``clavel.analysis``)."""
+within a condition-number bound, and the certified envelope with its cylinder and box
+(``clavel.analysis.envelope``): every shape it prints is proven free of singularities and within
+the bound."""
 
 from __future__ import annotations
 
@@ -8,10 +10,14 @@ import csv
 import io
 import json
 import math
+import warnings
 from typing import Any, TextIO
+
+import numpy as np
 
 from .. import conventions as cv
 from .. import firmware
+from ..analysis.envelope import MEASURE_MIN
 from ._common import (EXIT_OK, UsageError, _add_convention_options, _add_robot_options, _add_unit_options, _choice,
                       _emit, _format_from_extension, _metavar, _Parser, _Progress, _robot_file, _shoulder_height,
                       _stage, _units, from_si_text)
@@ -23,7 +29,8 @@ examples:
   clavel workspace                             # volume, usable volume, cylinder and box, default robot
   clavel workspace --preset desktop --condition-max 4 --format json
   clavel workspace --robot my-delta.toml --cells 192
-  clavel workspace --robot printer.cfg --convention klipper     the limits as Klipper settings (bed frame, mm)"""
+  clavel workspace --robot printer.cfg --convention klipper     the limits as Klipper settings (bed frame, mm)
+  clavel workspace --envelope envelope.json    the certified envelope's table, for a controller"""
 
 
 def add_workspace_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
@@ -31,14 +38,25 @@ def add_workspace_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     w = sub.add_parser("workspace", help="workspace volume, usable volume, inscribed cylinder and box",
                        description="The workspace of the knee-out branch below the base: its volume (with a "
                                    "standard error), the part where the condition number of J = J_theta^-1 J_p "
-                                   "stays within --condition-max, and the largest upright cylinder and box about "
-                                   "the z axis (firmware limits). docs/ANALYSIS.md.",
+                                   "stays within --condition-max, the certified envelope (the region around the "
+                                   "home pose proven reachable, with singularity measure >= --measure-min and "
+                                   "condition number <= --condition-max), and the largest upright cylinder and "
+                                   "box about the z axis inside it (firmware limits). docs/ANALYSIS.md.",
                        epilog=_EPILOG)
     _add_robot_options(w)
     _add_unit_options(w, angles=False)
     _add_convention_options(w, "the limits (klipper, rrf, fluidnc, grblhal: also as the firmware's settings)")
     w.add_argument("--condition-max", type=float, default=5.0, metavar="K",
-                   help="the condition-number bound of the usable workspace (default: 5)")
+                   help="the condition-number bound of the usable workspace, the certified envelope and every "
+                        "shape and firmware setting printed (default: 5)")
+    w.add_argument("--measure-min", type=float, default=MEASURE_MIN, metavar="M",
+                   help=f"the least singularity measure of the certified envelope (default: {MEASURE_MIN:g})")
+    w.add_argument("--slabs", type=int, default=48, metavar="N",
+                   help="the certified envelope's height slabs (default: 48)")
+    w.add_argument("--sectors", type=int, default=48, metavar="N",
+                   help="the certified envelope's direction sectors, a multiple of 4 (default: 48)")
+    w.add_argument("--envelope", metavar="FILE",
+                   help="write the certified envelope's table to FILE (.json, or .csv; docs/ANALYSIS.md)")
     w.add_argument("--cells", type=int, default=128, metavar="N", help="grid cells along the longest edge (default: 128)")
     w.add_argument("--format", type=_choice("format", FORMATS), default=None, metavar=_metavar(FORMATS),
                    help="output format (default: table, or the --output file's extension .csv/.json; "
@@ -61,17 +79,22 @@ def _json_safe(value: object) -> object:
 def _run_workspace(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from .. import analysis as an
 
-    if not (args.condition_max >= 1.0):
-        raise UsageError(f"--condition-max must be >= 1 (a condition number), got {args.condition_max}")
+    if not (args.condition_max > 1.0):
+        raise UsageError(f"--condition-max must be > 1 (a condition number), got {args.condition_max}")
+    if not (0.0 < args.measure_min < 1.0):
+        raise UsageError(f"--measure-min must be in (0, 1), got {args.measure_min}")
     if args.cells < 8:
         raise UsageError(f"--cells must be at least 8, got {args.cells}")
+    if args.slabs < 1:
+        raise UsageError(f"--slabs must be at least 1, got {args.slabs}")
+    if args.sectors < 4 or args.sectors % 4:
+        raise UsageError(f"--sectors must be a positive multiple of 4, got {args.sectors}")
     f = _robot_file(args)
     robot, name = f.robot, f.name
     conv = cv.convention(args.convention)
     units = _units(args, f)
     length = units.length
     height = _shoulder_height(args, f, conv, units)
-    say = _stage(err)
     bar = _Progress("workspace volume", 1, err, unit="nodes", threshold=0)
 
     def progress(done: int, of: int) -> None:
@@ -82,9 +105,28 @@ def _run_workspace(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
     w = an.workspace(robot, cells=args.cells, condition_max=args.condition_max, progress=progress)
     bar.close()
-    say("inscribed cylinder and box")
-    cyl = an.inscribed_cylinder(robot)
-    box = an.inscribed_box(robot)
+    ebar = _Progress("certified envelope", args.slabs, err, unit="slabs", threshold=0)
+    bound = None if math.isinf(args.condition_max) else args.condition_max
+    env = an.envelope(robot, condition_max=bound, measure_min=args.measure_min, slabs=args.slabs,
+                      sectors=args.sectors, progress=lambda done, of: ebar.update(done))
+    ebar.close()
+    if args.envelope:
+        env.write(args.envelope)
+    cyl = env.cylinder()
+    box = env.box()
+    bed = None
+    if conv.bed_frame and height is not None:
+        # The printer's limits start at the bed: the cylinder standing on it and the disc at it.
+        z_bed = -float(height)
+        standing = env.cylinder_on(z_bed)
+        bed = {"z": z_bed, "disc": float(np.nan_to_num(env.radius(z_bed), nan=0.0))}
+        if standing.radius > 0:
+            cyl = standing
+        else:
+            warnings.warn(f"nothing certified reaches {conv.title}'s bed (z = 0 in its frame): the certified "
+                          f"region (condition number <= {args.condition_max:g}, singularity measure >= "
+                          f"{args.measure_min:g}) ends above it; the limits below are the largest cylinder "
+                          f"above the bed", stacklevel=2)
     volume = "m3" if length == "m" else "mm3"
     scale3 = 1.0 if length == "m" else 1e9
 
@@ -102,16 +144,25 @@ def _run_workspace(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         f"volume_{volume}": w.volume * scale3,
         f"volume_error_{volume}": w.volume_error * scale3,
         "condition_max": args.condition_max,
+        "measure_min": args.measure_min,
         f"usable_volume_{volume}": w.usable_volume * scale3,
         f"usable_volume_error_{volume}": w.usable_volume_error * scale3,
         f"grid_box_{length}": [[L(float(x)) for x in w.box_lo], [L(float(x)) for x in w.box_hi]],
+        "envelope": {"certified": True, f"volume_{volume}": env.volume * scale3, "slabs": env.slabs,
+                     "sectors": env.sectors, f"slab_height_{length}": L(env.dz), "leaves": len(env.certificate),
+                     f"{tag}z_range_{length}": [Lz(z) for z in env.z_range],
+                     f"radius_by_height_{length}": [[Lz(env.z0 + (k + 0.5) * env.dz), L(float(r))]
+                                                    for k, r in enumerate(env.slab_radii) if r > 0]},
         "cylinder": {f"radius_{length}": L(cyl.radius), f"{tag}z_min_{length}": Lz(cyl.z_min),
                      f"{tag}z_max_{length}": Lz(cyl.z_max), f"volume_{volume}": cyl.volume * scale3,
-                     f"accuracy_{length}": L(cyl.accuracy)},
+                     "certified": True},
         "box": {f"half_widths_{length}": [L(float(x)) for x in box.half_widths], f"{tag}z_min_{length}": Lz(box.z_min),
                 f"{tag}z_max_{length}": Lz(box.z_max), f"volume_{volume}": box.volume * scale3,
-                f"accuracy_{length}": L(box.accuracy)},
+                "certified": True},
     }
+    if bed is not None:
+        result["bed"] = {f"{tag}z_{length}": Lz(bed["z"]), f"disc_radius_{length}": L(bed["disc"]),
+                         f"printable_radius_{length}": L(cyl.radius) if cyl.z_min == bed["z"] else 0.0}
     if conv.turn_deg % 360:
         result["box"]["x_axis_turned_deg"] = -conv.turn_deg  # clavel's x axis in the convention's frame
     settings = None
@@ -144,11 +195,17 @@ def _run_workspace(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                 f"  volume            {w.volume:.6g} +- {w.volume_error:.2g} m^3\n"
                 f"  usable volume     {w.usable_volume:.6g} +- {w.usable_volume_error:.2g} m^3"
                 f" (condition number <= {args.condition_max:g})\n"
+                f"  envelope          {env.volume:.6g} m^3 certified: reachable, singularity measure >= "
+                f"{args.measure_min:g}, condition number <= {args.condition_max:g} ({len(env.certificate)} proven "
+                f"cells; docs/ANALYSIS.md)\n"
                 f"  cylinder          radius {cyl.radius * mm:.3f} mm, z {Lz(cyl.z_min) * (mm if length == 'm' else 1):.3f}"
                 f" to {Lz(cyl.z_max) * (mm if length == 'm' else 1):.3f} mm{frame}\n"
                 f"  box               {2 * box.half_widths[0] * mm:.3f} x {2 * box.half_widths[1] * mm:.3f} mm,"
                 f" z {Lz(box.z_min) * (mm if length == 'm' else 1):.3f} to {Lz(box.z_max) * (mm if length == 'm' else 1):.3f}"
                 f" mm{frame}\n")
+        if bed is not None:
+            text += (f"  bed               disc radius {bed['disc'] * mm:.3f} mm at the bed (z = 0 in "
+                     f"{conv.title}'s frame)\n")
         if settings is not None:
             text += f"\nas {conv.title}'s settings:\n" + settings
     _emit(text, args.output, out)

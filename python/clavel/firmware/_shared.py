@@ -164,3 +164,13 @@ def bed_cylinder(target: str, cylinder: Any, shoulder_height_mm: float | None) -
     z_lo = inward_mm(float(EXACT.add(Decimal(repr(cylinder.z_min)).scaleb(3, EXACT), h)) / 1000.0, True)
     z_hi = inward_mm(float(EXACT.add(Decimal(repr(cylinder.z_max)).scaleb(3, EXACT), h)) / 1000.0, False)
     return inward_mm(cylinder.radius, False), z_lo, z_hi
+
+
+def promise(shape: Any) -> str:
+    """What every point of ``shape`` is, for the settings' comments: "certified (...)" for a shape
+    of the certified envelope (:mod:`clavel.analysis.envelope`), else "reachable"."""
+    env = getattr(shape, "envelope", None)
+    if env is None:
+        return "reachable"
+    bound = "" if env.condition_max >= 1e12 else f", condition number <= {env.condition_max:g}"
+    return f"certified (reachable, singularity measure >= {env.measure_min:g}{bound})"

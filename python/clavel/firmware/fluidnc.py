@@ -43,7 +43,7 @@ from ..conventions import Convention
 from ..errors import InputError
 from ..robot import Delta
 from ..robotfile import FileFormat, decimal_text
-from ._shared import (FirmwareConfigError, FirmwareRangeWarning, Source, check_shape, decimal_setting, finite,
+from ._shared import (promise, FirmwareConfigError, FirmwareRangeWarning, Source, check_shape, decimal_setting, finite,
                       inward_mm, outside, radius_to_side_text, tutorial_robot)
 
 __all__ = ["FluidNCConfig", "FLUIDNC_DEFAULTS", "FLUIDNC_RANGES", "read_fluidnc", "from_fluidnc", "to_fluidnc",
@@ -224,7 +224,7 @@ def workspace_settings(cylinder: Any) -> str:
     top = min(float(cylinder.z_max), 0.0)
     return ("# Workspace limits from clavel's inscribed cylinder (FluidNC's frame, mm): every point of the\n"
             f"# cylinder of radius {inward_mm(cylinder.radius, False)} mm from z = {inward_mm(cylinder.z_min, True)} "
-            f"to z = {inward_mm(cylinder.z_max, False)} mm is reachable.\n"
+            f"to z = {inward_mm(cylinder.z_max, False)} mm is {promise(cylinder)}.\n"
             "# FluidNC refuses targets above max_z_mm and, with soft_limits, those it cannot reach; it has no\n"
             "# radius or lowest z for parallel_delta: keep jobs within the cylinder.\n"
             "kinematics:\n  parallel_delta:\n    soft_limits: true\n"

@@ -37,7 +37,7 @@ from ..errors import InputError
 from ..legs import JointLimits
 from ..robot import Delta
 from ..robotfile import FileFormat, decimal_text, deg_to_rad, rad_to_deg_text
-from ._shared import (FirmwareConfigError, FirmwareRangeWarning, Source, check_shape, decimal_setting, finite,
+from ._shared import (promise, FirmwareConfigError, FirmwareRangeWarning, Source, check_shape, decimal_setting, finite,
                       inward_mm, outside, radius_to_side_text, tutorial_robot)
 
 __all__ = ["GrblHALConfig", "GRBLHAL_SETTINGS", "read_grblhal", "from_grblhal", "to_grblhal", "CONVENTION",
@@ -197,7 +197,7 @@ def workspace_settings(box: Any, base_to_floor_mm: float | None = None) -> str:
         note = f"(the floor, $645 = {floor}, is above the box's bottom: the box is cut there)\n"
     return ("(Workspace limits from clavel's inscribed box, grblHAL's frame, mm: every point of the box)\n"
             f"(x from -{inward_mm(hx, False)} to {inward_mm(hx, False)}, y from -{inward_mm(hy, False)} to "
-            f"{inward_mm(hy, False)}, z from {z_lo} to {z_hi} is reachable)\n" + note +
+            f"{inward_mm(hy, False)}, z from {z_lo} to {z_hi} is {promise(box)})\n" + note +
             f"$130={decimal_text(wx)}    (X max travel)\n"
             f"$131={decimal_text(wy)}    (Y max travel)\n"
             f"$132={decimal_text(EXACT.subtract(Decimal(z_hi), Decimal(z_lo)))}"

@@ -44,7 +44,7 @@ from ..errors import InputError
 from ..legs import Leg
 from ..robot import DEFAULT_LEG_ANGLES, ArrayLike, Delta
 from ..robotfile import FileFormat, decimal_text, deg_to_rad, rad_to_deg_text
-from ._shared import FirmwareConfigError, bed_cylinder, check_shape, firmware_leg_angles, radius_difference
+from ._shared import promise, FirmwareConfigError, bed_cylinder, check_shape, firmware_leg_angles, radius_difference
 
 __all__ = ["KlipperConfig", "KlipperRobot", "read_klipper", "from_klipper", "to_klipper",
            "klipper_angles_to_theta1", "theta1_to_klipper_angles", "klipper_position_mm_to_p",
@@ -363,7 +363,7 @@ def workspace_settings(cylinder: Any, shoulder_height_mm: float | None, robot: D
     check_shape("klipper", cylinder, "cylinder")
     radius, z_lo, z_hi = bed_cylinder("klipper", cylinder, shoulder_height_mm)
     lines = ["# Workspace limits from clavel's inscribed cylinder (bed frame, mm): every point of the",
-             f"# cylinder of radius {radius} mm from z = {z_lo} to z = {z_hi} mm is reachable.",
+             f"# cylinder of radius {radius} mm from z = {z_lo} to z = {z_hi} mm is {promise(cylinder)}.",
              "[printer]",
              f"minimum_z_position: {z_lo}",
              f"# Klipper's maximum z is the lowest position_endstop of the steppers: keep it at or below {z_hi}.",
@@ -374,6 +374,8 @@ def workspace_settings(cylinder: Any, shoulder_height_mm: float | None, robot: D
         own = min(diff + min(leg.upper_arm for leg in robot.legs) * 1000.0,
                   min(leg.forearm for leg in robot.legs) * 1000.0 - diff)
         lines.append(f"# (Klipper's own radius limit for this robot: {own:.3f} mm.)")
+        if own < float(radius):
+            lines.append(f"# Klipper's own limit is the smaller: the slicer's bed radius is at most {own:.3f} mm.")
     return "\n".join(lines) + "\n"
 
 

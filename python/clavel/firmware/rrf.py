@@ -33,7 +33,7 @@ from ..conventions import Convention
 from ..legs import JointLimits, Leg
 from ..robot import Delta
 from ..robotfile import FileFormat, LegDifference, decimal_text, deg_to_rad, exact_leg_angle, rad_to_deg_text
-from ._shared import (DECIMAL, FirmwareConfigError, bed_cylinder, check_shape, firmware_leg_angles,
+from ._shared import (promise, DECIMAL, FirmwareConfigError, bed_cylinder, check_shape, firmware_leg_angles,
                       radius_difference)
 from .klipper import KlipperRobot
 
@@ -264,7 +264,7 @@ def workspace_settings(cylinder: Any, shoulder_height_mm: float | None) -> str:
     check_shape("rrf", cylinder, "cylinder")
     radius, z_lo, z_hi = bed_cylinder("rrf", cylinder, shoulder_height_mm)
     return ("; Workspace limits from clavel's inscribed cylinder (bed frame, mm): every point of the\n"
-            f"; cylinder of radius {radius} mm from z = {z_lo} to z = {z_hi} mm is reachable.\n"
+            f"; cylinder of radius {radius} mm from z = {z_lo} to z = {z_hi} mm is {promise(cylinder)}.\n"
             f"M669 K10 B{radius}          ; the bed radius\n"
             f"M208 S1 Z{z_lo}             ; the lowest z\n"
             f"M208 S0 Z{z_hi}             ; the highest z\n")

@@ -310,8 +310,9 @@ class ReportBuilder:
         self.progress("workspace volume")
         w = an.workspace(r, cells=cells, condition_max=condition_max)
         self.progress("inscribed cylinder and box")
-        cyl = self.cylinder = an.inscribed_cylinder(r)
-        box = self.box = an.inscribed_box(r)
+        env = an.envelope(r, condition_max=None, slabs=32, sectors=32)
+        cyl = self.cylinder = an.inscribed_cylinder(r, env=env)
+        box = self.box = an.inscribed_box(r, env=env)
         rows = [
             ["reachable volume (every knee out, below the base)",
              f"{num(w.volume, 5)} +- {num(w.volume_error, 2)} m^3"],
@@ -329,8 +330,9 @@ class ReportBuilder:
         body = table(["quantity", "value"], rows)
         body += ("<p class=\"note\">The volume is a mean over randomly shifted grids of "
                  f"{w.cells[0]} x {w.cells[1]} x {w.cells[2]} cells with its standard error. The cylinder and the "
-                 "box are what firmware limits can use: every point inside them is reachable with every knee "
-                 "out.</p>")
+                 "box are what firmware limits can use: every point inside them is proven (interval "
+                 "arithmetic, docs/ANALYSIS.md) reachable with every knee out and away from singularities "
+                 f"(singularity measure at least {env.measure_min:g}).</p>")
         body += self.scene_figure(cyl, box)
         self.section(SECTIONS[4], body)
 

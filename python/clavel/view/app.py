@@ -205,8 +205,9 @@ class Viewer:
             self._layers_ready.set()
             return
         try:
-            cyl = an.inscribed_cylinder(self.robot)
-            box = an.inscribed_box(self.robot)
+            env = an.envelope(self.robot, condition_max=None, slabs=32, sectors=32)
+            cyl = an.inscribed_cylinder(self.robot, env=env)
+            box = an.inscribed_box(self.robot, env=env)
             with self._lock:
                 if self._stopped.is_set():
                     return
