@@ -400,7 +400,7 @@ def test_npy_extension_in_any_case(workdir, capsys):
 
 
 def test_workspace_output_format_from_its_extension_and_json_without_infinity(workdir, capsys):
-    code, _, err = run(["workspace", "--cells", "8", "--condition-max", "inf", "--output", "ws.json"], capsys)
+    code, _, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--cells", "8", "--condition-max", "inf", "--output", "ws.json"], capsys)
     assert code == 0, err
     text = (workdir / "ws.json").read_text(encoding="utf-8")
     data = json.loads(text, parse_constant=lambda c: pytest.fail(f"{c} in JSON"))

@@ -279,7 +279,7 @@ def test_poses_in_klippers_bed_frame_are_klippers_own(here, capsys):
 
 
 def test_workspace_limits_as_klipper_and_rrf_settings(here, capsys):
-    code, out, err = run(["workspace", "--robot", "printer.cfg", "--convention", "klipper", "--cells", 16,
+    code, out, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--robot", "printer.cfg", "--convention", "klipper", "--cells", 16,
                           "--format", "json"], capsys)
     assert (code, err) == (0, "")
     doc = json.loads(out)
@@ -290,9 +290,9 @@ def test_workspace_limits_as_klipper_and_rrf_settings(here, capsys):
     line = next(t for t in settings.splitlines() if t.startswith("minimum_z_position: "))
     value = float(line.split(": ")[1])
     assert z_min <= value <= z_min + 0.001  # rounded inward
-    code, out, err = run(["workspace", "--robot", "printer.cfg", "--convention", "rrf", "--cells", 16], capsys)
+    code, out, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--robot", "printer.cfg", "--convention", "rrf", "--cells", 16], capsys)
     assert code == 0 and "M208 S1 Z" in out and "M669 K10 B" in out
-    code, _, err = run(["workspace", "--convention", "klipper", "--cells", 16], capsys)
+    code, _, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--convention", "klipper", "--cells", 16], capsys)
     assert code == 2 and "--shoulder-height" in err
 
 
@@ -356,7 +356,7 @@ def test_a_mistyped_option_is_named_with_its_closest_match(here, capsys):
     assert err.splitlines()[-1] == "clavel ik: error: unknown option --inptu; did you mean --input?"
     code, _, err = run(["ik", "--inp", "poses.csv"], capsys)  # no abbreviations
     assert code == 2 and "unknown option --inp; did you mean --input?" in err
-    code, _, err = run(["workspace", "--cels", "16"], capsys)
+    code, _, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--cels", "16"], capsys)
     assert code == 2 and "did you mean --cells?" in err
     assert run(["ik", "--", "0", "0", "-0.7"], capsys)[0] == 0  # negative numbers are not options
 

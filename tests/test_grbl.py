@@ -374,7 +374,7 @@ def test_convert_between_grblhal_toml_and_fluidnc(tmp_path, capsys):
 
 
 def test_workspace_limits_as_grblhals_settings_lie_in_the_reachable_box(capsys):
-    code, out, err = run(["workspace", "--robot", EXAMPLES / "grblhal-settings.txt", "--convention", "grblhal",
+    code, out, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--robot", EXAMPLES / "grblhal-settings.txt", "--convention", "grblhal",
                           "--cells", "16"], capsys)
     assert code == 0, err
     values = {int(k): float(v) for k, v in re.findall(r"^\$(\d+)=(\S+)", out, re.M)}
@@ -392,7 +392,7 @@ def test_workspace_limits_as_grblhals_settings_lie_in_the_reachable_box(capsys):
 
 
 def test_workspace_limits_as_fluidncs_settings(capsys):
-    code, out, err = run(["workspace", "--robot", EXAMPLES / "fluidnc-config.yaml", "--convention", "fluidnc",
+    code, out, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--robot", EXAMPLES / "fluidnc-config.yaml", "--convention", "fluidnc",
                           "--cells", "16", "--format", "json"], capsys)
     assert code == 0, err
     import json
@@ -414,7 +414,7 @@ def test_format_detection_does_not_mistake_klipper_for_fluidnc():
 def test_workspace_settings_for_grblhal_are_cut_by_its_floor_and_turn_the_cuboid_check_on(tmp_path, capsys):
     high_floor = GRBLHAL_TXT.replace("$645=400.000", "$645=300.000")
     (tmp_path / "s.txt").write_text(high_floor, encoding="utf-8")
-    code, out, err = run(["workspace", "--robot", tmp_path / "s.txt", "--convention", "grblhal", "--cells", "16"],
+    code, out, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--robot", tmp_path / "s.txt", "--convention", "grblhal", "--cells", "16"],
                          capsys)
     assert code == 0, err
     values = dict(re.findall(r"^\$(\d+)=(\S+)", out, re.M))

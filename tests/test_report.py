@@ -266,7 +266,7 @@ def test_the_command_line_writes_it(tmp_path, capsys):
 def test_workspace_command_reports_json(capsys):
     import json
 
-    code = cli.main(["workspace", "--preset", "desktop", "--cells", "32", "--format", "json"])
+    code = cli.main(["workspace", "--slabs", "16", "--sectors", "16", "--preset", "desktop", "--cells", "32", "--format", "json"])
     out = capsys.readouterr().out
     assert code == 0
     data = json.loads(out)
@@ -284,9 +284,9 @@ def test_workspace_command_csv_matches_json(capsys):
     import csv as _csv
     import json
 
-    assert cli.main(["workspace", "--preset", "desktop", "--cells", "32", "--format", "json"]) == 0
+    assert cli.main(["workspace", "--slabs", "16", "--sectors", "16", "--preset", "desktop", "--cells", "32", "--format", "json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert cli.main(["workspace", "--preset", "desktop", "--cells", "32", "--format", "csv"]) == 0
+    assert cli.main(["workspace", "--slabs", "16", "--sectors", "16", "--preset", "desktop", "--cells", "32", "--format", "csv"]) == 0
     rows = dict(_csv.reader(capsys.readouterr().out.splitlines()))
     assert rows.pop("quantity") == "value"
     assert float(rows["volume_m3"]) == data["volume_m3"]

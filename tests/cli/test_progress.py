@@ -58,6 +58,6 @@ def test_progress_stays_silent_when_piped(tmp_path):
 
 
 def test_the_workspace_volume_shows_its_progress_on_a_terminal(tmp_path):
-    code, shown = _run_on_terminal(["workspace", "--cells", "16"], tmp_path)
+    code, shown = _run_on_terminal(["workspace", "--slabs", "16", "--sectors", "16", "--cells", "16"], tmp_path)
     assert code == 0, shown
     assert "clavel workspace volume" in shown and "%|" in shown and "nodes/s" in shown

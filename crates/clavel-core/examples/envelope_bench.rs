@@ -18,7 +18,10 @@ fn main() {
         .skip(1)
         .map(|v| v.parse().expect("numbers"))
         .collect();
-    assert!(a.len() >= 11, "R r a b slabs sectors kappa z0 z1 rho_max max_level");
+    assert!(
+        a.len() >= 11,
+        "R r a b slabs sectors kappa z0 z1 rho_max max_level"
+    );
     let g = Geometry::with_default_legs(a[0], a[1], a[2], a[3]).expect("a robot");
     let (slabs, sectors) = (a[4] as usize, a[5] as usize);
     let layout = Layout {
@@ -81,7 +84,11 @@ fn main() {
         }
         best
     };
-    let contains_s = time(&|| pts.iter().filter(|p| table.contains(black_box(**p))).count());
+    let contains_s = time(&|| {
+        pts.iter()
+            .filter(|p| table.contains(black_box(**p)))
+            .count()
+    });
     let ik_s = time(&|| {
         pts.iter()
             .filter(|p| ik::theta1(&g, black_box(**p), Branch::OUT).is_ok())

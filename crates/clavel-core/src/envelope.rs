@@ -13,9 +13,9 @@
 //!
 //! # How a cell is proven
 //! Along each column (k, j) the radial interval is grown outward in segments [rho0, rho1]
-//! ([`column`]); a segment is certified when the octree of its sub-cells (halving radius, diamond
+//! ([`fn@column`]); a segment is certified when the octree of its sub-cells (halving radius, diamond
 //! angle and height together, to `max_level` levels) has every leaf proven by
-//! [`certify::certify_box`] on the leaf's bounding box. The bounding box of a sub-cell is the box
+//! [`crate::certify::certify_box`] on the leaf's bounding box. The bounding box of a sub-cell is the box
 //! of its four corners (radius x edge ray) in the plane, which encloses it because x and y are
 //! monotone in d within a quadrant, padded by 1e-12 of its size, and its height range; the
 //! sub-cell's diamond-angle and height ranges are themselves padded by 1e-12, so that a point a
@@ -212,7 +212,7 @@ pub struct Leaf {
     pub slab: u32,
     /// See `slab`.
     pub sector: u32,
-    /// The column's blocks: it is cut into blocks[0] x blocks[1] x blocks[2] equal parts in
+    /// The column's blocks: it is cut into `blocks[0] x blocks[1] x blocks[2]` equal parts in
     /// radius (over [0, rho_max]), diamond angle and height, each the root of an octree.
     pub blocks: [u16; 3],
     /// The leaf's block.

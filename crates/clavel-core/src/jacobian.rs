@@ -19,6 +19,34 @@ use crate::geometry::Geometry;
 use crate::linalg;
 use crate::math::{Mat3, Vec3};
 
+/// The default threshold of the singularity measure ([`measure`]), 0.05: a pose whose measure is
+/// below it is "near a singularity".
+///
+/// What 0.05 means: a leg within 2.9 degrees (asin 0.05) of stretched or folded (theta2 = 0 or
+/// pi), or whose forearm is within 2.9 degrees of its shoulder axis y_i, has a leg measure
+/// |sin theta2 sin theta3| below 0.05. Near a stretched or folded leg the measure grows as the
+/// square root of the distance: on the axis of the default robot (a = 0.3 m, b = 0.8 m) 0.05 is
+/// reached about 0.3 mm from the boundary of the workspace. sigma_min(J_p) < 0.05 says that a
+/// change of J_p of 2-norm 0.05 makes it singular; moving one forearm's direction into the plane
+/// of the other two is such a change, so a forearm within 2.9 degrees of that plane puts
+/// sigma_min(J_p) below 0.05. The condition numbers are not a substitute: when all three legs
+/// stretch together J_theta = eps I and cond(J_theta^-1 J_p) = cond(J_p) stays bounded (9.97 for
+/// the default robot 0.02 mm from its all-legs-stretched pose, whose measure is 0.015).
+pub const MEASURE_MIN: f64 = 0.05;
+
+/// The singularity measure of a pose, dimensionless in [0, 1]:
+///   mu = min( min_i |sin theta2_i sin theta3_i| , sigma_min(J_p) )
+/// from the leg measures' minimum (|J_theta_ii| = a_i |sin theta2_i sin theta3_i|, zero exactly
+/// at a type-1 singularity) and the smallest singular value of J_p (the 2-norm distance of J_p,
+/// whose rows are unit vectors, to the nearest singular matrix by Eckart-Young; zero exactly at a
+/// type-2 singularity, at most 1). Zero exactly at a singularity of either type; 1 at best (every
+/// leg at sin theta2 = sin theta3 = 1 and the forearms orthonormal). Rounding can put
+/// sigma_min(J_p) a few eps above 1: the result is clamped to 1.
+#[inline(always)]
+pub fn measure(leg_measure_min: f64, direct_sigma_min: f64) -> f64 {
+    leg_measure_min.min(direct_sigma_min).min(1.0)
+}
+
 /// The direct and inverse Jacobians at one pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jacobians {
@@ -153,14 +181,14 @@ impl Jacobians {
         linalg::smallest_singular_value(&self.direct)
     }
 
-    /// The singularity measure, dimensionless in [0, 1] ([`crate::singularity::measure`]):
+    /// The singularity measure, dimensionless in [0, 1] ([`measure`]):
     ///   mu = min( min_i |J_theta_ii| / a_i , sigma_min(J_p) )
     /// zero exactly at a singularity of either type, below
-    /// [`crate::singularity::MEASURE_MIN`] near one. The batch kernel gives the same bits.
+    /// [`MEASURE_MIN`] near one. The batch kernel gives the same bits.
     #[inline(always)]
     pub fn singularity_measure(&self) -> f64 {
         let [m0, m1, m2] = self.leg_measures();
-        crate::singularity::measure(m0.min(m1).min(m2), self.direct_sigma_min())
+        measure(m0.min(m1).min(m2), self.direct_sigma_min())
     }
 
     /// 2-norm condition number of J_p.

@@ -453,7 +453,7 @@ def _connected(rin: F64, rout: F64, start: Optional[tuple[int, int, int]]) -> ND
 
 
 def envelope(robot: Delta, condition_max: Optional[float] = CONDITION_MAX, measure_min: float = MEASURE_MIN,
-             branch: BranchLike = "out", side: str = "below", slabs: int = 48, sectors: int = 48,
+             branch: BranchLike = "out", side: str = "below", slabs: int = 64, sectors: int = 32,
              max_level: int = 2, progress: Optional[Callable[[int, int], None]] = None) -> Envelope:
     """The certified envelope of ``robot`` on ``branch``: the region connected to the home pose
     (halfway down the reachable stretch of the z axis) where every point is proven reachable,

@@ -1,0 +1,129 @@
+//! The certified envelope against the scalar kinematics: every point a small certified table
+//! contains is reachable, with singularity measure and condition number within the bounds (by
+//! ik::chain and Jacobians, not the interval code); clip's points are inside and the move leaves
+//! just after; the diamond angle and its rays agree.
+
+use clavel_core::certify::{certify_box, Bounds, Verdict};
+use clavel_core::envelope::{column, diamond, ray, Discard, Layout, Search, Table, PIECES};
+use clavel_core::{ik, Branch, Geometry, Jacobians};
+
+fn rng(seed: &mut u64) -> f64 {
+    *seed ^= *seed << 13;
+    *seed ^= *seed >> 7;
+    *seed ^= *seed << 17;
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn promise(g: &Geometry, p: [f64; 3], b: &Bounds) -> bool {
+    let Ok(chain) = ik::chain(g, p, Branch::OUT) else {
+        return false;
+    };
+    let j = Jacobians::of(g, &chain);
+    j.platform_to_joint_condition() <= b.condition_max && j.singularity_measure() >= b.measure_min
+}
+
+#[test]
+fn contained_points_keep_the_promise_and_clip_stops_at_the_edge() {
+    let g = Geometry::with_default_legs(0.2, 0.05, 0.3, 0.8).unwrap();
+    let bounds = Bounds {
+        condition_max: 5.0,
+        measure_min: 0.05,
+    };
+    // A band of the workspace, coarsely: the test runs unoptimised too.
+    let layout = Layout {
+        z0: -0.85,
+        dz: 0.025,
+        slabs: 6,
+        sectors: 8,
+    };
+    let search = Search {
+        branch: Branch::OUT,
+        bounds,
+        rho_max: 0.7,
+        max_level: 2,
+    };
+    let n = layout.slabs * layout.sectors * PIECES;
+    let (mut rin, mut rout) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+    let mut sink = Discard(0);
+    for k in 0..layout.slabs {
+        for j in 0..layout.sectors {
+            let p = column(&g, &layout, &search, k, j, &mut sink);
+            for (q, piece) in p.iter().enumerate() {
+                rin[(k * layout.sectors + j) * PIECES + q] = piece[0];
+                rout[(k * layout.sectors + j) * PIECES + q] = piece[1];
+            }
+        }
+    }
+    assert!(sink.0 > 100);
+    let table = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    assert!(table.is_valid());
+    let mut seed = 42u64;
+    let mut inside = vec![];
+    for _ in 0..200_000 {
+        let p = [
+            1.4 * rng(&mut seed) - 0.7,
+            1.4 * rng(&mut seed) - 0.7,
+            -0.85 + 0.15 * rng(&mut seed),
+        ];
+        if table.contains(p) {
+            assert!(promise(&g, p, &bounds), "{p:?} contained but not certified");
+            inside.push(p);
+        }
+    }
+    assert!(inside.len() > 5_000, "{}", inside.len());
+    for (i, p0) in inside.iter().enumerate().take(5_000) {
+        let p1 = inside[(i * 7919 + 3) % inside.len()];
+        let p1 = [p1[0] * 1.6, p1[1] * 1.6, p1[2] + 0.05];
+        let q = table.clip(*p0, p1).expect("p0 is inside");
+        assert!(table.contains(q));
+        let d = [p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]];
+        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if q != p1 {
+            let beyond = [0, 1, 2].map(|k| q[k] + 1e-6 * d[k] / len);
+            assert!(
+                !table.contains(beyond),
+                "{p0:?} -> {p1:?}: {q:?} is not the edge"
+            );
+        }
+    }
+    assert!(table.clip([0.0, 0.0, 5.0], [0.0, 0.0, -0.7]).is_none());
+}
+
+#[test]
+fn the_diamond_angle_and_its_rays_agree() {
+    let mut seed = 7u64;
+    for _ in 0..10_000 {
+        let d = 4.0 * rng(&mut seed);
+        let u = ray(d);
+        assert!((u[0].hypot(u[1]) - 1.0).abs() < 1e-15);
+        assert!((diamond(3.0 * u[0], 3.0 * u[1]) - d).abs() < 1e-12, "{d}");
+    }
+    assert_eq!(diamond(1.0, 0.0), 0.0);
+    assert_eq!(diamond(0.0, 1.0), 1.0);
+    assert_eq!(diamond(-1.0, 0.0), 2.0);
+    assert_eq!(diamond(0.0, -1.0), 3.0);
+}
+
+#[test]
+fn a_box_around_a_singular_pose_is_never_certified() {
+    // The long-arm robot's direct singularity on the axis at z = -0.32 m.
+    let g = Geometry::with_default_legs(0.15, 0.04, 0.4, 0.35).unwrap();
+    let bounds = Bounds {
+        condition_max: 1e12,
+        measure_min: 0.05,
+    };
+    for h in [1e-9, 1e-6, 1e-3, 1e-2] {
+        let v = certify_box(
+            &g,
+            Branch::OUT,
+            &bounds,
+            [-h, -h, -0.32 - h],
+            [h, h, -0.32 + h],
+        );
+        assert!(!matches!(v, Verdict::Certified(_)), "{h}: {v:?}");
+    }
+}
