@@ -149,7 +149,13 @@ def main() -> int:
         q = env.clip(p0, p1)
         whole = np.all(q == p1, axis=1)
         d = (p1 - p0) / np.linalg.norm(p1 - p0, axis=1, keepdims=True)
-        bad_clip += int((~env.contains(q)).sum()) + int(env.contains(q[~whole] + 1e-6 * d[~whole]).sum())
+        # Cut moves leave the envelope within 1e-6 m after q (sampled every 1e-8 m: a move may
+        # graze a cell's corner and re-enter within that micrometre).
+        cut_q, cut_d = q[~whole], d[~whole]
+        left = np.zeros(len(cut_q), bool)
+        for s in np.linspace(1e-8, 1e-6, 100):
+            left |= ~env.contains(cut_q + s * cut_d)
+        bad_clip += int((~env.contains(q)).sum()) + int((~left).sum())
         bad_clip += int((~ref.certified_ok(robot, q, kappa, mu)).sum())
     out["moves"] = k
     out["clip_failures"] = bad_clip

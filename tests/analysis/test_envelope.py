@@ -183,10 +183,13 @@ def test_clip_stops_at_the_boundary(default_env):
     # Every point of [p0, q] is inside (sampled along each move) ...
     for s in np.linspace(0.0, 1.0, 17):
         assert default_env.contains(p0 + s * (q - p0)).all()
-    # ... and 1e-6 m further along the move is not, where the move was cut.
+    # ... and the move leaves the envelope within 1e-6 m after q, where it was cut (sampled every
+    # 1e-8 m: a move may graze a cell's corner and re-enter within that micrometre).
     d = (p1 - p0) / np.linalg.norm(p1 - p0, axis=1, keepdims=True)
-    beyond = q[~whole] + 1e-6 * d[~whole]
-    assert not default_env.contains(beyond).any()
+    left = np.zeros(int((~whole).sum()), bool)
+    for s in np.linspace(1e-8, 1e-6, 100):
+        left |= ~default_env.contains(q[~whole] + s * d[~whole])
+    assert left.all()
     # A move from outside has no certified point.
     assert np.isnan(default_env.clip([0.0, 0.0, 5.0], default_env.home)).all()
     # Through the axis and along a sector's edge ray.
