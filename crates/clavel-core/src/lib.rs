@@ -13,10 +13,11 @@
 //! SI units throughout (metres, radians, seconds, newtons).
 //!
 //! The modules form layers, each importing only from those below it (no import cycle):
-//! [`math`] and [`consts`] (elementary functions, shared bounds) import nothing; then [`error`]
-//! and [`linalg`]; [`frame`] (a leg's derived frame), [`spheres`] and [`limits`]; the model,
-//! [`geometry`]; a leg's chain, [`chain`]; the algorithms [`ik`], [`fk`], [`tripod`],
-//! [`jacobian`], [`singularity`]; and the batch kernels and maps, [`batch`] and [`map`].
+//! [`math`] and [`consts`] (elementary functions, shared bounds) import nothing; then [`error`],
+//! [`linalg`] and [`interval`]; [`frame`] (a leg's derived frame), [`spheres`] and [`limits`];
+//! the model, [`geometry`]; a leg's chain, [`chain`]; the algorithms [`ik`], [`fk`], [`tripod`],
+//! [`jacobian`], [`singularity`]; the batch kernels and maps, [`batch`] and [`map`]; and the
+//! certified regions, [`certify`] and [`envelope`].
 //!
 //! ```
 //! use clavel_core::{Geometry, Branch, Assembly, ik, fk};
@@ -30,13 +31,16 @@
 #![deny(missing_docs)]
 
 pub mod batch;
+pub mod certify;
 pub mod chain;
 pub mod consts;
+pub mod envelope;
 pub mod error;
 pub mod fk;
 pub mod frame;
 pub mod geometry;
 pub mod ik;
+pub mod interval;
 pub mod jacobian;
 pub mod limits;
 pub mod linalg;
@@ -53,4 +57,4 @@ pub use fk::Assembly;
 pub use geometry::{Geometry, Ideal, Leg};
 pub use jacobian::Jacobians;
 pub use limits::Limits;
-pub use singularity::{Classification, Kind, DEFAULT_TOLERANCE};
+pub use singularity::{Classification, Kind, DEFAULT_TOLERANCE, MEASURE_MIN};

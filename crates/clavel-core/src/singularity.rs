@@ -29,6 +29,10 @@ use crate::jacobian::{Intermediate, Jacobians};
 /// tolerance.
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 
+// The singularity measure and its threshold live with the Jacobians they read (jacobian.rs);
+// they are named here too, where the classification is.
+pub use crate::jacobian::{measure, MEASURE_MIN};
+
 /// The class of a pose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
@@ -76,8 +80,13 @@ pub struct Classification {
     pub det_direct: f64,
     /// det J_theta, m^3.
     pub det_inverse: f64,
-    /// Smallest singular value of J_p.
+    /// Smallest singular value of J_p (by Jacobi, to a high relative accuracy).
     pub direct_sigma_min: f64,
+    /// The singularity measure [`measure`], dimensionless in [0, 1] (0 singular; below
+    /// [`MEASURE_MIN`] near a singularity): [`Jacobians::singularity_measure`], the same bits as
+    /// the batch kernel's. Its direct term is sigma_min(J_p) by the closed form of
+    /// [`crate::linalg::smallest_singular_value`], within a few eps of `direct_sigma_min`.
+    pub measure: f64,
     /// 2-norm condition number of J_p.
     pub direct_condition: f64,
     /// 2-norm condition number of J = J_theta^-1 J_p (infinite at inverse singularities).
@@ -145,6 +154,7 @@ pub fn classify(g: &Geometry, chain: &Chain, tol: f64) -> Classification {
         det_direct,
         det_inverse: jac.det_inverse(),
         direct_sigma_min: jac.direct_singular_values()[2],
+        measure: jac.singularity_measure(),
         direct_condition: jac.direct_condition(),
         platform_to_joint_condition: jac.platform_to_joint_condition(),
         intermediate_defined: inter.is_some(),

@@ -115,19 +115,15 @@ fn statuses(g: &Geometry, p: [f64; 3], theta1: [f64; 3]) -> Vec<(&'static str, u
     let (mut t1, mut t2, mut t3) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
     batch::ik_chain(g, Branch::OUT, &ps, [&mut t1, &mut t2, &mut t3], &mut st);
     uniform("batch::ik_chain", &st, &mut out);
-    let (mut dp, mut dt, mut cond, mut lm, mut kind) = (
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0u8; n],
-    );
+    let (mut dp, mut dt, mut cond) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut lm, mut mu, mut kind) = (vec![0.0; n], vec![0.0; n], vec![0u8; n]);
     let analysis = Analysis {
         theta: [&mut t1, &mut t2, &mut t3],
         det_direct: &mut dp,
         det_inverse: &mut dt,
         condition: &mut cond,
         leg_measure_min: &mut lm,
+        measure: &mut mu,
         kind: &mut kind,
         status: &mut st,
     };
