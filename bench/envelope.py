@@ -75,8 +75,11 @@ def main() -> int:
     clavel.set_num_threads(None)
     out["leaves"] = len(env.certificate)
     out["envelope_volume_m3"] = env.volume
+    out["certified_volume_m3"] = env.certified_volume
+    out["kept_of_certified"] = env.volume / env.certified_volume
     print(f"certificate: {out['certificate_s_one_core']:.1f} s on one core, {out['leaves']} proven cells, "
-          f"envelope {env.volume:.5f} m^3")
+          f"envelope {env.volume:.5f} m^3 = {out['kept_of_certified']:.1%} of the {env.certified_volume:.5f} m^3 "
+          f"proven")
 
     if not args.skip_rust and robot.is_ideal:
         rust = subprocess.run(

@@ -279,20 +279,35 @@ def test_poses_in_klippers_bed_frame_are_klippers_own(here, capsys):
 
 
 def test_workspace_limits_as_klipper_and_rrf_settings(here, capsys):
-    code, out, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--robot", "printer.cfg", "--convention", "klipper", "--cells", 16,
-                          "--format", "json"], capsys)
+    code, out, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--robot", "printer.cfg", "--convention",
+                          "klipper", "--cells", 16, "--format", "json"], capsys)
     assert (code, err) == (0, "")
     doc = json.loads(out)
-    cyl = clavel.analysis.inscribed_cylinder(clavel.load_robot("printer.cfg"))
+    # The limits start at the bed: the certified cylinder stands on it.
     z_min = doc["cylinder"]["klipper_z_min_mm"]
-    assert z_min == pytest.approx(cyl.z_min * 1000 + 412.9, abs=1e-9)
+    assert z_min == pytest.approx(0.0, abs=1e-9)
     settings = doc["settings"]
     line = next(t for t in settings.splitlines() if t.startswith("minimum_z_position: "))
     value = float(line.split(": ")[1])
-    assert z_min <= value <= z_min + 0.001  # rounded inward
-    code, out, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--robot", "printer.cfg", "--convention", "rrf", "--cells", 16], capsys)
-    assert code == 0 and "M208 S1 Z" in out and "M669 K10 B" in out
-    code, _, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--convention", "klipper", "--cells", 16], capsys)
+    assert value <= 0.0 + 1e-12 and z_min <= value <= z_min + 0.001  # at the bed, rounded inward
+    # The printable radius is the largest certified disc at the bed, to 0.5 %.
+    radius, disc = doc["cylinder"]["radius_mm"], doc["bed"]["disc_radius_mm"]
+    assert 0 < radius <= disc and radius >= 0.995 * disc
+    # That disc keeps the promise (by the analysis: reachable, condition and measure in bounds).
+    robot = clavel.load_robot("printer.cfg")
+    phi = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
+    for rr in (0.0, 0.5 * disc, 0.999 * disc):
+        p = np.stack([rr * np.cos(phi) / 1000, rr * np.sin(phi) / 1000, np.full(2000, -0.4129)], -1)
+        a = robot.analyse(p)
+        assert np.all((a.status == 0) & (a.condition <= 5.0) & (a.measure >= clavel.MEASURE_MIN))
+    assert doc["condition_max"] == 5.0 and doc["measure_min"] == clavel.MEASURE_MIN
+    code, out, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--robot", "printer.cfg", "--convention",
+                          "rrf", "--cells", 16], capsys)
+    assert code == 0 and "M669 K10 B" in out
+    lowest = next(t for t in out.splitlines() if t.startswith("M208 S1 Z"))
+    assert float(lowest.split()[2][1:]) == 0.0  # RRF's lowest z at the bed
+    code, _, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--convention", "klipper", "--cells", 16],
+                       capsys)
     assert code == 2 and "--shoulder-height" in err
 
 

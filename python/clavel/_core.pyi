@@ -179,3 +179,38 @@ def map_grid(
     progress: Optional[Callable[[int, int], Any]] = None,
 ) -> GridDict:
     """The streamed summary of the analysis over a grid (see clavel.GridSummary)."""
+
+# The certified envelope (crates/clavel-python/src/envelope.rs; clavel.analysis.envelope).
+ENVELOPE_PIECES: int
+CERTIFY_SLACK: float
+DEFAULT_MEASURE_MIN: float
+ENVELOPE_PAD: float
+ENVELOPE_QUERY_MARGIN: float
+
+def envelope_build(
+    g: Geometry,
+    branch: int,
+    condition_max: float,
+    measure_min: float,
+    z0: float,
+    dz: float,
+    slabs: int,
+    sectors: int,
+    rho_max: float,
+    max_level: int,
+    progress: Optional[Callable[[int, int], Any]] = None,
+) -> dict[str, npt.NDArray[Any]]:
+    """The certified table (rin, rout: slabs * sectors * 2, m) and its leaves (slab, sector,
+    blocks, block, level, path, leg_measure, condition, t, t_upper)."""
+
+def envelope_contains(z0: float, dz: float, slabs: int, sectors: int, rin: F64, rout: F64,
+                      p: F64) -> U8:
+    """1 or 0 per point of p (3N, m)."""
+
+def envelope_clip(z0: float, dz: float, slabs: int, sectors: int, rin: F64, rout: F64, p0: F64,
+                  p1: F64) -> F64:
+    """The last certified point of each move (3N, m; NaN where p0 is outside)."""
+
+def envelope_radius(z0: float, dz: float, slabs: int, sectors: int, rin: F64, rout: F64,
+                    z: F64) -> F64:
+    """The largest disc radius about the axis at each height (m; NaN outside the slabs)."""

@@ -101,6 +101,19 @@ class Certificate:
         """The leaves where ``keep`` (N,) is true."""
         return Certificate(**{k: getattr(self, k)[keep] for k in self.__dataclass_fields__})
 
+    def volume(self, env: "Envelope") -> float:
+        """The leaves' total volume, m^3 (their cells, before padding; they do not overlap)."""
+        rho, d, z = self.cells(env)
+
+        def angle(dd: F64) -> F64:
+            q = np.floor(dd)
+            f = dd - q
+            out: F64 = q * (math.pi / 2) + np.arctan2(f, 1 - f)
+            return out
+
+        return float(((rho[:, 1] ** 2 - rho[:, 0] ** 2) / 2 * (angle(d[:, 1]) - angle(d[:, 0]))
+                      * (z[:, 1] - z[:, 0])).sum())
+
     def cells(self, env: "Envelope") -> tuple[F64, F64, F64]:
         """Each leaf's radius, diamond-angle and height ranges (N, 2) each, before padding."""
         lay = env
@@ -155,6 +168,9 @@ class Envelope:
     rho_max: float
     max_level: int
     certificate: Certificate = field(repr=False)
+    #: The volume of every cell proven (m^3), kept in the table or not (NaN when unknown): what
+    #: the table keeps of the certified region is ``volume / certified_volume``.
+    certified_volume: float = math.nan
 
     # -- queries -------------------------------------------------------------------------------
     def _args(self) -> tuple[float, float, int, int, F64, F64]:
@@ -453,7 +469,7 @@ def _connected(rin: F64, rout: F64, start: Optional[tuple[int, int, int]]) -> ND
 
 
 def envelope(robot: Delta, condition_max: Optional[float] = CONDITION_MAX, measure_min: float = MEASURE_MIN,
-             branch: BranchLike = "out", side: str = "below", slabs: int = 64, sectors: int = 32,
+             branch: BranchLike = "out", side: str = "below", slabs: int = 48, sectors: int = 48,
              max_level: int = 2, progress: Optional[Callable[[int, int], None]] = None) -> Envelope:
     """The certified envelope of ``robot`` on ``branch``: the region connected to the home pose
     (halfway down the reachable stretch of the z axis) where every point is proven reachable,
@@ -521,6 +537,6 @@ def envelope(robot: Delta, condition_max: Optional[float] = CONDITION_MAX, measu
     rho, _, _ = cert.cells(env)
     lo_p = rin[cert.slab, cert.sector]  # (N, 2)
     hi_p = rout[cert.slab, cert.sector]
-    meets = ((rho[:, 0:1] < hi_p) & (rho[:, 1:2] > lo_p)).any(axis=1)
+    meets: NDArray[np.bool_] = np.asarray(((rho[:, 0:1] < hi_p) & (rho[:, 1:2] > lo_p)).any(axis=1))
     return Envelope(z0, dz, slabs, sectors, rin, rout, float(kappa), float(measure_min), b, side, home, rho_max,
-                    max_level, cert.take(meets))
+                    max_level, cert.take(meets), cert.volume(env))

@@ -51,10 +51,10 @@ def add_workspace_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                         "shape and firmware setting printed (default: 5)")
     w.add_argument("--measure-min", type=float, default=MEASURE_MIN, metavar="M",
                    help=f"the least singularity measure of the certified envelope (default: {MEASURE_MIN:g})")
-    w.add_argument("--slabs", type=int, default=64, metavar="N",
-                   help="the certified envelope's height slabs (default: 64)")
-    w.add_argument("--sectors", type=int, default=32, metavar="N",
-                   help="the certified envelope's direction sectors, a multiple of 4 (default: 32)")
+    w.add_argument("--slabs", type=int, default=48, metavar="N",
+                   help="the certified envelope's height slabs (default: 48)")
+    w.add_argument("--sectors", type=int, default=48, metavar="N",
+                   help="the certified envelope's direction sectors, a multiple of 4 (default: 48)")
     w.add_argument("--envelope", metavar="FILE",
                    help="write the certified envelope's table to FILE (.json, or .csv; docs/ANALYSIS.md)")
     w.add_argument("--cells", type=int, default=128, metavar="N", help="grid cells along the longest edge (default: 128)")
