@@ -324,3 +324,41 @@ def slices_figure(panels: Sequence[SlicePanel], *, condition_max: Optional[float
             fig.legend(handles=list(handles.values()), loc="lower center", ncol=min(len(handles), 3), frameon=False,
                        bbox_to_anchor=(0.47, 0.0), markerscale=1.0)
     return fig
+
+
+def envelope_figure(env: Any, cylinder: Any, box: Any) -> Figure:
+    """The certified envelope seen from the side, in mm: per height slab, the polar radii its cells
+    reach (the band between the smallest and the largest outer radius over the directions, its
+    inner edge where the axis is out) and the largest disc about the axis, with the cylinder and
+    the box cut from it."""
+    fig = _figure(7.0, 3.6)
+    ax = fig.add_subplot(1, 1, 1)
+    mm = 1000.0
+    z = env.z0 + (np.arange(env.slabs + 1)) * env.dz
+    ok = env.rout > env.rin
+    outer = np.where(ok, env.rout, np.nan)
+    inner = np.where(ok, env.rin, np.nan)
+    used = ok.any(axis=(1, 2))
+    r_max = np.where(used, np.nanmax(np.where(ok, outer, -np.inf), axis=(1, 2)), np.nan)
+    r_min = np.where(used, np.nanmin(np.where(ok, inner, np.inf), axis=(1, 2)), np.nan)
+    disc = np.where(used, env.slab_radii, np.nan)
+
+    def steps(v: NDArray[np.floating[Any]]) -> NDArray[np.floating[Any]]:
+        return np.repeat(v, 2)
+
+    zz = np.repeat(z, 2)[1:-1] * mm
+    ax.fill_betweenx(zz, steps(r_min) * mm, steps(r_max) * mm, color="#9ecae1", alpha=0.6, lw=0,
+                     label="certified cells (over the directions)")
+    ax.plot(steps(disc) * mm, zz, color="#08519c", lw=1.2, label="largest certified disc about z")
+    if cylinder.radius > 0:
+        ax.add_patch(Rectangle((0, cylinder.z_min * mm), cylinder.radius * mm, (cylinder.z_max - cylinder.z_min) * mm,
+                               fill=False, ec=CYLINDER_COLOUR, lw=1.4, label="cylinder"))
+    if box.volume > 0:
+        hx = float(np.hypot(*box.half_widths))
+        ax.add_patch(Rectangle((0, box.z_min * mm), hx * mm, (box.z_max - box.z_min) * mm, fill=False,
+                               ec=BOX_COLOUR, lw=1.2, ls="--", label="box (to its corner)"))
+    ax.set_xlabel("polar radius (mm)")
+    ax.set_ylabel("z (mm)")
+    ax.set_xlim(left=0)
+    ax.legend(loc="lower right", fontsize="small")
+    return fig

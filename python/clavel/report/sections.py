@@ -154,6 +154,7 @@ class ReportBuilder:
         self.scene_html: Optional[str] = None
         self.progress = progress or (lambda message: None)
         self.cylinder: Optional[an.Cylinder] = None
+        self.envelope: Optional[an.Envelope] = None
         self.box: Optional[an.InscribedBox] = None
 
     def section(self, title: str, body: str) -> None:
@@ -309,8 +310,8 @@ class ReportBuilder:
         r = self.robot
         self.progress("workspace volume")
         w = an.workspace(r, cells=cells, condition_max=condition_max)
-        self.progress("inscribed cylinder and box")
-        env = an.envelope(r, condition_max=None, slabs=32, sectors=32)
+        self.progress("certified envelope, cylinder and box")
+        env = self.envelope = an.envelope(r, condition_max=condition_max, slabs=32, sectors=32)
         cyl = self.cylinder = an.inscribed_cylinder(r, env=env)
         box = self.box = an.inscribed_box(r, env=env)
         rows = [
@@ -319,6 +320,9 @@ class ReportBuilder:
             [f"usable volume (condition number of J at most {condition_max:g})",
              f"{num(w.usable_volume, 5)} +- {num(w.usable_volume_error, 2)} m^3"],
             ["grid box (mm)", f"{vec(w.box_lo, 1, MM)} to {vec(w.box_hi, 1, MM)}"],
+            [f"certified envelope (condition number at most {condition_max:g}, singularity measure at least "
+             f"{env.measure_min:g})", f"{num(env.volume, 5)} m^3 in {env.slabs} x {env.sectors} cells, "
+             f"{len(env.certificate)} proven boxes"],
             ["largest upright cylinder about z (inscribed cylinder)",
              f"radius {fixed(cyl.radius * MM, 2)} mm, z from {fixed(cyl.z_min * MM, 2)} to "
              f"{fixed(cyl.z_max * MM, 2)} mm, "
@@ -330,9 +334,13 @@ class ReportBuilder:
         body = table(["quantity", "value"], rows)
         body += ("<p class=\"note\">The volume is a mean over randomly shifted grids of "
                  f"{w.cells[0]} x {w.cells[1]} x {w.cells[2]} cells with its standard error. The cylinder and the "
-                 "box are what firmware limits can use: every point inside them is proven (interval "
-                 "arithmetic, docs/ANALYSIS.md) reachable with every knee out and away from singularities "
-                 f"(singularity measure at least {env.measure_min:g}).</p>")
+                 "box are what firmware limits can use: every point inside them, as in the whole certified "
+                 "envelope, is proven (interval arithmetic, docs/ANALYSIS.md) reachable with every knee out, "
+                 f"away from singularities (singularity measure at least {env.measure_min:g}) and within the "
+                 "condition bound.</p>")
+        body += self.figure("envelope", figures.envelope_figure(env, cyl, box),
+                            "The certified envelope from the side: the radii its cells reach at each height, the "
+                            "largest certified disc about the z axis, and the cylinder and box inside it.")
         body += self.scene_figure(cyl, box)
         self.section(SECTIONS[4], body)
 
