@@ -160,7 +160,8 @@ def test_the_all_legs_stretched_pose_is_not_shown_regular(view):
     served.move_to([0.0, 0.0, -1.0897], knees="out")
     r = _wait_readout(page, old)
     assert r["reachable"] and r["target"] == [0.0, 0.0, -1.0897]
-    s = ROBOT.singularity(np.array(r["p"]), r["branch"])
+    # The view classifies its pose's chain: the same route here.
+    s = ROBOT.singularity(ROBOT.chain(np.array(r["target"]), branch=r["branch"]))
     assert r["kind"] == "none" and r["measure"] == float(s.measure) < clavel.MEASURE_MIN
     assert r["condition"] < 10
     mark = page.locator("#clavel-readout .clavel-mark").first
