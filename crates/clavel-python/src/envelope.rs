@@ -154,8 +154,17 @@ pub(crate) fn envelope_build<'py>(
     Ok(d)
 }
 
-fn table<'a>(layout: Layout, rin: &'a [f64], rout: &'a [f64]) -> PyResult<Table<'a>> {
-    let t = Table { layout, rin, rout };
+/// The table the query functions read: the layout checked and the radii matched to it.
+fn table<'a>(
+    (z0, dz, slabs, sectors): (f64, f64, usize, usize),
+    rin: &'a Floats<'_>,
+    rout: &'a Floats<'_>,
+) -> PyResult<Table<'a>> {
+    let t = Table {
+        layout: layout_of(z0, dz, slabs, sectors)?,
+        rin: slice(rin)?,
+        rout: slice(rout)?,
+    };
     if !t.is_valid() {
         return Err(PyValueError::new_err(
             "envelope table: rin and rout must hold slabs * sectors * 2 radii",
@@ -177,11 +186,13 @@ pub(crate) fn envelope_contains<'py>(
     rout: Floats<'py>,
     p: Floats<'py>,
 ) -> PyResult<Bound<'py, PyArray1<u8>>> {
-    let layout = layout_of(z0, dz, slabs, sectors)?;
-    let (rin, rout, p) = (slice(&rin)?, slice(&rout)?, slice(&p)?);
-    let t = table(layout, rin, rout)?;
-    let n = p.len() / 3;
-    let out: Vec<u8> = py.detach(|| (0..n).map(|i| t.contains(triple(p, i)) as u8).collect());
+    let t = table((z0, dz, slabs, sectors), &rin, &rout)?;
+    let p = slice(&p)?;
+    let out: Vec<u8> = py.detach(|| {
+        (0..p.len() / 3)
+            .map(|i| t.contains(triple(p, i)) as u8)
+            .collect()
+    });
     Ok(PyArray1::from_vec(py, out))
 }
 
@@ -200,9 +211,8 @@ pub(crate) fn envelope_clip<'py>(
     p0: Floats<'py>,
     p1: Floats<'py>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let layout = layout_of(z0, dz, slabs, sectors)?;
-    let (rin, rout, p0, p1) = (slice(&rin)?, slice(&rout)?, slice(&p0)?, slice(&p1)?);
-    let t = table(layout, rin, rout)?;
+    let t = table((z0, dz, slabs, sectors), &rin, &rout)?;
+    let (p0, p1) = (slice(&p0)?, slice(&p1)?);
     let n = p0.len().min(p1.len()) / 3;
     let out: Vec<f64> = py.detach(|| {
         (0..n)
@@ -229,9 +239,10 @@ pub(crate) fn envelope_radius<'py>(
     rout: Floats<'py>,
     z: Floats<'py>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let layout = layout_of(z0, dz, slabs, sectors)?;
-    let (rin, rout, z) = (slice(&rin)?, slice(&rout)?, slice(&z)?);
-    let t = table(layout, rin, rout)?;
-    let out: Vec<f64> = z.iter().map(|z| t.radius(*z).unwrap_or(f64::NAN)).collect();
+    let t = table((z0, dz, slabs, sectors), &rin, &rout)?;
+    let out: Vec<f64> = slice(&z)?
+        .iter()
+        .map(|z| t.radius(*z).unwrap_or(f64::NAN))
+        .collect();
     Ok(PyArray1::from_vec(py, out))
 }

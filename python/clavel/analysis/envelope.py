@@ -60,12 +60,15 @@ def diamond(x: F64, y: F64) -> F64:
 
 
 def sector_rays(sectors: int) -> F64:
-    """The unit directions (sectors + 1, 2) of the sectors' edge rays, in the base frame."""
-    d = 4.0 * np.arange(sectors + 1) / sectors
-    q = np.floor(d % 4.0)
-    f = (d % 4.0) - q
-    v = np.select([q == 0, q == 1, q == 2], [np.stack([1 - f, f], -1).T, np.stack([-f, 1 - f], -1).T,
-                                            np.stack([-(1 - f), -f], -1).T], np.stack([f, -(1 - f)], -1).T).T
+    """The unit directions (sectors + 1, 2) of the sectors' edge rays, in the base frame: the
+    point (1 - f, f) of the unit diamond's first side, turned by q quarter turns, for the diamond
+    angle q + f."""
+    d = (4.0 * np.arange(sectors + 1) / sectors) % 4.0
+    q = np.floor(d)
+    f = d - q
+    first = np.stack([1 - f, f], -1)
+    turn = np.array([[[1, 0], [0, 1]], [[0, -1], [1, 0]], [[-1, 0], [0, -1]], [[0, 1], [-1, 0]]], float)
+    v = np.einsum("nij,nj->ni", turn[q.astype(int)], first)
     rays: F64 = v / np.hypot(v[:, 0], v[:, 1])[:, None]
     return rays
 
@@ -116,11 +119,10 @@ class Certificate:
 
     def cells(self, env: "Envelope") -> tuple[F64, F64, F64]:
         """Each leaf's radius, diamond-angle and height ranges (N, 2) each, before padding."""
-        lay = env
-        z0 = lay.z0 + lay.dz * self.slab.astype(float)
-        d0 = 4.0 * self.sector.astype(float) / lay.sectors
+        z0 = env.z0 + env.dz * self.slab.astype(float)
+        d0 = 4.0 * self.sector.astype(float) / env.sectors
         col = [np.stack([np.zeros(len(self)), np.full(len(self), env.rho_max)], -1),
-               np.stack([d0, d0 + 4.0 / lay.sectors], -1), np.stack([z0, z0 + lay.dz], -1)]
+               np.stack([d0, d0 + 4.0 / env.sectors], -1), np.stack([z0, z0 + env.dz], -1)]
         out = []
         for k in range(3):
             n = self.blocks[:, k].astype(float)
@@ -457,12 +459,10 @@ def _connected(rin: F64, rout: F64, start: Optional[tuple[int, int, int]]) -> ND
         for c in cand:
             if c in seen or not ok[c]:
                 continue
-            if lo <= 0 and c[0] == k and rin[c] <= 0:
-                pass
-            elif max(rin[c], lo) > min(rout[c], hi):
-                continue
-            seen.add(c)
-            queue.append(c)
+            through_axis = lo <= 0 and c[0] == k and rin[c] <= 0
+            if through_axis or max(rin[c], lo) <= min(rout[c], hi):
+                seen.add(c)
+                queue.append(c)
     for c in seen:
         keep[c] = True
     return keep

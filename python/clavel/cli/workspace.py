@@ -20,7 +20,7 @@ from .. import firmware
 from ..analysis.envelope import MEASURE_MIN
 from ._common import (EXIT_OK, UsageError, _add_convention_options, _add_robot_options, _add_unit_options, _choice,
                       _emit, _format_from_extension, _metavar, _Parser, _Progress, _robot_file, _shoulder_height,
-                      _stage, _units, from_si_text)
+                      _units, from_si_text)
 
 FORMATS = ("table", "csv", "json")
 

@@ -39,16 +39,11 @@ class PresetPose:
 
 def home_pose(robot: Delta) -> NDArray[np.float64]:
     """Halfway down the reachable stretch of the z axis on the working branch (every knee out),
-    (3,) m; NaN if no point of the z axis is reachable so. Below the base where it can be."""
-    reach = robot.reach
-    axis = np.stack([np.zeros(801), np.zeros(801), np.linspace(-reach, reach, 801)], axis=-1)
-    ok = axis[robot.chain(axis).ok]
-    if len(ok) == 0:
-        return np.array([np.nan, np.nan, np.nan])
-    below = ok[ok[:, 2] < 0]
-    pick = below if len(below) else ok
-    home: NDArray[np.float64] = pick[len(pick) // 2]
-    return home
+    (3,) m; NaN if no point of the z axis is reachable so. Below the base where it can be
+    (:func:`clavel.analysis._common.home_position`, the pose the certified envelope is connected to)."""
+    from ..analysis._common import home_position
+
+    return home_position(robot)
 
 
 #: The paper's named postures in plain words, the paper's terms in brackets (the report's too).
