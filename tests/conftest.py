@@ -22,11 +22,12 @@ import clavel
 import reference as ref
 
 # Hypothesis: no example database and its cache outside the repository, so a test run leaves
-# no files behind.
+# no files behind; derandomised, so every run draws the same examples (a property test that
+# failed once fails every time, and one that passed keeps passing).
 _HYPOTHESIS_HOME = tempfile.mkdtemp(prefix="clavel-hypothesis-")
 atexit.register(shutil.rmtree, _HYPOTHESIS_HOME, ignore_errors=True)
 set_hypothesis_home_dir(_HYPOTHESIS_HOME)
-settings.register_profile("clavel", database=None, deadline=None)
+settings.register_profile("clavel", database=None, deadline=None, derandomize=True)
 settings.load_profile("clavel")
 
 SEED = 20240613

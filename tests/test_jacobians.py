@@ -344,7 +344,14 @@ _SHARED_FIXTURE = [HealthCheck.function_scoped_fixture]
 @st.composite
 def generated_robots(draw):
     """Random paper robots: R, r, a, b over an order of magnitude each, legs spread by up to 20
-    degrees from 0/120/240 (the assembly check of the constructor rejects what cannot close)."""
+    degrees from 0/120/240.
+
+    The properties are about robots with a workspace to sample: the constructor's assembly check
+    rejects what cannot close at all, and robots that close only near full extension (fewer than
+    1 % of random actuator angles assemble, e.g. R - r = a + b to 0.1 %) are excluded too, since
+    the pose sampler cannot draw their poses in reasonable time."""
+    from hypothesis import assume
+
     R = draw(st.floats(0.05, 0.5))
     r = draw(st.floats(0.01, 0.3))
     a = draw(st.floats(0.1, 0.6))
@@ -352,11 +359,28 @@ def generated_robots(draw):
     spread = [draw(st.floats(-0.35, 0.35)) for _ in range(3)]
     legs = [phi + d for phi, d in zip(clavel.DEFAULT_LEG_ANGLES, spread)]
     try:
-        return clavel.Delta(R, r, a, b, legs)
+        robot = clavel.Delta(R, r, a, b, legs)
     except clavel.GeometryError:
-        from hypothesis import assume
-
         assume(False)
+    assume(has_workspace_to_sample(robot))
+    return robot
+
+
+def has_workspace_to_sample(robot: clavel.Delta) -> bool:
+    """Whether at least 1 % of 512 random actuator angle triples assemble (below)."""
+    angles = np.random.default_rng(0).uniform(-math.pi, math.pi, size=(512, 3))
+    return int((robot.fk(angles, "below", return_status=True)[1] == 0).sum()) >= 6
+
+
+def test_generated_robots_exclude_robots_that_barely_assemble(sample_poses):
+    # The robot hypothesis once drew (R - r = a + b to 0.1 %): it assembles, but so rarely that
+    # the pose sampler gave up; the strategy now excludes it, and keeps the ordinary robots.
+    barely = clavel.Delta(0.41015625, 0.01, 0.1, 0.30078125)
+    assert not has_workspace_to_sample(barely)
+    for name in ("default", "desktop", "long-arm"):
+        robot = clavel.preset(name)
+        assert has_workspace_to_sample(robot)
+        assert len(sample_poses(robot, 60).p) == 60
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=_SHARED_FIXTURE)
