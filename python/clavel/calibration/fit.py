@@ -24,7 +24,7 @@ from .identifiability import (DEFAULT_RCOND, DEFAULT_RESOLUTION, Identifiability
                               greedy_d_optimal, name_combination)
 from .parameters import ELEMENTARY, ParameterSet, RobotModel, parameter_set, scales
 from .klipper import KlipperSettings, klipper_settings
-from .residuals import Evaluation, PositionsModel, ResidualModel, residual_model, robot_or_none
+from .residuals import Evaluation, PositionsModel, ResidualModel, exp_so3, residual_model, robot_or_none
 
 LOSSES = ("linear", "soft_l1", "huber", "cauchy")
 DEFICIENT = ("refuse", "fix")
@@ -145,6 +145,40 @@ class Calibration:
         """Where to measure next: :func:`suggest_measurements` at this result."""
         return suggest_measurements(self, k=k, candidates=candidates)
 
+    @property
+    def frame_rotation_start(self) -> Optional[np.ndarray]:
+        """For positions in an unknown frame: the starting rotation R0 (3, 3) of x = R p + t (a
+        Kabsch alignment of the starting robot's positions to the measured ones); else None.
+        The fitted rotation is R = Exp(rho) R0, rho the ``frame.rotation.*`` parameters."""
+        res = self._problem.res if self._problem is not None else None
+        if isinstance(res, PositionsModel) and res.unknown:
+            return np.array(res.r0)
+        return None
+
+    @property
+    def frame_rotation(self) -> Optional[np.ndarray]:
+        """For positions in an unknown frame: the fitted rotation R (3, 3) of x = R p + t; else None."""
+        r0 = self.frame_rotation_start
+        if r0 is None:
+            return None
+        rho = np.array([p.value for p in self.frame if p.name.startswith("frame.rotation.")])
+        return np.asarray(exp_so3(rho) @ r0)
+
+    def notes(self) -> list[str]:
+        """What the numbers mean, in plain words: conditional error bars, what probe data cannot
+        improve."""
+        out = []
+        if self.fixed:
+            out.append(f"the standard errors are conditional on the {len(self.fixed)} held combination(s) "
+                       f"being exactly at their starting values: if those are off, the fitted values are "
+                       f"off too, by more than their error bars say")
+        if self.kind == "probe":
+            out.append("probe heights fix the bed plane as the firmware sees it (the height and tilt of the "
+                       "printing surface); they cannot improve the robot's scale away from the bed: heights "
+                       "well above it are no better than before; measure a printed test object or use a "
+                       "tracker for that")
+        return out
+
     def summary_lines(self) -> list[str]:
         mm = 1e3
         lines = [f"calibration from {len(self.after.per_point)} {self.kind} points, {len(self.parameters)} parameters, "
@@ -171,10 +205,20 @@ class Calibration:
             out.append("")
             out.append("gauge freedoms removed (the robot nearest the starting one is returned):")
             out += [f"  {g}" for g in self.gauges]
+        r0, rot = self.frame_rotation_start, self.frame_rotation
+        if r0 is not None and rot is not None:
+            out.append("")
+            out.append("instrument frame x = R p + t: starting rotation R0 (aligning the starting robot's "
+                       "positions) and fitted R = Exp(rho) R0:")
+            for a, b in zip(r0, rot):
+                out.append("  [" + " ".join(f"{v:>10.6f}" for v in a) + "]    [" + " ".join(f"{v:>10.6f}" for v in b) + "]")
         if self.fixed:
             out.append("")
             out.append("undetermined by these data, held at their starting values:")
             out += [f"  {g}" for g in self.fixed]
+        for note in self.notes():
+            out.append("")
+            out.append(f"note: {note}")
         if self.outliers:
             out.append("")
             out.append(f"outliers (residual over 4 sigma): {len(self.outliers)}: {', '.join(self.outliers[:10])}"
@@ -199,6 +243,10 @@ class Calibration:
                             "per_point_after": self.after.per_point.tolist(), "rows": list(self.after.rows)},
             "sigma_m": self.sigma, "outliers": self.outliers, "gauges": self.gauges, "fixed": self.fixed,
             "condition": self.identifiability.condition, "nfev": self.nfev, "message": self.message,
+            "standard_errors": "conditional on the held combinations" if self.fixed else "unconditional",
+            "notes": self.notes(),
+            "frame_rotation_start": None if (r0 := self.frame_rotation_start) is None else r0.tolist(),
+            "frame_rotation": None if (rot := self.frame_rotation) is None else rot.tolist(),
         }
 
 
@@ -330,6 +378,31 @@ def _solve(problem: "_Problem", v0: np.ndarray, loss: str, f_scale: Optional[flo
     return sol.x, int(nfev + sol.nfev), str(sol.message), scale
 
 
+#: The damped solve's damping, relative to the largest singular value of the starting
+#: identification Jacobian (see :func:`_damped_solve`).
+DAMPING = 1e-3
+
+
+def _damped_solve(problem: "_Problem", J0: np.ndarray, max_nfev: Optional[int]) -> tuple[np.ndarray, int]:
+    """The solution (and its evaluation count) of the least-squares problem with a prior that
+    keeps v near 0 (the starting robot): residuals [r(v), lambda v], lambda = DAMPING times the
+    largest singular value of the starting Jacobian J0 T (a Levenberg-Marquardt damping held
+    fixed). A combination the data see with singular value s_k >> lambda moves where the data
+    say (biased by (lambda / s_k)^2, i.e. not at all); one with s_k << lambda stays near its
+    starting value instead of wandering. The weak combinations are found there; the reported fit
+    is always undamped."""
+    from scipy.optimize import least_squares
+
+    n_v = problem.T.shape[1]
+    K0 = J0 @ problem.T
+    lam = DAMPING * max(float(np.linalg.norm(K0, 2)) if K0.size else 0.0, 1e-300)
+    eye = lam * np.eye(n_v)
+    sol = least_squares(lambda v: np.concatenate([problem.residuals(v), lam * v]), np.zeros(n_v),
+                        jac=lambda v: np.vstack([problem.jacobian(v), eye]), method="trf", x_scale=1.0,
+                        max_nfev=max_nfev or 100 * max(n_v, 1), xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    return np.asarray(sol.x), int(sol.nfev)
+
+
 def _outlier_hint(r: np.ndarray, sigma: float, loss: str) -> str:
     n = int((np.abs(r) > 4.0 * sigma).sum()) if math.isfinite(sigma) else 0
     if n == 0 or loss != "linear":
@@ -434,14 +507,54 @@ def calibrate(robot: Delta, data: Data, parameters: Union[str, Sequence[str], Pa
         n_v = problem.T.shape[1]
         v0 = np.zeros(n_v)
 
-    sol_x, nfev, message, scale_used = _solve(problem, v0, loss, f_scale, max_nfev, ev0.r)
+    try:
+        return _fit(problem, robot, data, pset, loss, f_scale, max_nfev, deficient, rcond, resolution, sigma,
+                    v0, ev0, J0, before, fixed)
+    except np.linalg.LinAlgError as e:  # a singular system met on the way: a named error, not numpy's
+        raise IdentifiabilityError(
+            f"the fit of {len(data)} {data.kind} points met a singular system ({e}): the data cannot carry "
+            f"this parameter set from the starting robot; fit fewer parameters or measure where the "
+            f"suggestions point (clavel calibrate --suggest)", [str(e)]) from None
+
+
+def _fit(problem: _Problem, robot: Delta, data: Data, pset: ParameterSet, loss: str, f_scale: Optional[float],
+         max_nfev: Optional[int], deficient: str, rcond: float, resolution: float, sigma: Optional[float],
+         v0: np.ndarray, ev0: Evaluation, J0: np.ndarray, before: Residuals, fixed: list[str]) -> Calibration:
+    """The solve, the rounds that hold weak combinations, and the statistics (see calibrate).
+
+    Globalisation: every re-solve starts from the starting robot (v = 0), never from the
+    previous solution (which the weak combinations may have carried far off); and when the first
+    solve ends at a robot that cannot reach the data (its direct kinematics fails), the weak
+    combinations are found at a damped solution (:func:`_damped_solve`) instead and held (or
+    named, with ``deficient="refuse"``) before the undamped solve is repeated. With
+    ``deficient="fix"`` the first solve is the damped one: the weak combinations are held from
+    the start and the undamped solves see only what the data determine."""
+    if deficient == "fix":
+        # Weak combinations will be held: find them where the damping keeps them near the start
+        # (a solve that let them wander would cost most of the evaluations, and could drift off).
+        (sol_x, nfev), message, scale_used = _damped_solve(problem, J0, max_nfev), "", f_scale
+        damped = True
+        if loss != "linear" and f_scale is None:
+            scale_used = max(1.5 * _robust_sigma(problem.residuals(sol_x)), 1e-9)
+    else:
+        sol_x, nfev, message, scale_used = _solve(problem, v0, loss, f_scale, max_nfev, ev0.r)
+        damped = False
+    polished = False
     rounds = 0
     while True:
         ev, J_u = problem.evaluate(sol_x)
+        if ev.failed.any() and not damped:
+            # Drifted off: the weak combinations where the data still hold the robot.
+            damped = True
+            sol_x, more = _damped_solve(problem, J0, max_nfev)
+            nfev += more
+            ev, J_u = problem.evaluate(sol_x)
         if ev.failed.any():
             k = int(np.flatnonzero(ev.failed)[0])
-            raise InputError(f"{data.rows[k]}: the fitted robot has no direct kinematics at these angles; "
-                             f"the data may be of another robot or branch")
+            raise IdentifiabilityError(
+                f"{data.rows[k]}: the fit ends at a robot with no direct kinematics at these angles, even "
+                f"held near the starting robot: the data may be of another robot or branch, or the "
+                f"starting robot too far from the one measured", [data.rows[k]])
         weights = (_rho_prime(loss, (ev.r / scale_used) ** 2) if loss != "linear" else np.ones_like(ev.r))
         n_v = problem.T.shape[1]
         dof = float(weights.sum()) - n_v
@@ -461,6 +574,12 @@ def calibrate(robot: Delta, data: Data, parameters: Union[str, Sequence[str], Pa
         sig_check = float(sigma) if sigma is not None else robust
         weak_v, weak_names, weak_se = _weak(problem, Kw, sig_check, resolution)
         if not weak_names or rounds == 3:
+            if damped and not polished:
+                # The reported fit is undamped: from the damped solution, where nothing is weak.
+                polished = True
+                sol_x, more, message, scale_used = _solve(problem, sol_x, loss, f_scale, max_nfev, ev0.r)
+                nfev += more
+                continue
             break
         rounds += 1
         listed = "; ".join(f"{w} (+- {1e3 * e:.3g} mm-equivalent)" for w, e in zip(weak_names, weak_se))
@@ -474,8 +593,11 @@ def calibrate(robot: Delta, data: Data, parameters: Union[str, Sequence[str], Pa
         keep = _gauge.orthogonal_complement(weak_v.T, problem.T.shape[1])
         problem.T = problem.T @ keep
         fixed += weak_names
-        sol_x, more, message, scale_used = _solve(problem, keep.T @ sol_x, loss, f_scale, max_nfev, ev0.r)
+        # From the starting robot again: the previous solution may have drifted along what is now held.
+        sol_x, more, message, scale_used = _solve(problem, np.zeros(problem.T.shape[1]), loss, f_scale,
+                                                  max_nfev, ev0.r)
         nfev += more
+        damped = polished = False
 
     after = problem.residual_summary(ev)
     n_v = problem.T.shape[1]
