@@ -4,6 +4,7 @@ status, what goes to stdout, stderr and the files, in-process as tests/test_cli.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,6 +12,8 @@ import pytest
 import clavel
 from clavel import cli
 from clavel.calibration import simulate, write_csv
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 TOLERANCES = """\
 units = { length = "mm", angle = "deg" }
@@ -94,7 +97,8 @@ def test_one_plane_is_refused(workdir, capsys, monkeypatch):
     (["calibrate", "--measurements", "tracker.csv", "--parameters", "forarm"], "unknown parameter 'forarm'"),
     (["calibrate", "--measurements", "tracker.csv", "--loss", "l2"], "invalid loss 'l2'"),
     (["calibrate", "--measurements", "probe.csv", "--kind", "probe", "--frame", "unknown"], "--frame unknown is for"),
-    (["calibrate", "--measurements", "tracker.csv", "--shoulder-height", "400"], "go with --klipper"),
+    (["calibrate", "--measurements", "tracker.csv", "--shoulder-height", "400"], "goes with --klipper or a bed frame"),
+    (["calibrate", "--measurements", "probe.csv", "--kind", "probe", "--convention", "klipper"], "give --shoulder-height"),
     (["tolerance", "--tolerances", "tracker.csv"], "TOML syntax error"),
     (["tolerance", "--tolerances", "tol.toml", "--grid", "1"], "--grid must be at least 2"),
 ])
@@ -117,3 +121,44 @@ def test_tolerance(workdir, capsys, monkeypatch):
                           "tol.html"], capsys, workdir, monkeypatch)
     assert json.loads(out)["ranking"][0]["name"] == "leg2.forearm"
     assert "wrote tol.html" in err and "Which tolerance matters most" in (workdir / "tol.html").read_text()
+
+
+def test_probe_data_in_klippers_bed_frame(tmp_path, capsys, monkeypatch):
+    # A printer owner's probe file, in Klipper's bed coordinates (mm): the calibration equals
+    # the one of the same points converted to clavel's base frame by the API, and the
+    # suggestions come back in the bed frame.
+    from clavel.calibration import calibrate
+    from clavel.firmware.klipper import klipper_position_mm_to_p
+
+    printer = clavel.load_robot(EXAMPLES / "klipper-printer.cfg")
+    height_mm = float(clavel.robotfile.load_robot_file(EXAMPLES / "klipper-printer.cfg").shoulder_height) * 1e3
+    rng = np.random.default_rng(11)
+    true = printer.as_built(forearm=[printer.forearm + d for d in (2e-4, -1e-4, 3e-4)],
+                            zero_offset=[0.002, -0.001, 0.0015])
+    bed = -height_mm / 1e3 + 0.0004  # the bed 0.4 mm above Klipper's z = 0
+    probe = simulate.probes(true, printer, rng.uniform(-0.07, 0.07, (40, 2)), (bed, 0.0005, -0.0003), 5e-6, rng)
+    # The same points as Klipper reports them: its frame is clavel's turned by -90 degrees about z
+    # (the tower A in front), shifted up by the shoulder height.
+    turn = clavel.conventions.CONVENTIONS["klipper"]
+    bed_mm = 1e3 * turn.p_to_position(probe.points, height_mm / 1e3)
+    assert np.allclose(klipper_position_mm_to_p(bed_mm, height_mm), probe.points, atol=1e-12)
+    lines = ["x_mm,y_mm,z_mm"] + [",".join(repr(float(v)) for v in q) for q in bed_mm]
+    (tmp_path / "probe-bed.csv").write_text("\n".join(lines) + "\n")
+    code, out, err = run(["calibrate", "--robot", str(EXAMPLES / "klipper-printer.cfg"), "--convention", "klipper",
+                          "--measurements", "probe-bed.csv", "--kind", "probe", "--parameters", "klipper",
+                          "--deficient", "fix", "--format", "json", "--suggest", "3"], capsys, tmp_path, monkeypatch)
+    assert code == 0, err
+    d = json.loads(out)
+    api = calibrate(printer, probe, "klipper", deficient="fix")
+    got = {p["name"]: p["deviation"] for p in d["parameters"]}
+    for p in api.parameters:
+        assert abs(got[p.name] - p.value) <= 1e-9 * max(1.0, abs(p.value)), p.name
+    assert d["convention"] == "klipper"
+    # Suggestions in the bed frame: z near Klipper's bed (0), not near the base frame's -height.
+    z = np.array(d["suggestions"]["positions_m"])[:, 2]
+    assert np.all(np.abs(z) < 0.01)
+    # Without --convention, a firmware config says which frame the file is read in.
+    code, out, err = run(["calibrate", "--robot", str(EXAMPLES / "klipper-printer.cfg"), "--measurements",
+                          "probe-bed.csv", "--kind", "probe", "--parameters", "klipper", "--deficient", "fix"],
+                         capsys, tmp_path, monkeypatch)
+    assert "give --convention klipper" in err

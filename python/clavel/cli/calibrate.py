@@ -11,12 +11,13 @@ import json
 import math
 from typing import TYPE_CHECKING, Any, TextIO
 
-from ._common import (EXIT_NO, EXIT_OK, UsageError, _add_robot_options, _choice, _emit, _metavar, _Parser, _robot,
-                      _stage)
+from ..conventions import CONVENTIONS, Convention
+from ._common import (CONVENTION_NAMES, EXIT_NO, EXIT_OK, UsageError, _add_robot_options, _choice, _emit, _metavar,
+                      _Parser, _robot_file, _stage)
 from .workspace import _json_safe
 
 if TYPE_CHECKING:
-    from ..calibration import Suggestion
+    from ..calibration import Data, Suggestion
 
 _KINDS = ("positions", "probe", "distances")
 _LOSSES = ("linear", "soft_l1", "huber", "cauchy")
@@ -28,8 +29,12 @@ examples:
   clavel calibrate --preset desktop --measurements probe.csv --kind probe --parameters klipper --klipper
   clavel calibrate --robot nominal.toml --measurements cube.csv --kind distances --loss soft_l1 --format json
   clavel calibrate --robot nominal.toml --measurements few.csv --parameters encoder,forearm --suggest 5
+  clavel calibrate --robot printer.cfg --convention klipper --measurements probe.csv --kind probe \
+      --parameters klipper --deficient fix --klipper     # probe points in Klipper's bed coordinates
 
-Measurements are CSV with the unit in each column's name:
+Measurements are CSV with the unit in each column's name, in clavel's base frame or, with
+--convention, in a firmware's (positions and angles as that firmware gives them; the bed frames
+of klipper and rrf need the shoulders' height: the robot file's, or --shoulder-height):
   positions: theta1_1_deg,theta1_2_deg,theta1_3_deg,x_mm,y_mm,z_mm  (recorded angles, measured position)
   probe:     x_mm,y_mm,z_mm  (the commanded position at which the probe triggered)
   distances: x1_mm,y1_mm,z1_mm,x2_mm,y2_mm,z2_mm,distance_mm  (two commanded positions, the measured distance)
@@ -77,6 +82,10 @@ def add_calibrate_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     c.add_argument("--measurements", metavar="FILE", required=True, help="the measurements (CSV, units in the header)")
     c.add_argument("--kind", type=_choice("data kind", _KINDS), default="positions", metavar=_metavar(_KINDS),
                    help="what the file holds (default: positions)")
+    c.add_argument("--convention", type=_choice("convention", CONVENTION_NAMES), default="clavel",
+                   metavar=_metavar(CONVENTION_NAMES),
+                   help="the frame of the measurements and of the suggestions (positions, angles and leg order; "
+                        "default: clavel's base frame; docs/CONVENTIONS.md)")
     c.add_argument("--frame", type=_choice("frame", ("robot", "unknown")), default="robot", metavar="{robot,unknown}",
                    help="positions: measured in the robot's base frame, or in an instrument frame estimated too "
                         "(default: robot)")
@@ -106,7 +115,8 @@ def add_calibrate_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                    help="the summary on stdout (default: text)")
     c.add_argument("--klipper", action="store_true", help="also give the Klipper settings and what Klipper cannot express")
     c.add_argument("--shoulder-height", type=_positive_mm, metavar="MM",
-                   help="--klipper: printer.cfg's current shoulder_height (places the bed; probe data need none)")
+                   help="the shoulders' height above the bed (mm): places the bed frame of --convention klipper or "
+                        "rrf and of --klipper's settings (default: the robot file's)")
     c.add_argument("--position-endstop", type=_three_mm, metavar="A,B,C",
                    help="--klipper: the current position_endstop of stepper_a, b, c (mm), for the new ones")
     c.add_argument("--suggest", type=int, default=0, metavar="N",
@@ -123,19 +133,58 @@ def _suggestion_dict(s: Suggestion) -> dict[str, Any]:
     return out
 
 
+def _to_base_frame(data: Data, conv: Convention, height: float | None) -> Data:
+    """Measurements in ``conv``'s frame (and its angle sense and leg order) -> clavel's base frame."""
+    from .. import calibration as cal
+
+    if isinstance(data, cal.Positions):
+        return cal.Positions(conv.angles_to_theta1(data.theta1), conv.position_to_p(data.p, height), data.frame,
+                             data.rows)
+    if isinstance(data, cal.Probes):
+        return cal.Probes(conv.position_to_p(data.points, height), data.rows)
+    return cal.Distances(conv.position_to_p(data.first, height), conv.position_to_p(data.second, height),
+                         data.distance, data.rows)
+
+
+def _suggestion_in(s: Suggestion, conv: Convention, height: float | None) -> Suggestion:
+    """The suggestion's positions and angles in ``conv``'s frame, angle sense and leg order."""
+    import dataclasses
+
+    return dataclasses.replace(
+        s, positions=conv.p_to_position(s.positions, height), theta1=conv.theta1_to_angles(s.theta1),
+        second=None if s.second is None else conv.p_to_position(s.second, height))
+
+
 def _run_calibrate(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from .. import calibration as cal
     from ..robotfile import load_robot
 
     if args.suggest < 0:
         raise UsageError(f"--suggest must be >= 0, got {args.suggest}")
-    if (args.shoulder_height is not None or args.position_endstop is not None) and not args.klipper:
-        raise UsageError("--shoulder-height and --position-endstop go with --klipper")
+    conv = CONVENTIONS[args.convention]
+    if args.position_endstop is not None and not args.klipper:
+        raise UsageError("--position-endstop goes with --klipper")
+    if args.shoulder_height is not None and not (args.klipper or conv.bed_frame):
+        raise UsageError("--shoulder-height goes with --klipper or a bed frame (--convention klipper or rrf)")
     if args.frame == "unknown" and args.kind != "positions":
         raise UsageError("--frame unknown is for positions; probe and distance data fix no frame anyway")
-    robot, name = _robot(args)
+    if args.frame == "unknown" and args.convention != "clavel":
+        raise UsageError("--frame unknown estimates the instrument's frame itself: leave --convention at clavel")
+    f = _robot_file(args)
+    robot, name = f.robot, f.name
+    height = None if args.shoulder_height is None else args.shoulder_height / 1e3
+    if conv.bed_frame and height is None:
+        height = f.shoulder_height
+        if height is None:
+            raise UsageError(f"--convention {conv.name} puts the origin on the bed: give --shoulder-height (mm) or a "
+                             f"robot file that has it (a printer.cfg, config.g, or [firmware] shoulder_height)")
     say = _stage(err)
     data = cal.read_csv(args.measurements, args.kind, frame=args.frame)
+    if conv.name != "clavel":
+        data = _to_base_frame(data, conv, height)
+    elif f.format not in ("toml", "preset") and args.frame == "robot":
+        err.write(f"clavel: note: the measurements are read in clavel's base frame (z up from the shoulders); "
+                  f"give --convention {f.format} if they are in the firmware's coordinates\n")
     commanded = load_robot(args.commanded_by) if args.commanded_by else None
     say("calibrating")
     try:
@@ -150,7 +199,8 @@ def _run_calibrate(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         _emit(result.robot_toml(units=(args.units, "deg"), name=f"{name or 'robot'} (calibrated)"), args.output, out)
     klipper = None
     if args.klipper:
-        klipper = result.klipper(shoulder_height_mm=args.shoulder_height, position_endstop_mm=args.position_endstop)
+        klipper = result.klipper(shoulder_height_mm=None if height is None else 1e3 * height,
+                                 position_endstop_mm=args.position_endstop)
     suggestion = None
     if args.suggest:
         say("choosing where to measure next")
@@ -160,8 +210,11 @@ def _run_calibrate(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
         build_calibration_report(result, title=f"clavel calibration: {name or args.robot or 'robot'}").write(args.report)
         err.write(f"clavel: wrote {args.report}\n")
+    if suggestion is not None and conv.name != "clavel":
+        suggestion = _suggestion_in(suggestion, conv, height)
     if args.format == "json":
         d = result.to_dict()
+        d["convention"] = conv.name
         if klipper is not None:
             d["klipper"] = {"settings": klipper.settings, "not_expressible": klipper.not_expressible,
                             "notes": klipper.notes}
@@ -178,7 +231,8 @@ def _run_calibrate(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                                                    if not klipper.not_expressible else "\n"))
             text += "".join(f"#   {n}\n" for n in klipper.not_expressible)
         if suggestion is not None:
-            text += "\nwhere to measure next (smallest scaled singular value now "
+            frame = "" if conv.name == "clavel" else f", {conv.title}'s frame"
+            text += f"\nwhere to measure next{frame} (smallest scaled singular value now "
             text += f"{suggestion.sigma_min_now:.4g}):\n"
             for k, (p, s) in enumerate(zip(suggestion.positions, suggestion.sigma_min)):
                 pair = ""
