@@ -17,7 +17,8 @@ from ._common import (CONVENTION_NAMES, EXIT_NO, EXIT_OK, UsageError, _add_robot
 from .workspace import _json_safe
 
 if TYPE_CHECKING:
-    from ..calibration import Data, Suggestion
+    from ..calibration import Suggestion
+    from ..calibration.data import Data
 
 _KINDS = ("positions", "probe", "distances")
 _LOSSES = ("linear", "soft_l1", "huber", "cauchy")
