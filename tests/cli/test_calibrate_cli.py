@@ -162,3 +162,41 @@ def test_probe_data_in_klippers_bed_frame(tmp_path, capsys, monkeypatch):
                           "probe-bed.csv", "--kind", "probe", "--parameters", "klipper", "--deficient", "fix"],
                          capsys, tmp_path, monkeypatch)
     assert "give --convention klipper" in err
+
+
+def test_the_calibrated_file_keeps_the_printers_bed(tmp_path, capsys, monkeypatch):
+    # Probe data of a printer: the calibrated robot file keeps [firmware] shoulder_height, at
+    # the fitted bed, so the next bed-frame command needs no --shoulder-height; tracker data
+    # keep the starting file's value.
+    printer = clavel.load_robot(EXAMPLES / "klipper-printer.cfg")
+    height = clavel.robotfile.load_robot_file(EXAMPLES / "klipper-printer.cfg").shoulder_height
+    rng = np.random.default_rng(12)
+    bed = -height - 0.0007
+    write_csv(simulate.probes(printer, printer, rng.uniform(-0.07, 0.07, (40, 2)), (bed, 0.0, 0.0), 2e-6, rng),
+              tmp_path / "probe.csv")
+    code, out, err = run(["calibrate", "--robot", str(EXAMPLES / "klipper-printer.cfg"), "--measurements", "probe.csv",
+                          "--kind", "probe", "--parameters", "klipper", "--deficient", "fix", "--output", "cal.toml"],
+                         capsys, tmp_path, monkeypatch)
+    assert code == 0, err
+    f = clavel.robotfile.load_robot_file(tmp_path / "cal.toml")
+    assert f.shoulder_height is not None
+    # Klipper's z = 0 at the bed's centre through the calibrated file is the true bed: the
+    # angles it commands there put the true robot on the bed (to the noise). (Away from the
+    # centre the fitted bed may tilt where the robot's parameters cannot: Klipper cannot
+    # express a tilt, and the calibration says so.)
+    for x, y in [(0.0, 0.0)]:
+        code, out, err = run(["ik", "--robot", "cal.toml", "--convention", "klipper", "--format", "json",
+                              str(x), str(y), "0"], capsys, tmp_path, monkeypatch)
+        assert code == 0, err
+        record = json.loads(out)
+        record = record[0] if isinstance(record, list) else record
+        angles = [v for k, v in sorted(record.items()) if k.startswith("theta1_") or k.startswith("angle")]
+        conv = clavel.conventions.CONVENTIONS["klipper"]
+        theta1 = conv.angles_to_theta1(np.radians(np.array(angles[:3], dtype=float)))
+        p_true = printer.fk(theta1)
+        assert abs(p_true[2] - bed) < 1e-5, (x, y, p_true[2] - bed)
+    write_csv(simulate.positions(printer, simulate.random_angles(printer, 40, rng), 1e-5, rng), tmp_path / "t.csv")
+    code, out, err = run(["calibrate", "--robot", str(EXAMPLES / "klipper-printer.cfg"), "--measurements", "t.csv",
+                          "--parameters", "klipper", "--output", "cal2.toml"], capsys, tmp_path, monkeypatch)
+    assert code == 0, err
+    assert clavel.robotfile.load_robot_file(tmp_path / "cal2.toml").shoulder_height == height

@@ -129,11 +129,15 @@ class Calibration:
                 return p
         raise KeyError(name)
 
-    def robot_toml(self, units: Sequence[str] = ("mm", "deg"), name: Optional[str] = None) -> str:
-        """The calibrated robot as a robot file (docs/ROBOT-FILES.md), text."""
+    def robot_toml(self, units: Sequence[str] = ("mm", "deg"), name: Optional[str] = None, *,
+                   shoulder_height: Optional[float] = None) -> str:
+        """The calibrated robot as a robot file (docs/ROBOT-FILES.md), text; with
+        ``shoulder_height`` (m, the shoulders' height above the bed of a firmware's frame) its
+        ``[firmware] shoulder_height``, so that the bed-frame commands need no option."""
         from .writer import dumps_calibrated
 
-        return dumps_calibrated(self.robot, units=units, name=name, comment=self.summary_lines()[:3])
+        return dumps_calibrated(self.robot, units=units, name=name, comment=self.summary_lines()[:3],
+                                shoulder_height=shoulder_height)
 
     def klipper(self, *, shoulder_height_mm: Optional[float] = None,
                 position_endstop_mm: Optional[Sequence[float]] = None) -> KlipperSettings:

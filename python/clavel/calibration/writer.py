@@ -11,7 +11,9 @@ from ..robot import Delta
 
 
 def dumps_calibrated(robot: Delta, units: Sequence[str] = ("mm", "deg"), name: Optional[str] = None,
-                     comment: Sequence[str] = ()) -> str:
-    """The robot file text of ``robot`` (as built or not), with ``comment`` lines on top;
-    :func:`clavel.loads_robot` reads it back bit for bit."""
-    return "".join(f"# {line}\n" for line in comment) + robotfile.dumps_robot(robot, tuple(units), name)
+                     comment: Sequence[str] = (), shoulder_height: Optional[float] = None) -> str:
+    """The robot file text of ``robot`` (as built or not), with ``comment`` lines on top and,
+    given ``shoulder_height`` (m), its ``[firmware] shoulder_height``; :func:`clavel.loads_robot`
+    reads it back bit for bit."""
+    return "".join(f"# {line}\n" for line in comment) + robotfile.dumps_robot(robot, tuple(units), name,
+                                                                            shoulder_height=shoulder_height)

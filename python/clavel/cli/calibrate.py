@@ -147,6 +147,16 @@ def _to_base_frame(data: Data, conv: Convention, height: float | None) -> Data:
                          data.distance, data.rows)
 
 
+def _fitted_shoulder_height(result: Any, height: float | None) -> float | None:
+    """The calibrated robot's shoulders above the bed (m, at x = y = 0) for its ``[firmware]``
+    section: from the bed plane probe data fit (the bed at z = -shoulder_height of clavel's base
+    frame), else the starting robot's ``height``; None without a bed."""
+    if result.kind == "probe":
+        plane = {p.name: p.value for p in result.frame}
+        return -float(plane["plane.height"])
+    return height
+
+
 def _suggestion_in(s: Suggestion, conv: Convention, height: float | None) -> Suggestion:
     """The suggestion's positions and angles in ``conv``'s frame, angle sense and leg order."""
     import dataclasses
@@ -196,12 +206,15 @@ def _run_calibrate(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     except cal.IdentifiabilityError as e:
         err.write(f"clavel: no: {e}\n")
         return EXIT_NO
-    if args.output:
-        _emit(result.robot_toml(units=(args.units, "deg"), name=f"{name or 'robot'} (calibrated)"), args.output, out)
     klipper = None
     if args.klipper:
         klipper = result.klipper(shoulder_height_mm=None if height is None else 1e3 * height,
                                  position_endstop_mm=args.position_endstop)
+    if args.output:
+        _emit(result.robot_toml(units=(args.units, "deg"), name=f"{name or 'robot'} (calibrated)",
+                                shoulder_height=_fitted_shoulder_height(result, height if height is not None
+                                                                        else f.shoulder_height)),
+              args.output, out)
     suggestion = None
     if args.suggest:
         say("choosing where to measure next")
