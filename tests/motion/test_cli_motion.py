@@ -179,3 +179,32 @@ def test_motion_npy_is_the_csv_table_in_binary(tmp_path, capsys):
         assert [float(table[i][name]) for name in header[1:]] == [float(v) for v in values[1:]]
     code, out, err = run(["motion", "--preset", "industrial", "--format", "npy"], capsys)
     assert code == 2 and "--output FILE.npy" in err
+
+
+def test_a_robot_file_without_dynamics_says_what_is_missing(capsys):
+    # examples/industrial.toml has no [dynamics] table: the command says so and names what to
+    # give; with the shipped examples/industrial-dynamics.toml it sizes the motors, the same
+    # numbers as the preset (whose parameters that file holds).
+    from pathlib import Path
+
+    examples = Path(__file__).resolve().parents[2] / "examples"
+    code, out, err = run(["motion", "--robot", str(examples / "industrial.toml"), "--cycle"], capsys)
+    assert code == 0 and "no dynamic parameters" in err and "--dynamics" in err
+    assert "peak_torque_Nm" not in out
+    code, out, err = run(["motion", "--robot", str(examples / "industrial.toml"), "--dynamics",
+                          str(examples / "industrial-dynamics.toml"), "--cycle", "--format", "json"], capsys)
+    assert code == 0 and "no dynamic parameters" not in err
+    code2, out2, _ = run(["motion", "--preset", "industrial", "--cycle", "--format", "json"], capsys)
+    assert code2 == 0 and json.loads(out) == json.loads(out2)
+
+
+def test_the_report_says_why_it_has_no_motion_section(tmp_path, capsys):
+    from pathlib import Path
+
+    examples = Path(__file__).resolve().parents[2] / "examples"
+    page = tmp_path / "r.html"
+    code, out, err = run(["report", "--robot", str(examples / "industrial.toml"), "--quick", "--output", str(page)],
+                         capsys)
+    assert code == 0 and "no motion and motor-sizing section" in err
+    text = page.read_text()
+    assert "Motion and motor sizing" in text and "Not shown: this robot has no dynamic parameters" in text

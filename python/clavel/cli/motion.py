@@ -123,6 +123,10 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
     scale = 1e-3 if args.units == "mm" else 1.0
     robot, params = _robot_and_dynamics(args)
+    if params is None:
+        err.write("clavel: note: no dynamic parameters: joint speeds and accelerations only, no torques or motor "
+                  "sizing; give --dynamics FILE (a [dynamics] table, e.g. examples/industrial-dynamics.toml; "
+                  "docs/DYNAMICS.md) or a robot file with a [dynamics] table\n")
     path = _path(args, robot, scale)
     speed = _positive(args.speed, "--speed", 2.0 / scale) * scale
     accel = _positive(args.accel, "--accel", 30.0 / scale) * scale

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import html
 import os
 from typing import TYPE_CHECKING, TextIO, cast
 
@@ -41,6 +42,12 @@ def add_report_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     rp.set_defaults(_parser=rp)
 
 
+#: Why a robot file's report has no motion section, and what to give for one.
+_NO_DYNAMICS = ("this robot has no dynamic parameters, so the report has no motion and motor-sizing section; give "
+                "--dynamics FILE (a [dynamics] table, e.g. examples/industrial-dynamics.toml; docs/DYNAMICS.md) or "
+                "put a [dynamics] table in the robot file")
+
+
 def _dynamics_of(args: argparse.Namespace, robot: Delta) -> DynamicParams | None:
     """The inertial parameters for the report's motion section: --dynamics FILE, else the robot
     file's [dynamics] table, else the preset's (None when there are none: no section)."""
@@ -68,6 +75,9 @@ def _run_report(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         from ..motion.report import report_section
 
         extra.append(report_section(params))
+    else:
+        err.write(f"clavel: note: {_NO_DYNAMICS}\n")
+        extra.append(lambda builder: ("Motion and motor sizing", f"<p>Not shown: {html.escape(_NO_DYNAMICS)}.</p>"))
     report = build_report(robot, title, quick=args.quick, condition_max=args.condition_max, progress=_stage(err),
                           extra_sections=extra)
     path = report.write(args.output)
