@@ -109,3 +109,19 @@ def test_a_leg_passing_its_folded_pose_is_a_branch_switch(dt):
     assert found[0].t_start <= 0.25 <= found[0].t_end and abs(found[0].position[0] - 0.15) < 2e-3
     lower = timed(polyline([p0 - [0.1, 0, 0.1], p0 + [0.1, 0, -0.1]]), Trapezoidal(0.5, 5.0), dt)
     assert check(robot, lower).of_kind("branch_switch") == []
+
+
+def test_a_findings_numbers_show_the_excess():
+    # A joint speed 4e-5 over its bound printed with 4 digits read "3 rad/s > 3"; the numbers
+    # now carry the digits that tell them apart, and the parsed numbers are the finding's.
+    import re
+
+    from clavel.motion.checks import _excess
+
+    assert _excess(3.00004, 3.0) == ("3.00004", "3")
+    assert _excess(60.43, 60.0) == ("60.43", "60")
+    assert _excess(1.0 + 2 ** -50, 1.0)[0] != _excess(1.0 + 2 ** -50, 1.0)[1]
+    for value, bound in [(3.00004, 3.0), (2.0000000001, 2.0), (123456.7, 123456.6)]:
+        a, b = _excess(value, bound)
+        assert float(a) > float(b) and re.fullmatch(r"[0-9.e+-]+", a)
+        assert abs(float(a) - value) <= 1e-3 * abs(value - bound)

@@ -26,7 +26,7 @@ def test_motion_json_and_samples(tmp_path, capsys):
     samples = tmp_path / "s.csv"
     plot = tmp_path / "c.png"
     code, out, err = run(["motion", "--preset", "industrial", "--units", "mm", "--center", "0,0,-900",
-                          "--corner-radius", "5", "--speed", "1000", "--accel", "10000", "--format", "json",
+                          "--corner-radius", "5", "--format", "json",
                           "--samples", str(samples), "--plot", str(plot)], capsys)
     assert code == 0, err
     doc = json.loads(out)
@@ -208,3 +208,28 @@ def test_the_report_says_why_it_has_no_motion_section(tmp_path, capsys):
     assert code == 0 and "no motion and motor-sizing section" in err
     text = page.read_text()
     assert "Motion and motor sizing" in text and "Not shown: this robot has no dynamic parameters" in text
+
+
+@pytest.mark.parametrize("limits", [["--max-torque", "60", "--max-joint-speed", "8"],
+                                    ["--max-joint-speed", "3", "--max-joint-accel", "1000", "--max-torque", "500"]])
+def test_topp_keeps_its_own_limits(capsys, limits):
+    # The two commands of the motion issue: TOPP's sampled motion exceeded the limits it was
+    # planned for (60.17 N m > 60, 3.003 rad/s > 3) between its grid points. Planned within the
+    # limits less a margin, it keeps them; with no margin the excess is found again.
+    base = ["motion", "--preset", "industrial", "--units", "mm", "--cycle", "--center", "0,0,-900",
+            "--corner-radius", "10", "--law", "topp", *limits]
+    code, out, err = run(base, capsys)
+    assert code == 0 and "findings: none" in out, err
+    code, out, err = run([*base, "--limit-margin", "0"], capsys)
+    assert code == 1 and " > " in err
+
+
+def test_cartesian_bounds_given_are_checked_for_every_law(capsys):
+    # The trapezoid law bounds the acceleration along the path; the corners' centripetal part
+    # exceeds a given --accel, and the check now says so with the numbers.
+    argv = ["motion", "--preset", "industrial", "--units", "mm", "--cycle", "--center", "0,0,-900",
+            "--corner-radius", "10", "--law", "trapezoid", "--speed", "2000", "--accel", "30000"]
+    code, out, err = run(argv, capsys)
+    assert code == 1 and "Cartesian acceleration" in err
+    shown = float(err.split("Cartesian acceleration ", 1)[1].split()[0])
+    assert shown > 30.0

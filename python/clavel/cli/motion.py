@@ -68,8 +68,13 @@ def add_motion_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     p.add_argument("--rapid", type=float, default=None, help="the G0 speed (default: --speed)")
     p.add_argument("--law", type=_choice("law", LAWS), default="jerk", metavar=_metavar(LAWS),
                    help="the time law: jerk-limited, trapezoid, or topp (time-optimal under the --max-* limits)")
-    p.add_argument("--speed", type=float, default=None, help="the Cartesian speed bound (default 2 m/s)")
-    p.add_argument("--accel", type=float, default=None, help="the Cartesian acceleration bound (default 30 m/s^2)")
+    p.add_argument("--speed", type=float, default=None,
+                   help="the Cartesian speed bound, in --units per s: the jerk and trapezoid laws' speed along the "
+                        "path (default 2 m/s), a bound of TOPP's; when given, checked on the motion for every law")
+    p.add_argument("--accel", type=float, default=None,
+                   help="the Cartesian acceleration bound (per axis), in --units per s^2: the laws' acceleration "
+                        "along the path (default 30 m/s^2), a bound of TOPP's; when given, checked on the motion "
+                        "(corners add a centripetal part the jerk and trapezoid laws do not see)")
     p.add_argument("--jerk", type=float, default=None, help="the jerk bound of the jerk law (default 1500 m/s^3)")
     p.add_argument("--max-joint-speed", type=float, default=None, metavar="RAD_S", help="joint speed limit, rad/s")
     p.add_argument("--max-joint-accel", type=float, default=None, metavar="RAD_S2",
@@ -77,6 +82,10 @@ def add_motion_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     p.add_argument("--max-torque", type=float, default=None, metavar="NM", help="torque limit at the arm, N m")
     p.add_argument("--margin", type=float, default=0.05,
                    help="singularity margin on the leg measure and |det J_p| (default 0.05)")
+    p.add_argument("--limit-margin", type=float, default=None, metavar="FRACTION",
+                   help="--law topp plans within the limits less this fraction, so that its sampled motion "
+                        "keeps the limits themselves (default: 1 %%, doubled up to 3 times while the check "
+                        "still finds a limit exceeded)")
     p.add_argument("--dt", type=float, default=1e-3, help="the sampling step, s (default 0.001)")
     p.add_argument("--branch", type=_branch, default="out", help="knees: out, in, out,in,out or 0-7 (default: out)")
     p.add_argument("--format", type=_choice("format", FORMATS), default=None, metavar=_metavar(FORMATS),
@@ -117,6 +126,10 @@ def _path(args: argparse.Namespace, robot: Delta, scale: float) -> Path:
                                 round_trip=not args.one_way)
 
 
+#: The findings that a limit was exceeded (what --limit-margin is for).
+_LIMIT_KINDS = ("joint_speed", "joint_acceleration", "torque", "speed", "acceleration")
+
+
 def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from ..motion import MotionLimits, check, timelaw
     from ..motion.sizing import cycle_sizing
@@ -150,18 +163,35 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             raise UsageError("--law topp needs some limit: --max-joint-speed, --max-joint-accel, --max-torque, "
                              "--speed or --accel")
         from ..motion.topp import TOPPError
-        try:
-            trajectory, _ = time_optimal(robot, path, topp_limits, params, branch=args.branch, dt=dt)
-        except TOPPError as e:
-            if e.reason == "missing":
-                raise
-            err.write(f"clavel: no: {e}\n")   # the answer is no: no feasible motion
-            return EXIT_NO
+        if args.limit_margin is not None and not 0 <= args.limit_margin < 1:
+            raise UsageError(f"--limit-margin must be a fraction in [0, 1), got {args.limit_margin}")
+        margins = [args.limit_margin] if args.limit_margin is not None else [0.01, 0.02, 0.04, 0.08]
+        for margin in margins:
+            try:
+                trajectory, _ = time_optimal(robot, path, topp_limits.scaled(1.0 - margin) if margin else topp_limits,
+                                             params, branch=args.branch, dt=dt)
+            except TOPPError as e:
+                if e.reason == "missing":
+                    raise
+                err.write(f"clavel: no: {e}\n")   # the answer is no: no feasible motion
+                return EXIT_NO
+            report = check(robot, trajectory, params, topp_limits, branch=args.branch, inverse_margin=args.margin,
+                           direct_margin=args.margin)
+            if not any(f.kind in _LIMIT_KINDS for f in report.findings):
+                break
+        if len(margins) > 1 and margin > margins[0]:
+            err.write(f"clavel: note: planned within the limits less {100 * margin:g} % (less "
+                      f"{100 * margins[0]:g} % still exceeded a limit between TOPP's grid points)\n")
     else:
         law = timelaw.JerkLimited(speed, accel, jerk) if args.law == "jerk" else timelaw.Trapezoidal(speed, accel)
         trajectory = timelaw.timed(path, law, dt)
-    report = check(robot, trajectory, params, limits, branch=args.branch, inverse_margin=args.margin,
-                   direct_margin=args.margin)
+        # The Cartesian bounds given are checked too (the laws bound the speed and acceleration
+        # along the path; a corner adds the centripetal part, which they do not see).
+        limits = MotionLimits(joint_speed=limits.joint_speed, joint_acceleration=limits.joint_acceleration,
+                              torque=limits.torque, speed=speed if args.speed is not None else None,
+                              acceleration=accel if args.accel is not None else None)
+        report = check(robot, trajectory, params, limits, branch=args.branch, inverse_margin=args.margin,
+                       direct_margin=args.margin)
     motion = report.motion
     sizing = None
     if params is not None and (motion.status == 0).all():
@@ -183,8 +213,8 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         if params is None:
             raise UsageError("--report needs the dynamic parameters (--dynamics)")
         name = args.preset or (args.robot and args.robot.rsplit("/", 1)[-1]) or "default"
-        with open(args.report, "w", encoding="utf-8") as f:
-            f.write(motion_page(robot, params, name, speed=speed, acceleration=accel, jerk=jerk))
+        with open(args.report, "w", encoding="utf-8") as page:
+            page.write(motion_page(robot, params, name, speed=speed, acceleration=accel, jerk=jerk))
         err.write(f"clavel: wrote {args.report}\n")
     if report.ok:
         return EXIT_OK

@@ -93,6 +93,16 @@ def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return list(zip(starts.tolist(), ends.tolist()))
 
 
+def _excess(value: float, bound: float) -> tuple[str, str]:
+    """``value`` and ``bound`` with the fewest significant digits (at least 4) that show them
+    apart: 3.00004 > 3 reads "3.00004 > 3", not "3 > 3"."""
+    for digits in range(4, 18):
+        a, b = f"{value:.{digits}g}", f"{bound:.{digits}g}"
+        if a != b:
+            return a, b
+    return repr(float(value)), repr(float(bound))
+
+
 def _fmt_p(p: NDArray[np.float64]) -> str:
     return "(" + ", ".join(f"{1e3 * float(x):.1f}" for x in p) + ") mm"
 
@@ -181,8 +191,9 @@ def check(robot: Delta, trajectory: Trajectory, params: Optional[DynamicParams] 
             mag = np.abs(values[:, i])
             for run in _runs(mag > bound[i]):
                 k = run[0] + int(np.argmax(mag[run[0]:run[1] + 1]))
+                shown, bound_shown = _excess(mag[k], bound[i])
                 add(kind, i + 1, run, mag[k], bound[i], k,
-                    f"leg {i + 1} {kind.replace('_', ' ')} {mag[k]:.4g} {_UNITS[kind]} > {bound[i]:.4g} from t = "
+                    f"leg {i + 1} {kind.replace('_', ' ')} {shown} {_UNITS[kind]} > {bound_shown} from t = "
                     f"{t[run[0]]:.4f} to {t[run[1]]:.4f} s, worst at {_fmt_p(p[k])}")
     for kind, mag, limit in (("speed", trajectory.speed, limits.speed),
                              ("acceleration", np.abs(trajectory.a).max(axis=1), limits.acceleration)):
@@ -190,7 +201,8 @@ def check(robot: Delta, trajectory: Trajectory, params: Optional[DynamicParams] 
             continue
         for run in _runs(mag > limit):
             k = run[0] + int(np.argmax(mag[run[0]:run[1] + 1]))
-            add(kind, None, run, mag[k], limit, k, f"Cartesian {kind} {mag[k]:.4g} {_UNITS[kind]} > {limit:.4g} "
+            shown, limit_shown = _excess(mag[k], limit)
+            add(kind, None, run, mag[k], limit, k, f"Cartesian {kind} {shown} {_UNITS[kind]} > {limit_shown} "
                 f"from t = {t[run[0]]:.4f} to {t[run[1]]:.4f} s, worst at {_fmt_p(p[k])}")
     found.sort(key=lambda f: (f.t_start, KINDS.index(f.kind), f.leg or 0))
     return CheckReport(found, motion)
