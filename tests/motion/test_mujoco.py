@@ -154,3 +154,26 @@ def test_the_lumped_model_against_uniform_rods_is_an_approximation(industrial):
     half = _follow_rods(robot, params, params, start, arc, "uniform")
     two_thirds = _follow_rods(robot, params, params.replace(forearm_split=2 / 3), start, arc, "uniform")
     assert half > two_thirds > 1e-3
+
+
+def test_the_export_writes_the_actuator_ranges():
+    # examples/as-built.toml has actuator ranges: MuJoCo's compiled model limits each shoulder
+    # hinge to the robot's range (qpos is the absolute theta1), and a robot without limits
+    # exports unlimited hinges.
+    from pathlib import Path as FilePath
+
+    import clavel
+    from clavel.motion.params import preset_dynamics
+
+    robot = clavel.load_robot(FilePath(__file__).resolve().parents[2] / "examples" / "as-built.toml")
+    assert robot.limits is not None and robot.limits.actuator is not None
+    model = mujoco.MjModel.from_xml_string(to_mjcf(robot, preset_dynamics("default")))
+    for i in range(3):
+        j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"shoulder_{i + 1}")
+        lo, hi = robot.limits.actuator[i]
+        assert model.jnt_limited[j] == 1
+        assert np.allclose(model.jnt_range[j], [lo, hi], rtol=0, atol=1e-12)
+        # The home pose lies inside the range: qpos0 is the home angle.
+        assert lo <= model.qpos0[model.jnt_qposadr[j]] <= hi
+    plain = mujoco.MjModel.from_xml_string(to_mjcf(clavel.preset("default"), preset_dynamics("default")))
+    assert not plain.jnt_limited.any()

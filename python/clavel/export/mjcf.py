@@ -154,7 +154,7 @@ def to_mjcf(robot: Delta, params: DynamicParams, *, home: Optional[ArrayLike] = 
             I = I + MIN_MASS * a[i] ** 2 * np.eye(3) * 1e-3
         arm = ET.SubElement(world, "body", name=f"arm_{i + 1}", pos=_v(A))
         ET.SubElement(arm, "joint", name=f"shoulder_{i + 1}", type="hinge", axis=_v(k), ref=_f(theta[i]),
-                      armature=_f(reflected[i]), limited="false")
+                      armature=_f(reflected[i]), **_shoulder_range(robot, i))
         ET.SubElement(arm, "inertial", pos=_v(com), mass=_f(mass), fullinertia=_full_inertia(I))
         ET.SubElement(arm, "geom", type="capsule", fromto=f"0 0 0 {_v(B - A)}", size="0.01", rgba="0.2 0.4 0.8 1")
         for j, sign in enumerate((1.0, -1.0)):
@@ -202,6 +202,27 @@ def to_mjcf(robot: Delta, params: DynamicParams, *, home: Optional[ArrayLike] = 
               f"     SI units. shoulder_i = clavel's theta1 of leg i; platform = the platform centre p.\n"
               f"     Built at home p = {home_p.tolist()} m, theta1 = {theta.tolist()} rad. -->\n")
     return header + ET.tostring(root, encoding="unicode") + "\n"
+
+
+#: The far side of a one-sided actuator range in MJCF, which wants both (rad from the finite one).
+OPEN_RANGE = 1e3
+
+
+def _shoulder_range(robot: Delta, leg: int) -> dict[str, str]:
+    """The shoulder hinge's MJCF limit attributes: the robot's actuator range of ``leg`` (qpos is
+    the absolute theta1: the hinge's ``ref`` is the home angle), ``OPEN_RANGE`` beyond a finite
+    side where the other is open; unlimited without one. (The elbow and platform cones of
+    :class:`~clavel.JointLimits` bound a direction, which the pair of elbow hinges cannot take:
+    they are not written.)"""
+    limits = robot.limits
+    if limits is None or limits.actuator is None:
+        return {"limited": "false"}
+    lo, hi = (float(v) for v in limits.actuator[leg])
+    if not (math.isfinite(lo) or math.isfinite(hi)):
+        return {"limited": "false"}
+    lo = lo if math.isfinite(lo) else hi - OPEN_RANGE
+    hi = hi if math.isfinite(hi) else lo + OPEN_RANGE
+    return {"limited": "true", "range": f"{_f(lo)} {_f(hi)}"}
 
 
 def _home_qpos(theta: NDArray[np.float64], home: NDArray[np.float64]) -> NDArray[np.float64]:
