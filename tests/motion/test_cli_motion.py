@@ -87,6 +87,12 @@ def test_export_mjcf_loads_in_mujoco(tmp_path, capsys):
     mujoco = pytest.importorskip("mujoco")
     m = mujoco.MjModel.from_xml_path(str(out_file))
     assert m.nu == 3 and m.neq == 9
+    # Without --format: mjcf, the only format, by default; the same file.
+    default_file = tmp_path / "default.xml"
+    code, _, err = run(["export", "--preset", "industrial", "--units", "mm", "--home", "0,0,-900", "--output",
+                        str(default_file)], capsys)
+    assert code == 0, err
+    assert default_file.read_text() == out_file.read_text()
 
 
 @pytest.mark.parametrize("command", ["motion", "export"])

@@ -25,8 +25,8 @@ def add_export_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     p = sub.add_parser("export", help="the robot in another tool's format (MuJoCo MJCF)",
                        description="Writes the robot with its dynamic parameters in another tool's format: "
                                    "mjcf, MuJoCo's closed-chain model.", epilog=_EPILOG)
-    p.add_argument("--format", type=_choice("export format", EXPORT_FORMATS), required=True,
-                   metavar=_metavar(EXPORT_FORMATS), help="the format (mjcf)")
+    p.add_argument("--format", type=_choice("export format", EXPORT_FORMATS), default=EXPORT_FORMATS[0],
+                   metavar=_metavar(EXPORT_FORMATS), help=f"the format (default: {EXPORT_FORMATS[0]}, MuJoCo's MJCF)")
     _add_robot_options(p)
     p.add_argument("--dynamics", metavar="FILE", help="the dynamic parameters (default: the robot file's or the "
                                                       "preset's)")
