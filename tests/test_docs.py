@@ -67,3 +67,33 @@ def test_readme_python_blocks(index, capsys):
     exec(compile(code, f"README.md[python block {index}]", "exec"), namespace)
     # The block's own asserts ran; it printed what it meant to print without error.
     capsys.readouterr()
+
+
+def test_the_docs_name_every_preset():
+    # docs/CLI.md and docs/ROBOT-FILES.md list the built-in robots: all of clavel.PRESETS.
+    import clavel
+
+    for doc in ("CLI.md", "ROBOT-FILES.md"):
+        text = (ROOT / "docs" / doc).read_text()
+        for name in clavel.PRESETS:
+            assert f"`{name}`" in text, (doc, name)
+
+
+def test_help_examples_carry_their_comment_marks():
+    # An example line of a command's --help is a command, then optionally "# what it does";
+    # a description without its '#' would be pasted into a shell as arguments.
+    import re
+
+    import argparse
+
+    from clavel.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, command in sub.choices.items():
+        epilog = command.epilog or ""
+        for line in epilog.split("examples:", 1)[-1].splitlines():
+            if not line.startswith("  clavel "):
+                continue
+            command = line.split("#", 1)[0]
+            assert not re.search(r"\s{3,}\S", command.rstrip()), (name, line)

@@ -30,8 +30,7 @@ examples:
   clavel calibrate --preset desktop --measurements probe.csv --kind probe --parameters klipper --klipper
   clavel calibrate --robot nominal.toml --measurements cube.csv --kind distances --loss soft_l1 --format json
   clavel calibrate --robot nominal.toml --measurements few.csv --parameters encoder,forearm --suggest 5
-  clavel calibrate --robot printer.cfg --convention klipper --measurements probe.csv --kind probe \
-      --parameters klipper --deficient fix --klipper     # probe points in Klipper's bed coordinates
+  clavel calibrate --robot printer.cfg --convention klipper --measurements probe.csv --kind probe --klipper
 
 Measurements are CSV with the unit in each column's name, in clavel's base frame or, with
 --convention, in a firmware's (positions and angles as that firmware gives them; the bed frames

@@ -24,7 +24,7 @@ LAWS = ("jerk", "trapezoid", "topp")
 
 _EPILOG = """\
 examples:
-  clavel motion --preset industrial                      the 25/305/25 mm cycle, jerk-limited
+  clavel motion --preset industrial                    # the 25/305/25 mm cycle, jerk-limited
   clavel motion --preset industrial --law topp --max-torque 60 --max-joint-speed 8
   clavel motion --preset industrial --units mm --cycle --center 0,0,-900 --corner-radius 10
   clavel motion --robot my.toml --dynamics my-masses.toml --gcode part.gcode --origin 0,0,-850 --units mm

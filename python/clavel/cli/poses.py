@@ -25,11 +25,11 @@ from ._common import (ASSEMBLIES, CHUNK, EXIT_NO, EXIT_OK, FORMATS, Columns, Col
 _EPILOGS = {
     "ik": """\
 examples:
-  clavel ik 0.05 -0.02 -0.7                     theta1 (deg) of the default robot at p (m)
+  clavel ik 0.05 -0.02 -0.7                   # theta1 (deg) of the default robot at p (m)
   clavel ik --units mm --angles rad 50 -20 -700
-  clavel ik --branch out,in,out --robot my-delta.toml 0 0 -800   in the file's units (mm)
+  clavel ik --branch out,in,out --robot my-delta.toml 0 0 -800  # in the file's units (mm)
   clavel ik --input poses.csv --format csv --output angles.csv
-  clavel ik --robot printer.cfg --convention klipper 0 0 60      the nozzle at z = 60 mm above the bed
+  clavel ik --robot printer.cfg --convention klipper 0 0 60    # the nozzle at z = 60 mm above the bed
 output columns: x, y, z (the input), theta1_1..theta1_3 (legs 1-3), measure (the singularity
 measure min(|sin theta2 sin theta3| of every leg, sigma_min(J_p)): 0 singular, 1 best), status.
 A pose whose measure is below {measure_min:g} gets a note on stderr: near a singularity (the term and
@@ -37,10 +37,10 @@ its value).
 exit status: 0 every pose reachable, 1 some pose unreachable, 2 usage or input error.""",
     "fk": """\
 examples:
-  clavel fk -7.1 -7.1 -7.1                      p (m) of the default robot at theta1 (deg)
+  clavel fk -7.1 -7.1 -7.1                    # p (m) of the default robot at theta1 (deg)
   clavel fk --assembly above -- -40 -30 -35
   clavel fk --angles rad --units mm --input angles.npy --format json
-  clavel fk --convention tutorial 10 20 30     the angles as the tutorial code's (down positive)
+  clavel fk --convention tutorial 10 20 30   # the angles as the tutorial code's (down positive)
 output columns: theta1_1..theta1_3 (the input), x, y, z, status.
 exit status: 0 every pose assembled, 1 some theta1 with no assembly, 2 usage or input error.""",
     "jacobian": """\
@@ -54,8 +54,8 @@ exit status: 0 every pose reachable, 1 some pose unreachable, 2 usage or input e
     "singularity": """\
 examples:
   clavel singularity 0.05 -0.02 -0.7
-  clavel singularity 0 0 -1.0897247358851685    every leg stretched: inverse singular, exit 1
-  clavel singularity 0 0 -1.0897                0.02 mm from it: regular, a note says near, exit 0
+  clavel singularity 0 0 -1.0897247358851685  # every leg stretched: inverse singular, exit 1
+  clavel singularity 0 0 -1.0897              # 0.02 mm from it: regular, a note says near, exit 0
   clavel singularity --tol 1e-4 --input poses.csv --format csv
 output columns: x, y, z (the input), kind (none, inverse, direct, combined), leg_measure_1..3
 (|sin theta2 sin theta3|, 0 singular, 1 best), abs_det_jp (|det J_p|), cond_j (the condition

@@ -29,8 +29,8 @@ examples:
   clavel workspace                             # volume, usable volume, cylinder and box, default robot
   clavel workspace --preset desktop --condition-max 4 --format json
   clavel workspace --robot my-delta.toml --cells 192
-  clavel workspace --robot printer.cfg --convention klipper     the limits as Klipper settings (bed frame, mm)
-  clavel workspace --envelope envelope.json    the certified envelope's table, for a controller"""
+  clavel workspace --robot printer.cfg --convention klipper   # the limits as Klipper settings (bed frame, mm)
+  clavel workspace --envelope envelope.json    # the certified envelope's table, for a controller"""
 
 
 def add_workspace_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
