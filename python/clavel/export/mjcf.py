@@ -153,8 +153,8 @@ def to_mjcf(robot: Delta, params: DynamicParams, *, home: Optional[ArrayLike] = 
                 I = I + m_k * (np.dot(r_k, r_k) * np.eye(3) - np.outer(r_k, r_k))
             I = I + MIN_MASS * a[i] ** 2 * np.eye(3) * 1e-3
         arm = ET.SubElement(world, "body", name=f"arm_{i + 1}", pos=_v(A))
-        ET.SubElement(arm, "joint", name=f"shoulder_{i + 1}", type="hinge", axis=_v(k), ref=_f(theta[i]),
-                      armature=_f(reflected[i]), **_shoulder_range(robot, i))
+        ET.SubElement(arm, "joint", _shoulder_range(robot, i), name=f"shoulder_{i + 1}", type="hinge", axis=_v(k),
+                      ref=_f(theta[i]), armature=_f(reflected[i]))
         ET.SubElement(arm, "inertial", pos=_v(com), mass=_f(mass), fullinertia=_full_inertia(I))
         ET.SubElement(arm, "geom", type="capsule", fromto=f"0 0 0 {_v(B - A)}", size="0.01", rgba="0.2 0.4 0.8 1")
         for j, sign in enumerate((1.0, -1.0)):
