@@ -180,6 +180,30 @@ def map_grid(
 ) -> GridDict:
     """The streamed summary of the analysis over a grid (see clavel.GridSummary)."""
 
+# Design screening (crates/clavel-python/src/design.rs; clavel.design.objectives.screen).
+class ScreenDict(TypedDict):
+    reachable: npt.NDArray[np.uint64]
+    usable: npt.NDArray[np.uint64]
+    clear: npt.NDArray[np.uint64]
+    gci: npt.NDArray[np.float64]
+    condition_worst: npt.NDArray[np.float64]
+    measure_min: npt.NDArray[np.float64]
+    geometry_ok: npt.NDArray[np.uint8]
+
+def design_screen(
+    designs: npt.NDArray[np.float64],
+    points: npt.NDArray[np.float64],
+    leg_angles: Sequence[float],
+    limits: Optional[tuple[Any, Any, Any, Any, Any]],
+    branch: int,
+    tol: float,
+    condition_max: float,
+    measure_min: float,
+) -> ScreenDict:
+    """Screens D designs (4 D values R, r, a, b, m) over N points (3 N, m): per design the
+    counts of reachable / usable / clear points, the mean 1/kappa, the worst kappa and the
+    smallest singularity measure over the reachable points, and whether the geometry is valid."""
+
 # The certified envelope (crates/clavel-python/src/envelope.rs; clavel.analysis.envelope).
 ENVELOPE_PIECES: int
 CERTIFY_SLACK: float

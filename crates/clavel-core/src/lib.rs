@@ -34,6 +34,7 @@ pub mod batch;
 pub mod certify;
 pub mod chain;
 pub mod consts;
+pub mod design;
 pub mod envelope;
 pub mod error;
 pub mod fk;

@@ -12,7 +12,7 @@
 //! place), `pool` (threads and the split into parallel tasks), `kernels` (run-time dispatch of
 //! the core's batch kernels), `geometry` (the Geometry class), `kinematics` (IK, FK, chain,
 //! assembly mode, tripod), `jacobians` (Jacobians, maps, intermediate, classification),
-//! `analysis` (per-pose analysis, grid maps), `envelope` (the certified envelope and its queries), `status` (status bytes in words). A new binding
+//! `analysis` (per-pose analysis, grid maps), `envelope` (the certified envelope and its queries), `design` (screening many designs), `status` (status bytes in words). A new binding
 //! goes in the module of its concept and is registered below.
 
 use clavel_core as core;
@@ -20,6 +20,7 @@ use pyo3::prelude::*;
 
 mod analysis;
 mod arrays;
+mod design;
 mod envelope;
 mod geometry;
 mod jacobians;
@@ -49,6 +50,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(envelope::envelope_contains, m)?)?;
     m.add_function(wrap_pyfunction!(envelope::envelope_clip, m)?)?;
     m.add_function(wrap_pyfunction!(envelope::envelope_radius, m)?)?;
+    m.add_function(wrap_pyfunction!(design::design_screen, m)?)?;
     m.add_function(wrap_pyfunction!(pool::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(pool::get_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(kernels::set_simd, m)?)?;

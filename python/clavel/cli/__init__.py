@@ -1,7 +1,7 @@
 """The command line: ``clavel`` / ``python -m clavel``. The reference is ``docs/CLI.md``.
 
 Subcommands: ``demo`` (the default), ``ik``, ``fk``, ``jacobian``, ``singularity``, ``convert``,
-``workspace``, ``report``, ``calibrate``, ``tolerance``, ``motion``, ``export``, ``view``.
+``workspace``, ``report``, ``calibrate``, ``tolerance``, ``motion``, ``export``, ``view``, ``compare``, ``design``.
 Exit codes: 0 success; 1 the answer is "no" (a pose unreachable, no assembly, a singular pose);
 2 usage or input errors; 3 an internal error (a bug in clavel). Data go to stdout (or
 ``--output``), messages to stderr, prefixed ``clavel:``.
@@ -9,7 +9,7 @@ Exit codes: 0 success; 1 the answer is "no" (a pose unreachable, no assembly, a 
 One module per subcommand group, each with its parser (``add_*_parser``) and its runner:
 ``demo`` (``demo``), ``poses`` (``ik``, ``fk``, ``jacobian``, ``singularity``), ``convert``,
 ``workspace``, ``report``, ``calibrate``, ``tolerance``, ``motion``, ``export`` (with ``_dynamics``),
-``view``. ``_common`` holds what they share: exit codes, the parser class and
+``view``, ``design`` (``compare``, ``design``). ``_common`` holds what they share: exit codes, the parser class and
 :class:`UsageError`, the shared options, the robot and the input files (CSV, .npy), the output
 writer, progress and error messages. This module builds the parser (:func:`build_parser`) and
 dispatches (:func:`main`, :func:`run`). A new subcommand gets its own module here, a line in
@@ -33,6 +33,7 @@ from ._common import (ANGLES, ASSEMBLIES, CHUNK, COMMANDS, CONVENTION_NAMES, EXI
                       _Parser, _unknown_option)
 from .calibrate import _run_calibrate, add_calibrate_parser
 from .convert import _run_convert, add_convert_parser
+from .design import _run_compare, add_compare_parser
 from .export import _run_export, add_export_parser
 from .motion import _run_motion, add_motion_parser
 from .poses import _run_poses, add_pose_parsers
@@ -73,6 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_tolerance_parser(sub)
     add_motion_parser(sub)
     add_export_parser(sub)
+    add_compare_parser(sub)
     return parser
 
 
@@ -123,6 +125,8 @@ def _dispatch(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Te
             return _run_export(args, out, err)
         if args.command == "view":
             return _run_view(args, out, err)
+        if args.command == "compare":
+            return _run_compare(args, out, err)
         return _run_poses(args, out, err)
     except UsageError as e:
         sub = getattr(args, "_parser", parser)

@@ -1,0 +1,17 @@
+"""Design: choose the robot for the job (docs/DESIGN.md).
+
+* :mod:`~clavel.design.problem`: the design problem file (:func:`load_problem`, :class:`Problem`);
+* :mod:`~clavel.design.objectives`: the objectives and constraints as functions: the global
+  conditioning index and worst condition of one robot (:func:`workspace_indices`), the
+  screening of many designs over the required region (:func:`screen`, the core's batch kernel);
+* :mod:`~clavel.design.compare`: robots side by side (``clavel compare``).
+"""
+
+from .compare import compare, compare_robot
+from .objectives import (WorkspaceIndices, global_conditioning_index, problem_limits, region_points, robot_of, screen,
+                         workspace_indices, worst_condition)
+from .problem import OBJECTIVES, VARIABLES, Problem, ProblemFileError, Region, Variable, load_problem, loads_problem
+
+__all__ = ["compare", "compare_robot", "WorkspaceIndices", "global_conditioning_index", "problem_limits",
+           "region_points", "robot_of", "screen", "workspace_indices", "worst_condition", "OBJECTIVES", "VARIABLES",
+           "Problem", "ProblemFileError", "Region", "Variable", "load_problem", "loads_problem"]

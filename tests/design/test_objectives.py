@@ -1,0 +1,127 @@
+"""The global conditioning index and the screening kernel against independent computations."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import clavel
+from clavel.design import Problem, Region, Variable, region_points, screen, workspace_indices
+from clavel.design.objectives import _workspace_nodes, workspace_offsets
+from clavel.legs import JointLimits
+
+from design_reference import numpy_condition, numpy_theta1
+
+DIMS = (0.2, 0.05, 0.3, 0.8)
+
+
+def test_gci_matches_an_independent_numpy_grid() -> None:
+    """The GCI on the same nodes (one grid of cell centres) from the numpy IK, finite
+    differences and numpy's SVD: the reachable nodes agree but for those within ~1e-9 m of the
+    boundary, and the means agree to 1e-5 (the finite differences' error)."""
+    robot = clavel.Delta(*DIMS)
+    ix = workspace_indices(robot, cells=40, shifts=1, seed=0)
+    p = np.concatenate([_workspace_nodes(robot, 40, off)[0] for off in workspace_offsets(1, 0)])
+    t = numpy_theta1(p, *DIMS)
+    reach = np.isfinite(t).all(axis=-1)
+    assert abs(int(reach.sum()) - ix.nodes) <= 2
+    cond = numpy_condition(p[reach], *DIMS)
+    inv = np.where(np.isfinite(cond), 1.0 / cond, 0.0)
+    assert ix.gci == pytest.approx(float(inv.mean()), rel=1e-5)
+    assert 0.05 < ix.gci < 0.6
+
+
+def test_gci_matches_a_monte_carlo_estimate() -> None:
+    """A Monte-Carlo estimate from random points of the bounding box (independent of the grid):
+    within 4 standard errors (the shifted grids are unbiased; their own spread is smaller)."""
+    robot = clavel.Delta(*DIMS)
+    ix = workspace_indices(robot, cells=64)
+    lo, hi = clavel.analysis.bounding_box(robot)
+    rng = np.random.default_rng(12345)
+    p = lo + (hi - lo) * rng.random((200_000, 3))
+    t = numpy_theta1(p, *DIMS)
+    reach = np.isfinite(t).all(axis=-1)
+    cond = numpy_condition(p[reach], *DIMS)
+    inv = np.where(np.isfinite(cond), 1.0 / cond, 0.0)
+    se = inv.std(ddof=1) / math.sqrt(len(inv))
+    assert abs(ix.gci - inv.mean()) < 4 * se
+
+
+def test_gci_within_joint_limits() -> None:
+    """With an actuator range the GCI is over the nodes whose theta1 are all in range."""
+    lim = JointLimits(actuator=(-1.4, 0.4))
+    robot = clavel.Delta(*DIMS, limits=lim)
+    ix = workspace_indices(robot, cells=32, shifts=1)
+    p = np.concatenate([_workspace_nodes(robot, 32, off)[0] for off in workspace_offsets(1, 0)])
+    t = numpy_theta1(p, *DIMS)
+    with np.errstate(invalid="ignore"):
+        ok = ((t >= -1.4) & (t <= 0.4)).all(axis=-1)
+    assert abs(int(ok.sum()) - ix.nodes) <= 2
+    assert 0 < ix.nodes < 0.9 * workspace_indices(clavel.Delta(*DIMS), cells=32, shifts=1).nodes
+    cond = numpy_condition(p[ok], *DIMS)
+    assert ix.gci == pytest.approx(float(np.mean(np.where(np.isfinite(cond), 1 / cond, 0.0))), rel=1e-5)
+
+
+def _problem(**kw: object) -> Problem:
+    region = Region("cylinder", -0.75, -0.65, radius=0.15)
+    v = tuple(Variable(n, 0.01, 1.0) for n in ("base_radius", "platform_radius", "upper_arm", "forearm"))
+    return Problem(name="t", region=region, variables=v, objectives=("gci",), **kw)  # type: ignore[arg-type]
+
+
+def test_screen_equals_the_per_robot_analysis() -> None:
+    """Each design's screening metrics are the reduction of Delta.analyse over the same points,
+    for designs that reach all, part or none of the region, and an impossible one."""
+    prob = _problem(actuator=(-1.0, 1.5))
+    pts = region_points(prob.region, 500, seed=1)
+    designs = np.array([[0.2, 0.05, 0.3, 0.8], [0.1, 0.03, 0.2, 0.55], [0.25, 0.05, 0.35, 0.9],
+                        [0.2, 0.05, 0.1, 0.2], [0.2, 0.05, -0.3, 0.8]])
+    s = screen(prob, designs, pts)
+    for k, d in enumerate(designs[:4]):
+        robot = clavel.Delta(*d, limits=JointLimits(actuator=(-1.0, 1.5)))
+        a = robot.analyse(pts)
+        ok = a.status == 0
+        assert s["reach_fraction"][k] == ok.mean()
+        if ok.any():
+            assert s["gci"][k] == pytest.approx(np.mean(1 / a.condition[ok]), rel=1e-13)
+            assert s["worst_condition"][k] == a.condition[ok].max()
+            assert s["measure_min"][k] == a.measure[ok].min()
+            assert s["usable_fraction"][k] == np.mean(ok & (a.condition <= 5.0))
+        else:
+            assert math.isnan(s["gci"][k])
+        feasible = ok.all() and (a.condition <= 5.0).all() and (a.measure >= 0.05).all()
+        assert bool(s["feasible"][k]) == feasible
+    assert 0 < s["reach_fraction"][1] < 1 and s["reach_fraction"][3] == 0
+    assert s["geometry_ok"][4] == 0 and math.isnan(s["gci"][4]) and s["violation"][4] == math.inf
+    assert s["size"][0] == pytest.approx(1.1) and s["footprint"][0] == pytest.approx(0.5)
+
+
+def test_screen_is_independent_of_threads_and_batching() -> None:
+    prob = _problem()
+    pts = region_points(prob.region, 300, seed=2)
+    rng = np.random.default_rng(3)
+    d = np.column_stack([rng.uniform(0.1, 0.3, 200), rng.uniform(0.02, 0.08, 200), rng.uniform(0.2, 0.4, 200),
+                         rng.uniform(0.5, 1.0, 200)])
+    try:
+        clavel.set_num_threads(1)
+        one = screen(prob, d, pts)
+        clavel.set_num_threads(2)
+        two = screen(prob, d, pts)
+        part = screen(prob, d[77:78], pts)
+    finally:
+        clavel.set_num_threads(None)
+    for k in one:
+        np.testing.assert_array_equal(one[k], two[k])
+        np.testing.assert_array_equal(one[k][77:78], part[k])
+
+
+def test_region_points_fill_the_region_uniformly() -> None:
+    reg = Region("cylinder", -0.75, -0.65, radius=0.15)
+    p = region_points(reg, 4096, seed=0)
+    assert reg.contains(p, 1e-12).all()
+    r2 = (np.hypot(p[:, 0], p[:, 1]) / 0.15) ** 2  # uniform in [0, 1] for a uniform disc
+    assert abs(np.mean(r2) - 0.5) < 0.01 and abs(np.mean((p[:, 2] + 0.7) / 0.1)) < 0.01
+    box = Region("box", -0.5, -0.4, half_widths=(0.1, 0.05))
+    q = region_points(box, 1024, seed=0)
+    assert box.contains(q, 1e-12).all() and np.isclose(np.abs(q[:, 0]).max(), 0.1)
