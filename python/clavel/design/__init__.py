@@ -4,6 +4,7 @@
 * :mod:`~clavel.design.objectives`: the objectives and constraints as functions: the global
   conditioning index and worst condition of one robot (:func:`workspace_indices`), the
   screening of many designs over the required region (:func:`screen`, the core's batch kernel);
+* :mod:`~clavel.design.optimise`: a Sobol sweep and a grid, pymoo's NSGA-II, cma's CMA-ES (seeded);
 * :mod:`~clavel.design.compare`: robots side by side (``clavel compare``).
 """
 
