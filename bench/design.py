@@ -39,6 +39,7 @@ sys.path.insert(0, str(ROOT / "python"))
 import clavel  # noqa: E402
 from clavel import _core  # noqa: E402
 from clavel.design import load_problem, region_points, screen  # noqa: E402
+from clavel.design.engine import same_results as engine_same  # noqa: E402
 
 
 def processor() -> str:
@@ -181,7 +182,7 @@ def main() -> int:
     if args.dask:
         t1, r1 = dask_throughput(problem_path, args.dask_designs, 1, 5)
         t2, r2 = dask_throughput(problem_path, args.dask_designs, 2, 5)
-        same = bool(r1.equals(r2))
+        same = engine_same(r1, r2)
         res["dask"] = {"designs": args.dask_designs, "seconds_1_worker": t1, "seconds_2_workers": t2,
                        "throughput_ratio": t1 / t2, "same_designs": same}
         print(f"dask: {args.dask_designs} designs, 1 worker {t1:.1f} s, 2 workers {t2:.1f} s: ratio {t1 / t2:.2f}x; "

@@ -5,6 +5,8 @@
   conditioning index and worst condition of one robot (:func:`workspace_indices`), the
   screening of many designs over the required region (:func:`screen`, the core's batch kernel);
 * :mod:`~clavel.design.optimise`: a Sobol sweep and a grid, pymoo's NSGA-II, cma's CMA-ES (seeded);
+* :mod:`~clavel.design.engine`: sweeps on Dask (a LocalCluster or a scheduler), streamed to Parquet,
+  resumable (:func:`~clavel.design.engine.run_sweep`);
 * :mod:`~clavel.design.compare`: robots side by side (``clavel compare``).
 """
 
