@@ -33,7 +33,7 @@ from ._common import (ANGLES, ASSEMBLIES, CHUNK, COMMANDS, CONVENTION_NAMES, EXI
                       _Parser, _unknown_option)
 from .calibrate import _run_calibrate, add_calibrate_parser
 from .convert import _run_convert, add_convert_parser
-from .design import _run_compare, add_compare_parser
+from .design import _run_compare, _run_design, add_compare_parser, add_design_parser
 from .export import _run_export, add_export_parser
 from .motion import _run_motion, add_motion_parser
 from .poses import _run_poses, add_pose_parsers
@@ -75,6 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_motion_parser(sub)
     add_export_parser(sub)
     add_compare_parser(sub)
+    add_design_parser(sub)
     return parser
 
 
@@ -127,6 +128,8 @@ def _dispatch(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Te
             return _run_view(args, out, err)
         if args.command == "compare":
             return _run_compare(args, out, err)
+        if args.command == "design":
+            return _run_design(args, out, err)
         return _run_poses(args, out, err)
     except UsageError as e:
         sub = getattr(args, "_parser", parser)
