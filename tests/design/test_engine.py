@@ -39,7 +39,8 @@ def test_one_and_two_workers_give_the_same_designs(problem, tmp_path: pathlib.Pa
     assert seen[0] == (0, 600) and seen[-1] == (600, 600) and len(seen) == 7
     # Every design's parameters and metrics, as the in-process screening computes them.
     x = sweep_designs(problem, 600, 11)
-    m = screen(problem, x, region_points(problem.region, problem.search.screen_points, problem.search.seed))
+    m = screen(problem, x, region_points(problem.region.grown(problem.margin), problem.search.screen_points,
+                                         problem.search.seed))
     np.testing.assert_array_equal(a.column("design_id").to_numpy(), np.arange(600))
     np.testing.assert_array_equal(a.column("forearm").to_numpy(), x[:, 3])
     for k in ("gci", "worst_condition", "reach_fraction", "feasible", "violation"):

@@ -82,7 +82,7 @@ def _job(problem: Problem, n: int, seed: int, designs_per_task: int) -> dict[str
             "lower": problem.lower.tolist(), "upper": problem.upper.tolist(), "leg_angles": list(problem.leg_angles),
             "limits": [problem.actuator, problem.elbow_cone, problem.platform_cone],
             "condition_max": problem.condition_max, "measure_min": problem.measure_min,
-            "footprint_max": problem.footprint_max, "screen_points": problem.search.screen_points,
+            "footprint_max": problem.footprint_max, "margin": problem.margin, "screen_points": problem.search.screen_points,
             "designs": n, "seed": seed, "designs_per_task": designs_per_task}
 
 
@@ -179,7 +179,7 @@ def run_sweep(problem: Problem, output: PathLike, *, designs: Optional[int] = No
             progress(n, n)
         return out
     x = sweep_designs(problem, n, s)
-    points = region_points(problem.region, problem.search.screen_points, problem.search.seed)
+    points = region_points(problem.region.grown(problem.margin), problem.search.screen_points, problem.search.seed)
     with _client(workers, scheduler, threads_per_worker) as client:
         p_future = client.scatter(points, broadcast=True)
         prob_future = client.scatter(problem, broadcast=True)

@@ -55,11 +55,13 @@ class Evaluated:
 
 class Evaluator:
     """The screening of a problem's designs over ``points`` (default: ``screen_points`` of the
-    region, seeded by the search seed), keeping every design evaluated (``history``)."""
+    region grown by the problem's margin, seeded by the search seed), keeping every design
+    evaluated (``history``)."""
 
     def __init__(self, problem: Problem, points: Optional[F64] = None) -> None:
         self.problem = problem
-        self.points = (region_points(problem.region, problem.search.screen_points, problem.search.seed)
+        self.points = (region_points(problem.region.grown(problem.margin), problem.search.screen_points,
+                                     problem.search.seed)
                        if points is None else np.asarray(points, dtype=float))
         self.parts: list[Evaluated] = []
 

@@ -3,6 +3,7 @@
 1. **Screen**: the problem's search (a Sobol sweep on the Dask engine, or NSGA-II / CMA-ES in
    process on all cores) over ``screen_points`` points of the region, every design evaluated
    written to the Parquet dataset.
+   The screening and the fine check test the region grown by the problem's ``margin``.
 2. **Promote**: candidates from the feasible designs (one objective: best first; several: the
    Pareto front, ``promote`` designs spread along it first; :func:`promote`), checked in turn by
    the stages below until ``promote`` of them pass every one, at most 4 x ``promote`` checked
@@ -10,8 +11,8 @@
    check may reject them).
 3. **Fine check**: each candidate screened again over ``fine_points`` points (another seed).
 4. **Certified check** (``certified = true``): each promoted design's certified envelope
-   (:func:`clavel.analysis.envelope`, ``slabs`` x ``sectors``, the problem's condition bound and
-   singularity margin, its joint limits) must hold the region: in every slab the region's z
+   (:func:`clavel.analysis.envelope`, :func:`certified_slabs` x ``sectors``, the problem's
+   condition bound and singularity margin, its joint limits) must hold the region: in every slab the region's z
    range meets, the largest certified disc about the axis is at least the region's radius (a
    box: its half-diagonal). Conservative, as the envelope is.
 5. **Motion** (a ``[motion]`` table): the pick-and-place cycle centred in the region, timed by
@@ -99,12 +100,26 @@ def promote(problem: Problem, evaluated: Evaluated, count: int) -> NDArray[np.in
     return chosen
 
 
+def certified_slabs(problem: Problem, robot: Delta) -> int:
+    """The slab count of the certified check: of ``slabs`` .. 2 ``slabs``, the one whose slab
+    holding the region's bottom reaches least below it (the envelope's slabs span the
+    workspace's height, and a slab's certified disc is its narrowest; a slab that reaches far
+    below the region would judge the region by a height it does not need)."""
+    from ..analysis import bounding_box
+    lo, hi = bounding_box(robot, "below")
+    height = float(hi[2] - lo[2])
+    s = problem.search.slabs
+    if not height > 0:
+        return s
+    below = [(((problem.region.z_min - float(lo[2])) * k / height) % 1.0, k) for k in range(s, 2 * s + 1)]
+    return min(below)[1]
+
+
 def region_in_envelope(problem: Problem, robot: Delta) -> bool:
     """Whether the problem's region lies inside ``robot``'s certified envelope (module docs)."""
     from ..analysis import envelope
-    s = problem.search
-    env = envelope(robot, condition_max=problem.condition_max, measure_min=problem.measure_min, slabs=s.slabs,
-                   sectors=s.sectors)
+    env = envelope(robot, condition_max=problem.condition_max, measure_min=problem.measure_min,
+                   slabs=certified_slabs(problem, robot), sectors=problem.search.sectors)
     reg = problem.region
     need = reg.radius if reg.shape == "cylinder" else math.hypot(*reg.half_widths)
     lo = math.floor((reg.z_min - env.z0) / env.dz)
@@ -159,7 +174,7 @@ def check_designs(problem: Problem, designs: F64, screened: dict[str, F64], say:
     """Stages 3-5 for the candidates ``designs`` (P, 4), in order, with their screening metrics
     (each (P,)), until ``wanted`` pass every stage (default: all checked) or ``budget``
     candidates have been checked (default: all). Returns every candidate checked, in order."""
-    fine_pts = region_points(problem.region, problem.search.fine_points, problem.search.seed + 1)
+    fine_pts = region_points(problem.region.grown(problem.margin), problem.search.fine_points, problem.search.seed + 1)
     fine = screen(problem, designs, fine_pts)
     out: list[Promoted] = []
     passed = 0

@@ -86,6 +86,12 @@ class Region:
             return 4.0 * self.half_widths[0] * self.half_widths[1] * h
         return math.pi * self.radius ** 2 * h
 
+    def grown(self, margin: float) -> "Region":
+        """The region grown by ``margin`` (m) on every side."""
+        return Region(self.shape, self.z_min - margin, self.z_max + margin, self.radius + margin if self.radius else 0.0,
+                      (self.half_widths[0] + margin, self.half_widths[1] + margin) if self.shape == "box"
+                      else self.half_widths)
+
     def contains(self, p: F64, margin: float = 0.0) -> NDArray[np.bool_]:
         """Whether points ``p`` (..., 3) lie in the region grown by ``margin`` (m)."""
         p = np.asarray(p, dtype=float)
@@ -175,6 +181,7 @@ class Problem:
     measure_min: float = 0.05
     certified: bool = True
     footprint_max: Optional[float] = None
+    margin: float = 0.005
     leg_angles: tuple[float, float, float] = DEFAULT_LEG_ANGLES
     actuator: Optional[tuple[float, float]] = None
     elbow_cone: Optional[float] = None
@@ -337,7 +344,7 @@ def loads_problem(text: str, path: str = "<string>") -> Problem:
         region = Region("cylinder", z_min, z_max, radius=radius)
 
     # Requirements.
-    req = rd.table(doc, "requirements", ("condition_max", "measure_min", "certified", "footprint_max"))
+    req = rd.table(doc, "requirements", ("condition_max", "measure_min", "certified", "footprint_max", "margin"))
     cmax = rd.number(req.get("condition_max", 5.0), "requirements", "condition_max")
     if not cmax > 1:
         raise rd.fail(f"must be > 1 (a condition number is at least 1), got {cmax:g}", "requirements", "condition_max")
@@ -347,6 +354,7 @@ def loads_problem(text: str, path: str = "<string>") -> Problem:
     certified = req.get("certified", True)
     if not isinstance(certified, bool):
         raise rd.fail(f"must be true or false, got {certified!r}", "requirements", "certified")
+    margin = 0.005 if "margin" not in req else rd.number(req["margin"], "requirements", "margin", minimum=0.0) * rd.length
     fmax = (None if "footprint_max" not in req
             else rd.length_of(req["footprint_max"], "requirements", "footprint_max", positive=True))
 
@@ -449,7 +457,7 @@ def loads_problem(text: str, path: str = "<string>") -> Problem:
                           f"{', '.join(SCREEN_OBJECTIVES)}", "objectives", "list")
     return Problem(name=name, region=region, variables=(variables[0], variables[1], variables[2], variables[3]),
                    objectives=tuple(names), condition_max=cmax, measure_min=mmin, certified=certified,
-                   footprint_max=fmax, leg_angles=(leg_angles[0], leg_angles[1], leg_angles[2]), actuator=actuator,
+                   footprint_max=fmax, margin=margin, leg_angles=(leg_angles[0], leg_angles[1], leg_angles[2]), actuator=actuator,
                    elbow_cone=cones[0], platform_cone=cones[1], motion=motion, search=search, units=(lu, au))
 
 
