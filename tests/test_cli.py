@@ -579,7 +579,7 @@ def test_the_examples_of_docs_cli_md_run(tmp_path, monkeypatch, capsys):
 
 # The document that holds each subcommand's options besides docs/CLI.md (which points to it).
 _OPTION_DOCS = {"calibrate": "CALIBRATION.md", "tolerance": "CALIBRATION.md", "motion": "DYNAMICS.md",
-                "export": "DYNAMICS.md", "view": "VIEW.md"}
+                "export": "DYNAMICS.md", "view": "VIEW.md", "compare": "DESIGN.md", "design": "DESIGN.md"}
 
 
 def test_every_option_is_documented():
