@@ -11,7 +11,7 @@ Measures, in one run on this machine:
 3. the time of a screening sweep of --sweep-designs designs (default 10^6) x --points points
    (default 10^3) on all threads;
 4. with --dask, the throughput of the Dask engine (clavel.design.engine) on 1 and on 2 local
-   workers (one thread each), and their ratio.
+   workers (one thread each; the cluster's start not timed), and their ratio.
 
 The processor is named from /proc/cpuinfo. No assertion on times: the numbers are printed and
 written to --json (default bench/design-results.json).
@@ -102,17 +102,26 @@ def numpy_screen(design: np.ndarray, p: np.ndarray, phis: np.ndarray, lo: float,
 
 
 def dask_throughput(problem_path: pathlib.Path, designs: int, workers: int, seed: int) -> tuple[float, Any]:
+    """Seconds of run_sweep on an already started LocalCluster of ``workers`` processes (one
+    thread each; the cluster's start is not timed), and the results."""
+    import tempfile
+    from distributed import LocalCluster
     from clavel.design import engine
     from clavel.design.problem import load_problem as lp
-    import tempfile
     problem = lp(problem_path)
-    with tempfile.TemporaryDirectory() as tmp:
-        out = pathlib.Path(tmp) / "sweep.parquet"
-        t0 = time.perf_counter()
-        engine.run_sweep(problem, out, designs=designs, workers=workers, threads_per_worker=1, seed=seed,
-                         designs_per_task=max(1, designs // (8 * workers)), progress=None)
-        dt = time.perf_counter() - t0
-        table = engine.read_results(out)
+    with engine._no_main_reimport():
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=40)
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            out = pathlib.Path(tmp) / "sweep.parquet"
+            t0 = time.perf_counter()
+            engine.run_sweep(problem, out, designs=designs, scheduler=cluster.scheduler_address, threads_per_worker=1,
+                             seed=seed, designs_per_task=max(1, designs // (8 * workers)), progress=None)
+            dt = time.perf_counter() - t0
+            table = engine.read_results(out)
+    finally:
+        cluster.close()
     return dt, table
 
 
