@@ -6,9 +6,10 @@
    The screening and the fine check test the region grown by the problem's ``margin``.
 2. **Promote**: candidates from the feasible designs (one objective: best first; several: the
    Pareto front, ``promote`` designs spread along it first; :func:`promote`), checked in turn by
-   the stages below until ``promote`` of them pass every one, at most 4 x ``promote`` checked
-   (the screening's best designs lie on the edge of its constraints, where a finer or certified
-   check may reject them).
+   the stages below until ``promote`` of them pass every one, at most 4 x ``promote`` checked,
+   each at least 2 % of the bounds' range from those checked before it (the screening's best
+   designs crowd on the edge of its constraints, where a finer or certified check may reject
+   them).
 3. **Fine check**: each candidate screened again over ``fine_points`` points (another seed).
 4. **Certified check** (``certified = true``): each promoted design's certified envelope
    (:func:`clavel.analysis.envelope`, :func:`certified_slabs` x ``sectors``, the problem's
@@ -43,6 +44,9 @@ F64 = NDArray[np.float64]
 Say = Callable[[str], None]
 #: At most this many candidates are checked per design to promote.
 CANDIDATES_PER_PROMOTED = 4
+#: Candidates closer than this to one checked already (max norm, variables scaled to their
+#: bounds) are not checked.
+SEPARATION = 0.02
 
 
 @dataclass(frozen=True)
@@ -173,8 +177,22 @@ def check_designs(problem: Problem, designs: F64, screened: dict[str, F64], say:
                   wanted: Optional[int] = None, budget: Optional[int] = None) -> list[Promoted]:
     """Stages 3-5 for the candidates ``designs`` (P, 4), in order, with their screening metrics
     (each (P,)), until ``wanted`` pass every stage (default: all checked) or ``budget``
-    candidates have been checked (default: all). Returns every candidate checked, in order."""
+    candidates have been checked (default: all); a candidate within :data:`SEPARATION` of an
+    earlier one is skipped. Returns every candidate checked, in order."""
     fine_pts = region_points(problem.region.grown(problem.margin), problem.search.fine_points, problem.search.seed + 1)
+    # Candidates within SEPARATION of one already checked (max norm, the free variables scaled to
+    # their ranges) are skipped: an optimiser's best designs crowd at one point of the
+    # constraints' edge, and checking the same design again and again tells nothing new.
+    lo, span = problem.lower, np.where(problem.upper > problem.lower, problem.upper - problem.lower, 1.0)
+    unit = (np.asarray(designs, dtype=float) - lo) / span
+    distinct: list[int] = []
+    for k in range(len(designs)):
+        if budget is not None and len(distinct) >= budget:
+            break
+        if all(np.max(np.abs(unit[k] - unit[j])) > SEPARATION for j in distinct):
+            distinct.append(k)
+    designs = np.asarray(designs)[distinct]
+    screened = {key: np.asarray(v)[distinct] for key, v in screened.items()}
     fine = screen(problem, designs, fine_pts)
     out: list[Promoted] = []
     passed = 0
@@ -257,10 +275,10 @@ def run_design(problem: Problem, output: Union[str, pathlib.Path], *, workers: O
                 say(f"searching with {s.method} (seed {s.seed})")
             evaluated = optimise(problem, Evaluator(problem))
             _write_evaluated(part, evaluated)
-    idx = promote(problem, evaluated, s.promote)[: CANDIDATES_PER_PROMOTED * s.promote]
+    idx = promote(problem, evaluated, s.promote)
     if say:
         say(f"{int((evaluated.metrics['feasible'] > 0).sum())} of {len(evaluated)} designs pass the screening; "
-            f"checking up to {len(idx)} candidates for {s.promote} designs")
+            f"checking up to {min(len(idx), CANDIDATES_PER_PROMOTED * s.promote)} candidates for {s.promote} designs")
     promoted = check_designs(problem, evaluated.designs[idx], {k: v[idx] for k, v in evaluated.metrics.items()}, say,
-                             wanted=s.promote)
+                             wanted=s.promote, budget=CANDIDATES_PER_PROMOTED * s.promote)
     return evaluated, promoted
