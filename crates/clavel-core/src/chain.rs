@@ -2,7 +2,7 @@
 //! forearm directions, from which the Jacobians and the classification are read.
 
 use crate::error::{PoseError, Reason};
-use crate::geometry::Geometry;
+use crate::geometry::{LegFrame, Model};
 use crate::math::{add, atan2, cos, dot, norm, scale, sin, sqrt, Vec3};
 
 /// The working mode of each leg. Index form: bit i set means leg i is knee in, so
@@ -115,8 +115,13 @@ impl Chain {
 /// The wrist C_i relative to the shoulder A_i in the leg frame (x_i, y_i, z_i):
 /// `C_i - A_i = p + c_i - A_i` (eq. 4 and 21; the paper's robot: p + (r - R) u_i).
 #[inline(always)]
-pub(crate) fn wrist_in_leg_frame(g: &Geometry, leg: usize, p: Vec3) -> Vec3 {
-    let f = g.frame(leg);
+pub(crate) fn wrist_in_leg_frame(g: &Model, leg: usize, p: Vec3) -> Vec3 {
+    wrist_in(g.frame(leg), p)
+}
+
+/// [`wrist_in_leg_frame`] from the leg's frame.
+#[inline(always)]
+pub(crate) fn wrist_in(f: &LegFrame, p: Vec3) -> Vec3 {
     [
         dot(p, f.x) + f.offset[0],
         dot(p, f.y) + f.offset[1],
@@ -130,7 +135,7 @@ pub(crate) fn wrist_in_leg_frame(g: &Geometry, leg: usize, p: Vec3) -> Vec3 {
 /// than the differences below give them (the inverse kinematics does).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn leg_from_actuated(
-    g: &Geometry,
+    g: &Model,
     leg: usize,
     theta1: f64,
     cos1: f64,
@@ -171,7 +176,7 @@ pub(crate) fn leg_from_actuated(
 /// The unit vector of forearm i, (C_i - B_i) / b in the base frame, from the wrist `w` in the
 /// leg frame and the actuated angle (as cos, sin): row i of J_p.
 #[inline(always)]
-pub(crate) fn forearm_direction(g: &Geometry, leg: usize, w: Vec3, cos1: f64, sin1: f64) -> Vec3 {
+pub(crate) fn forearm_direction(g: &Model, leg: usize, w: Vec3, cos1: f64, sin1: f64) -> Vec3 {
     let f = g.frame(leg);
     // Forearm B_i C_i in the leg frame: w - a (cos theta1, 0, sin theta1).
     let fx = w[0] - f.a * cos1;
@@ -188,7 +193,7 @@ pub(crate) fn forearm_direction(g: &Geometry, leg: usize, w: Vec3, cos1: f64, si
 /// J_theta_ii = b_hat . a (-sin theta1 x_i + cos theta1 z_i) = (a / b) rho sin theta2 (m), from
 /// rho sin theta2.
 #[inline(always)]
-pub(crate) fn inverse_jacobian(g: &Geometry, leg: usize, sin2_rho: f64) -> f64 {
+pub(crate) fn inverse_jacobian(g: &Model, leg: usize, sin2_rho: f64) -> f64 {
     let f = g.frame(leg);
     f.a * sin2_rho * f.inv_b
 }
@@ -196,7 +201,7 @@ pub(crate) fn inverse_jacobian(g: &Geometry, leg: usize, sin2_rho: f64) -> f64 {
 /// The leg's measure |sin theta2 sin theta3| of the distance to an inverse singularity, from
 /// J_theta_ii.
 #[inline(always)]
-pub(crate) fn leg_measure(g: &Geometry, leg: usize, inverse_jacobian: f64) -> f64 {
+pub(crate) fn leg_measure(g: &Model, leg: usize, inverse_jacobian: f64) -> f64 {
     leg_measure_of(g.frame(leg).a, inverse_jacobian)
 }
 
@@ -211,7 +216,7 @@ pub(crate) fn leg_measure_of(a: f64, inverse_jacobian: f64) -> f64 {
 /// direct kinematics. Fails with [`Reason::InconsistentPose`] when a leg's loop does not close,
 /// `| |C_i - B_i| - b | > 1e-9 (a + b)`.
 pub fn from_actuated_and_position(
-    g: &Geometry,
+    g: &Model,
     theta1: [f64; 3],
     p: Vec3,
 ) -> Result<Chain, PoseError> {

@@ -8,7 +8,7 @@
 
 use crate::chain::{self, Chain};
 use crate::error::{PoseError, Reason};
-use crate::geometry::Geometry;
+use crate::geometry::Model;
 use crate::limits::forearm_in_leg_frame;
 use crate::math::{add, all_finite, dot, scale, sin_cos, sqrt, sub, Vec3};
 pub(crate) use crate::spheres::{intersect, Intersection};
@@ -25,7 +25,7 @@ pub enum Assembly {
 
 /// The sphere centres S_i for actuated angles `theta1`.
 #[inline(always)]
-pub fn sphere_centres(g: &Geometry, theta1: [f64; 3]) -> [Vec3; 3] {
+pub fn sphere_centres(g: &Model, theta1: [f64; 3]) -> [Vec3; 3] {
     let mut s = [[0.0; 3]; 3];
     for (leg, c) in s.iter_mut().enumerate() {
         let (sin1, cos1) = sin_cos(theta1[leg]);
@@ -44,7 +44,7 @@ pub(crate) fn solution(x: &Intersection, assembly: Assembly) -> Vec3 {
     add(x.foot, scale(h, x.normal))
 }
 
-fn intersection(g: &Geometry, theta1: [f64; 3]) -> Result<Intersection, PoseError> {
+fn intersection(g: &Model, theta1: [f64; 3]) -> Result<Intersection, PoseError> {
     check_finite(theta1)?;
     let x = intersect(sphere_centres(g, theta1), g.forearms());
     match Reason::from_code(x.code) {
@@ -68,7 +68,7 @@ fn check_finite(theta1: [f64; 3]) -> Result<(), PoseError> {
 
 /// The platform position p (m) for actuated angles `theta1` (radians) in the given assembly
 /// mode. With joint limits, the first one violated is reported.
-pub fn position(g: &Geometry, theta1: [f64; 3], assembly: Assembly) -> Result<Vec3, PoseError> {
+pub fn position(g: &Model, theta1: [f64; 3], assembly: Assembly) -> Result<Vec3, PoseError> {
     let p = solution(&intersection(g, theta1)?, assembly);
     if g.checks().active {
         check_limits(g, theta1, p)?;
@@ -81,7 +81,7 @@ pub fn position(g: &Geometry, theta1: [f64; 3], assembly: Assembly) -> Result<Ve
 /// cone, as the inverse kinematics). The actuated angles are absolute (not taken modulo 2 pi).
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
-pub(crate) fn limit_code(g: &Geometry, theta1: [f64; 3], p: Vec3) -> (u64, usize) {
+pub(crate) fn limit_code(g: &Model, theta1: [f64; 3], p: Vec3) -> (u64, usize) {
     let c = g.checks();
     // Leg by leg, as the inverse kinematics checks them: the actuator, then the cones.
     for leg in 0..3 {
@@ -100,7 +100,7 @@ pub(crate) fn limit_code(g: &Geometry, theta1: [f64; 3], p: Vec3) -> (u64, usize
     (0, 0)
 }
 
-fn check_limits(g: &Geometry, theta1: [f64; 3], p: Vec3) -> Result<(), PoseError> {
+fn check_limits(g: &Model, theta1: [f64; 3], p: Vec3) -> Result<(), PoseError> {
     let (code, leg) = limit_code(g, theta1, p);
     if code == 0 {
         return Ok(());
@@ -123,14 +123,14 @@ fn check_limits(g: &Geometry, theta1: [f64; 3], p: Vec3) -> Result<(), PoseError
 }
 
 /// The full chain (platform position and passive angles) for actuated angles `theta1`.
-pub fn chain(g: &Geometry, theta1: [f64; 3], assembly: Assembly) -> Result<Chain, PoseError> {
+pub fn chain(g: &Model, theta1: [f64; 3], assembly: Assembly) -> Result<Chain, PoseError> {
     let p = position(g, theta1, assembly)?;
     chain::from_actuated_and_position(g, theta1, p)
 }
 
 /// The assembly mode in which the platform position `p` lies for actuated angles `theta1`
 /// (`Below` when p is on the plane of the sphere centres, where the two modes meet).
-pub fn assembly_of(g: &Geometry, theta1: [f64; 3], p: Vec3) -> Result<Assembly, PoseError> {
+pub fn assembly_of(g: &Model, theta1: [f64; 3], p: Vec3) -> Result<Assembly, PoseError> {
     let x = intersection(g, theta1)?;
     if !all_finite(&p) {
         return Err(PoseError::pose(Reason::NonFiniteInput));

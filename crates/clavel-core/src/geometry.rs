@@ -105,11 +105,82 @@ pub struct Ideal {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geometry {
     legs: [Leg; 3],
-    frames: [LegFrame; 3],
+    model: Model,
     ideal: Option<Ideal>,
     limits: Limits,
-    checks: Checks,
-    reach: f64,
+}
+
+/// What the kinematics reads of a robot: the three leg frames, the joint limits in their
+/// derived form, and the length scale. A [`Geometry`] holds one (and dereferences to it); the
+/// algorithms of [`crate::ik`], [`crate::fk`], [`crate::chain`] and [`crate::jacobian`] take a
+/// `&Model`, so a caller that stores the derived data itself (the C ABI, whose robot structs
+/// are filled once by its constructors) computes with the same code path as a `Geometry`.
+///
+/// A `Model` is built by [`Geometry`]'s validating constructors; one assembled from other
+/// values never makes the algorithms panic, but their answers are then only as good as the
+/// values (a non-finite field gives non-finite results).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Model {
+    /// The leg frames and lengths.
+    pub frames: [LegFrame; 3],
+    /// The joint limits as the kinematics reads them.
+    pub checks: Checks,
+    /// The largest a_i + b_i, m.
+    pub reach: f64,
+}
+
+impl Model {
+    /// The sphere centre of the direct kinematics for leg `leg` at actuated angle (cos, sin):
+    /// S_i = B_i - c_i = A_i - c_i + a_i (cos theta1 x_i + sin theta1 z_i).
+    #[inline(always)]
+    pub fn sphere_centre(&self, leg: usize, cos1: f64, sin1: f64) -> Vec3 {
+        let f = &self.frames[leg];
+        add(
+            f.sphere_base,
+            add(scale(f.a * cos1, f.x), scale(f.a * sin1, f.z)),
+        )
+    }
+
+    /// Leg `leg`'s derived frame and lengths.
+    #[inline(always)]
+    pub fn frame(&self, leg: usize) -> &LegFrame {
+        &self.frames[leg]
+    }
+
+    /// The limits as the kinematics reads them.
+    #[inline(always)]
+    pub fn checks(&self) -> &Checks {
+        &self.checks
+    }
+
+    /// b_i of every leg, m.
+    #[inline(always)]
+    pub fn forearms(&self) -> [f64; 3] {
+        [self.frames[0].b, self.frames[1].b, self.frames[2].b]
+    }
+
+    /// The leg frame's horizontal axes of the paper's robot in the base frame: `(x_i, y_i)`,
+    /// with x_i along O A_i and y_i = z x x_i the shoulder axis (for general legs: x_i and y_i
+    /// of the leg frame).
+    #[inline]
+    pub fn leg_axes(&self, leg: usize) -> (Vec3, Vec3) {
+        (self.frames[leg].x, self.frames[leg].y)
+    }
+
+    /// A length scale of the robot, the largest `a_i + b_i`, used to make tolerances
+    /// dimensionless.
+    #[inline]
+    pub fn reach(&self) -> f64 {
+        self.reach
+    }
+}
+
+impl core::ops::Deref for Geometry {
+    type Target = Model;
+    #[inline(always)]
+    fn deref(&self) -> &Model {
+        &self.model
+    }
 }
 
 fn check_length(field: GeometryField, value: f64) -> Result<(), GeometryError> {
@@ -230,8 +301,9 @@ impl Geometry {
     pub fn from_legs(legs: [Leg; 3]) -> Result<Geometry, GeometryError> {
         let g = Geometry::build(legs)?;
         if !g.can_be_assembled() {
-            let reach = g.frames.iter().fold(0.0f64, |m, f| m.max(f.reach));
+            let reach = g.model.frames.iter().fold(0.0f64, |m, f| m.max(f.reach));
             let offset = g
+                .model
                 .frames
                 .iter()
                 .fold(0.0f64, |m, f| m.max(norm(f.sphere_base)));
@@ -288,17 +360,19 @@ impl Geometry {
         let reach = frames.iter().fold(0.0f64, |m, f| m.max(f.reach));
         Ok(Geometry {
             legs,
-            frames,
+            model: Model {
+                frames,
+                checks: Checks::NONE,
+                reach,
+            },
             ideal: None,
             limits: Limits::NONE,
-            checks: Checks::NONE,
-            reach,
         })
     }
 
     /// This robot with joint limits (replacing any it had). Errors name the leg and the field.
     pub fn with_limits(mut self, limits: Limits) -> Result<Geometry, GeometryError> {
-        self.checks = limits.derive(&self.frames)?;
+        self.model.checks = limits.derive(&self.model.frames)?;
         self.limits = limits;
         Ok(self)
     }
@@ -329,26 +403,9 @@ impl Geometry {
         false
     }
 
-    /// The sphere centre of the direct kinematics for leg `leg` at actuated angle (cos, sin):
-    /// S_i = B_i - c_i = A_i - c_i + a_i (cos theta1 x_i + sin theta1 z_i).
-    #[inline(always)]
-    pub fn sphere_centre(&self, leg: usize, cos1: f64, sin1: f64) -> Vec3 {
-        let f = &self.frames[leg];
-        add(
-            f.sphere_base,
-            add(scale(f.a * cos1, f.x), scale(f.a * sin1, f.z)),
-        )
-    }
-
     /// The legs as given.
     pub fn legs(&self) -> [Leg; 3] {
         self.legs
-    }
-
-    /// Leg `leg`'s derived frame and lengths.
-    #[inline(always)]
-    pub fn frame(&self, leg: usize) -> &LegFrame {
-        &self.frames[leg]
     }
 
     /// The joint limits ([`Limits::NONE`] when none are set).
@@ -357,30 +414,10 @@ impl Geometry {
         &self.limits
     }
 
-    /// The limits as the kinematics reads them.
-    #[inline(always)]
-    pub(crate) fn checks(&self) -> &Checks {
-        &self.checks
-    }
-
     /// The paper's parameters, when the robot was built by [`Geometry::new`]; `None` for
     /// general legs.
     pub fn ideal(&self) -> Option<&Ideal> {
         self.ideal.as_ref()
-    }
-
-    /// b_i of every leg, m.
-    #[inline(always)]
-    pub fn forearms(&self) -> [f64; 3] {
-        [self.frames[0].b, self.frames[1].b, self.frames[2].b]
-    }
-
-    /// The leg frame's horizontal axes of the paper's robot in the base frame: `(x_i, y_i)`,
-    /// with x_i along O A_i and y_i = z x x_i the shoulder axis (for general legs: x_i and y_i
-    /// of the leg frame).
-    #[inline]
-    pub fn leg_axes(&self, leg: usize) -> (Vec3, Vec3) {
-        (self.frames[leg].x, self.frames[leg].y)
     }
 
     /// The architectural check of eq. (28): `|R - r| <= tol * max(R, r)`; always false for
@@ -397,12 +434,5 @@ impl Geometry {
             }
             None => false,
         }
-    }
-
-    /// A length scale of the robot, the largest `a_i + b_i`, used to make tolerances
-    /// dimensionless.
-    #[inline]
-    pub fn reach(&self) -> f64 {
-        self.reach
     }
 }

@@ -16,11 +16,11 @@
 //! No trigonometric call but one atan2 per leg for theta1 (two more for theta2 and theta3).
 
 pub use crate::chain::Branch;
-use crate::chain::{empty_leg, leg_from_actuated, wrist_in_leg_frame, Chain, Knee, LegChain};
+use crate::chain::{empty_leg, leg_from_actuated, wrist_in, Chain, Knee, LegChain};
 use crate::consts::REACH_TOLERANCE;
 use crate::error::{PoseError, Reason};
-use crate::geometry::Geometry;
-use crate::limits::forearm_in_leg_frame;
+use crate::geometry::{LegFrame, Model};
+use crate::limits::{forearm_in_leg_frame, Checks};
 use crate::math::{all_finite, atan2, sqrt, Vec3};
 
 /// Everything the inverse kinematics of one leg computes, without a branch: a failure is in
@@ -63,10 +63,15 @@ fn pick(cond: bool, yes: u64, no: u64) -> u64 {
 
 /// One leg's inverse kinematics (see the module docs), branch-free.
 #[inline(always)]
-pub(crate) fn leg_raw(g: &Geometry, leg: usize, p: Vec3, sign: f64) -> LegRaw {
-    let f = g.frame(leg);
+pub(crate) fn leg_raw(g: &Model, leg: usize, p: Vec3, sign: f64) -> LegRaw {
+    leg_raw_in(g.frame(leg), p, sign)
+}
+
+/// [`leg_raw`] from the leg's frame.
+#[inline(always)]
+pub(crate) fn leg_raw_in(f: &LegFrame, p: Vec3, sign: f64) -> LegRaw {
     let (a, b) = (f.a, f.b);
-    let w = wrist_in_leg_frame(g, leg, p);
+    let w = wrist_in(f, p);
     let [x, y, z] = w;
     let tol_across = REACH_TOLERANCE * (b * b);
     let tol_plane = REACH_TOLERANCE * (f.reach * f.reach);
@@ -123,8 +128,8 @@ pub(crate) fn leg_raw(g: &Geometry, leg: usize, p: Vec3, sign: f64) -> LegRaw {
 
 /// The error of a failed [`LegRaw`], with the distance by which the leg misses.
 #[cold]
-fn leg_error(g: &Geometry, leg: usize, raw: &LegRaw) -> PoseError {
-    let (a, b) = (g.frame(leg).a, g.frame(leg).b);
+fn leg_error(f: &LegFrame, leg: usize, raw: &LegRaw) -> PoseError {
+    let (a, b) = (f.a, f.b);
     let [x, y, z] = raw.w;
     let d = sqrt(x * x + z * z);
     let reason = Reason::from_code(raw.code as u8).unwrap_or(Reason::WristOnShoulderAxis);
@@ -141,18 +146,30 @@ fn leg_error(g: &Geometry, leg: usize, raw: &LegRaw) -> PoseError {
 /// and theta1 as the actuator's range names it (theta1 or theta1 +- 2 pi). `w` is the wrist in the leg frame, `(cos1, sin1)` the arm's direction (as in [`LegRaw`]).
 #[inline(always)]
 pub(crate) fn limit_code(
-    g: &Geometry,
+    g: &Model,
     leg: usize,
     w: Vec3,
     cos1: f64,
     sin1: f64,
     theta1: f64,
 ) -> (u64, f64) {
-    let c = g.checks();
+    limit_code_in(g.frame(leg), g.checks(), leg, w, cos1, sin1, theta1)
+}
+
+/// [`limit_code`] from the leg's frame and the limits.
+#[inline(always)]
+fn limit_code_in(
+    f: &LegFrame,
+    c: &Checks,
+    leg: usize,
+    w: Vec3,
+    cos1: f64,
+    sin1: f64,
+    theta1: f64,
+) -> (u64, f64) {
     match c.actuator_angle(leg, theta1) {
         None => (Reason::ActuatorLimit as u64, theta1),
         Some(t) => {
-            let f = g.frame(leg);
             let forearm = forearm_in_leg_frame(f, w, cos1, sin1);
             (c.cones(leg, f.inv_b, forearm, cos1, sin1), t)
         }
@@ -161,10 +178,15 @@ pub(crate) fn limit_code(
 
 /// The error of a leg that violates a joint limit, with the angle by which it does.
 #[cold]
-fn limit_error(g: &Geometry, leg: usize, raw: &LegRaw, code: u64, theta1: f64) -> PoseError {
+fn limit_error(
+    f: &LegFrame,
+    c: &Checks,
+    leg: usize,
+    raw: &LegRaw,
+    code: u64,
+    theta1: f64,
+) -> PoseError {
     let reason = Reason::from_code(code as u8).unwrap_or(Reason::ActuatorLimit);
-    let c = g.checks();
-    let f = g.frame(leg);
     let by = match reason {
         Reason::ActuatorLimit => c.actuator_miss(leg, theta1),
         _ => {
@@ -177,25 +199,54 @@ fn limit_error(g: &Geometry, leg: usize, raw: &LegRaw, code: u64, theta1: f64) -
 
 /// Solves one leg, or names why it cannot be solved: the raw solution and theta1 (radians, in
 /// (-pi, pi], or as the actuator's range names it).
-#[inline]
-fn solve_leg(g: &Geometry, leg: usize, p: Vec3, knee: Knee) -> Result<(LegRaw, f64), PoseError> {
-    let raw = leg_raw(g, leg, p, knee_sign(knee));
+#[inline(always)]
+fn solve_leg(g: &Model, leg: usize, p: Vec3, knee: Knee) -> Result<(LegRaw, f64), PoseError> {
+    solve_leg_in(g.frame(leg), g.checks(), leg, p, knee)
+}
+
+/// [`solve_leg`] from the leg's frame and the limits (`leg` indexes `c`).
+#[inline(always)]
+fn solve_leg_in(
+    f: &LegFrame,
+    c: &Checks,
+    leg: usize,
+    p: Vec3,
+    knee: Knee,
+) -> Result<(LegRaw, f64), PoseError> {
+    let raw = leg_raw_in(f, p, knee_sign(knee));
     if raw.code != 0 {
-        return Err(leg_error(g, leg, &raw));
+        return Err(leg_error(f, leg, &raw));
     }
     let theta1 = atan2(raw.cz, raw.cx);
-    if !g.checks().active {
+    if !c.active {
         return Ok((raw, theta1));
     }
-    match limit_code(g, leg, raw.w, raw.cos1, raw.sin1, theta1) {
+    match limit_code_in(f, c, leg, raw.w, raw.cos1, raw.sin1, theta1) {
         (0, t) => Ok((raw, t)),
-        (code, _) => Err(limit_error(g, leg, &raw, code, theta1)),
+        (code, _) => Err(limit_error(f, c, leg, &raw, code, theta1)),
     }
+}
+
+/// One leg's actuated angle theta1 (radians, as [`theta1`] gives it) at platform position `p`
+/// (m) with the given knee, from the leg's frame `f` and the limits `c` alone: the entry point
+/// for callers that keep the derived frames themselves (the C ABI). [`theta1`], [`leg`] and
+/// [`chain`] go through the same code, so the bits are the same. `leg` (0, 1 or 2) selects the
+/// leg's entries of `c`; a larger value reads leg 2's.
+#[inline]
+pub fn leg_theta1(
+    f: &LegFrame,
+    c: &Checks,
+    leg: usize,
+    p: Vec3,
+    knee: Knee,
+) -> Result<f64, PoseError> {
+    check_finite(p)?;
+    solve_leg_in(f, c, leg.min(2), p, knee).map(|(_, t)| t)
 }
 
 /// The chain of one leg from its raw solution and theta1.
 #[inline(always)]
-pub(crate) fn leg_chain(g: &Geometry, leg: usize, s: &LegRaw, theta1: f64) -> LegChain {
+pub(crate) fn leg_chain(g: &Model, leg: usize, s: &LegRaw, theta1: f64) -> LegChain {
     leg_from_actuated(
         g, leg, theta1, s.cos1, s.sin1, s.w, s.rho, s.sin2_rho, s.cos2_rho,
     )
@@ -212,17 +263,17 @@ fn check_finite(p: Vec3) -> Result<(), PoseError> {
 /// The actuated angles theta1 (radians, in (-pi, pi], or within the actuator's range when
 /// one is set) that place the platform at `p` (m) on `branch`. The first unreachable leg, or
 /// the first joint limit violated, is reported.
-pub fn theta1(g: &Geometry, p: Vec3, branch: Branch) -> Result<[f64; 3], PoseError> {
+pub fn theta1(g: &Model, p: Vec3, branch: Branch) -> Result<[f64; 3], PoseError> {
     check_finite(p)?;
     let mut out = [0.0; 3];
     for (leg, t) in out.iter_mut().enumerate() {
-        *t = solve_leg(g, leg, p, branch.0[leg])?.1;
+        *t = solve_leg_in(g.frame(leg), g.checks(), leg, p, branch.0[leg])?.1;
     }
     Ok(out)
 }
 
 /// One leg's chain at platform position `p` with the given knee.
-pub fn leg(g: &Geometry, leg: usize, p: Vec3, knee: Knee) -> Result<LegChain, PoseError> {
+pub fn leg(g: &Model, leg: usize, p: Vec3, knee: Knee) -> Result<LegChain, PoseError> {
     check_finite(p)?;
     let (s, theta1) = solve_leg(g, leg, p, knee)?;
     Ok(leg_chain(g, leg, &s, theta1))
@@ -230,7 +281,7 @@ pub fn leg(g: &Geometry, leg: usize, p: Vec3, knee: Knee) -> Result<LegChain, Po
 
 /// The full chain (theta1, theta2, theta3, elbows, forearm directions) at platform position
 /// `p` (m) on `branch`.
-pub fn chain(g: &Geometry, p: Vec3, branch: Branch) -> Result<Chain, PoseError> {
+pub fn chain(g: &Model, p: Vec3, branch: Branch) -> Result<Chain, PoseError> {
     check_finite(p)?;
     let mut legs = [empty_leg(); 3];
     for (i, out) in legs.iter_mut().enumerate() {

@@ -15,7 +15,7 @@
 
 use crate::chain::Chain;
 use crate::error::{PoseError, Reason};
-use crate::geometry::Geometry;
+use crate::geometry::{Geometry, Model};
 use crate::linalg;
 use crate::math::{Mat3, Vec3};
 
@@ -64,7 +64,7 @@ fn singular() -> PoseError {
 
 impl Jacobians {
     /// The Jacobians of a pose.
-    pub fn of(g: &Geometry, chain: &Chain) -> Jacobians {
+    pub fn of(g: &Model, chain: &Chain) -> Jacobians {
         Jacobians {
             direct: chain.legs.map(|l| l.forearm_dir),
             inverse: chain.legs.map(|l| l.inverse_jacobian),

@@ -54,7 +54,7 @@ pub use chain::{Branch, Chain, Knee, LegChain};
 pub use consts::REACH_TOLERANCE;
 pub use error::{GeometryError, GeometryField, PoseError, Reason};
 pub use fk::Assembly;
-pub use geometry::{Geometry, Ideal, Leg};
+pub use geometry::{Geometry, Ideal, Leg, Model};
 pub use jacobian::Jacobians;
 pub use limits::Limits;
 pub use singularity::{Classification, Kind, DEFAULT_TOLERANCE, MEASURE_MIN};

@@ -64,7 +64,7 @@ impl Limits {
     /// Checks the limits and returns the derived form the kinematics reads, with the platform
     /// axes expressed in each leg's frame.
     #[allow(clippy::needless_range_loop)]
-    pub(crate) fn derive(&self, frames: &[LegFrame; 3]) -> Result<Checks, GeometryError> {
+    pub fn derive(&self, frames: &[LegFrame; 3]) -> Result<Checks, GeometryError> {
         let mut c = Checks::NONE;
         for leg in 0..3 {
             let l = leg as u8;
@@ -107,20 +107,26 @@ fn cone_cos(cone: f64) -> f64 {
     }
 }
 
-/// The limits as the kinematics reads them.
+/// The limits as the kinematics reads them (derived from [`Limits`] by
+/// [`crate::Geometry::with_limits`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Checks {
+pub struct Checks {
+    /// Whether any limit is set (when false the other fields are not read).
     pub active: bool,
+    /// Per leg: `[lo, hi]` of theta1, radians.
     pub actuator: [[f64; 2]; 3],
+    /// Per leg: the elbow joint's unit axis in the upper arm's frame (along e_i, y_i, n_i).
     pub elbow_axis: [Vec3; 3],
-    /// The platform axes in each leg's frame.
+    /// Per leg: the platform joint's unit axis in the leg's frame.
     pub platform_axis: [Vec3; 3],
-    /// cos of the cones (-inf for none).
+    /// Per leg: cos of the elbow cone (-inf for none).
     pub elbow_cos: [f64; 3],
+    /// Per leg: cos of the platform cone (-inf for none).
     pub platform_cos: [f64; 3],
 }
 
 impl Checks {
+    /// No limits.
     pub const NONE: Checks = Checks {
         active: false,
         actuator: [[f64::NEG_INFINITY, f64::INFINITY]; 3],

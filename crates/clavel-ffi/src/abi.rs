@@ -1,0 +1,233 @@
+//! What every function of the ABI shares: reading pointers (null and misaligned ones refused),
+//! the statuses of the core's errors, and the conversions between the C structs and the core's
+//! values.
+
+use crate::clavel_status::{self, *};
+use crate::types::*;
+use clavel_core::geometry::LegFrame;
+use clavel_core::limits::Checks;
+use clavel_core::{Geometry, GeometryError, Leg, Limits, Model, PoseError, Reason};
+use core::ffi::c_int;
+
+/// The status as the `int` the functions return.
+#[inline(always)]
+pub(crate) fn code(s: clavel_status) -> c_int {
+    s as c_int
+}
+
+/// A shared reference from a C pointer, or `None` when it is null or misaligned.
+///
+/// # Safety
+/// A non-null, aligned `ptr` must point to a readable `T` (the C caller's promise).
+#[inline(always)]
+pub(crate) unsafe fn get<'a, T>(ptr: *const T) -> Option<&'a T> {
+    if ptr.is_null() || !(ptr as usize).is_multiple_of(core::mem::align_of::<T>()) {
+        None
+    } else {
+        Some(&*ptr)
+    }
+}
+
+/// `n` values from a C array pointer, or `None` when it is null or misaligned.
+///
+/// # Safety
+/// A non-null, aligned `ptr` must point to `N` readable values.
+#[inline(always)]
+pub(crate) unsafe fn read<T: Copy, const N: usize>(ptr: *const T) -> Option<[T; N]> {
+    if ptr.is_null() || !(ptr as usize).is_multiple_of(core::mem::align_of::<T>()) {
+        None
+    } else {
+        Some(*ptr.cast::<[T; N]>())
+    }
+}
+
+/// Writes `N` values through a C array pointer; false (nothing written) when it is null or
+/// misaligned.
+///
+/// # Safety
+/// A non-null, aligned `ptr` must point to `N` writable values.
+#[inline(always)]
+pub(crate) unsafe fn write<T: Copy, const N: usize>(ptr: *mut T, v: [T; N]) -> bool {
+    if ptr.is_null() || !(ptr as usize).is_multiple_of(core::mem::align_of::<T>()) {
+        false
+    } else {
+        *ptr.cast::<[T; N]>() = v;
+        true
+    }
+}
+
+/// Whether an output pointer can be written (not null, aligned).
+#[inline(always)]
+pub(crate) fn writable<T>(ptr: *mut T) -> bool {
+    !ptr.is_null() && (ptr as usize).is_multiple_of(core::mem::align_of::<T>())
+}
+
+/// The status of a core error.
+#[cold]
+pub(crate) fn status_of(e: PoseError) -> clavel_status {
+    match e.reason {
+        Reason::ForearmTooShortAcrossY
+        | Reason::TooFarInLegPlane
+        | Reason::TooCloseInLegPlane
+        | Reason::ForearmsCannotMeet => CLAVEL_UNREACHABLE,
+        Reason::WristOnShoulderAxis
+        | Reason::CollinearSphereCentres
+        | Reason::SingularJacobian
+        | Reason::ClosedFormDegenerate => CLAVEL_SINGULAR,
+        Reason::ActuatorLimit | Reason::ElbowConeLimit | Reason::PlatformConeLimit => {
+            CLAVEL_JOINT_LIMIT
+        }
+        Reason::NonFiniteInput | Reason::InconsistentPose | Reason::NotIdealLegs => {
+            CLAVEL_BAD_INPUT
+        }
+    }
+}
+
+/// The status of a constructor's error (every one is bad input).
+#[cold]
+pub(crate) fn geometry_status(_: GeometryError) -> clavel_status {
+    CLAVEL_BAD_INPUT
+}
+
+#[inline(always)]
+pub(crate) fn finite<const N: usize>(v: &[f64; N]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// The core's frame from the C struct's.
+#[inline(always)]
+pub(crate) fn frame(f: &clavel_frame_f64) -> LegFrame {
+    LegFrame {
+        x: f.x,
+        y: f.y,
+        z: f.z,
+        shoulder: f.shoulder,
+        offset: f.offset,
+        sphere_base: f.sphere_base,
+        a: f.a,
+        b: f.b,
+        inv_2a: f.inv_2a,
+        inv_b: f.inv_b,
+        reach: f.reach,
+    }
+}
+
+/// The core's limit checks from the C struct's.
+#[inline(always)]
+pub(crate) fn checks(c: &clavel_checks_f64) -> Checks {
+    if c.active == 0 {
+        return Checks::NONE;
+    }
+    Checks {
+        active: true,
+        actuator: c.actuator,
+        elbow_axis: c.elbow_axis,
+        platform_axis: c.platform_axis,
+        elbow_cos: c.elbow_cos,
+        platform_cos: c.platform_cos,
+    }
+}
+
+/// The core's model from the C struct's derived fields.
+#[inline(always)]
+pub(crate) fn model(r: &clavel_robot_f64) -> Model {
+    Model {
+        frames: [
+            frame(&r.frames[0]),
+            frame(&r.frames[1]),
+            frame(&r.frames[2]),
+        ],
+        checks: checks(&r.checks),
+        reach: r.reach,
+    }
+}
+
+pub(crate) fn leg_of(l: &clavel_leg_f64) -> Leg {
+    Leg {
+        shoulder: l.shoulder,
+        axis: l.axis,
+        zero_direction: l.zero_direction,
+        upper_arm: l.upper_arm,
+        forearm: l.forearm,
+        platform_joint: l.platform_joint,
+    }
+}
+
+pub(crate) fn c_leg(l: &Leg) -> clavel_leg_f64 {
+    clavel_leg_f64 {
+        shoulder: l.shoulder,
+        axis: l.axis,
+        zero_direction: l.zero_direction,
+        upper_arm: l.upper_arm,
+        forearm: l.forearm,
+        platform_joint: l.platform_joint,
+    }
+}
+
+pub(crate) fn limits_of(l: &clavel_limits_f64) -> Limits {
+    Limits {
+        actuator: l.actuator,
+        elbow_cone: l.elbow_cone,
+        elbow_axis: l.elbow_axis,
+        platform_cone: l.platform_cone,
+        platform_axis: l.platform_axis,
+    }
+}
+
+pub(crate) fn c_limits(l: &Limits) -> clavel_limits_f64 {
+    clavel_limits_f64 {
+        actuator: l.actuator,
+        elbow_cone: l.elbow_cone,
+        elbow_axis: l.elbow_axis,
+        platform_cone: l.platform_cone,
+        platform_axis: l.platform_axis,
+    }
+}
+
+fn c_frame(f: &LegFrame) -> clavel_frame_f64 {
+    clavel_frame_f64 {
+        x: f.x,
+        y: f.y,
+        z: f.z,
+        shoulder: f.shoulder,
+        offset: f.offset,
+        sphere_base: f.sphere_base,
+        a: f.a,
+        b: f.b,
+        inv_2a: f.inv_2a,
+        inv_b: f.inv_b,
+        reach: f.reach,
+    }
+}
+
+/// The C struct of a validated geometry.
+pub(crate) fn c_robot(g: &Geometry) -> clavel_robot_f64 {
+    let c = g.checks();
+    clavel_robot_f64 {
+        legs: g.legs().map(|l| c_leg(&l)),
+        limits: c_limits(g.limits()),
+        frames: [
+            c_frame(g.frame(0)),
+            c_frame(g.frame(1)),
+            c_frame(g.frame(2)),
+        ],
+        checks: clavel_checks_f64 {
+            active: c.active as u32,
+            actuator: c.actuator,
+            elbow_axis: c.elbow_axis,
+            platform_axis: c.platform_axis,
+            elbow_cos: c.elbow_cos,
+            platform_cos: c.platform_cos,
+        },
+        reach: g.reach(),
+    }
+}
+
+/// The geometry of the C struct's legs and limits, validated (as the core's constructors do).
+pub(crate) fn geometry(
+    legs: &[clavel_leg_f64; 3],
+    limits: &clavel_limits_f64,
+) -> Result<Geometry, clavel_status> {
+    let g = Geometry::from_legs(legs.each_ref().map(leg_of)).map_err(geometry_status)?;
+    g.with_limits(limits_of(limits)).map_err(geometry_status)
+}

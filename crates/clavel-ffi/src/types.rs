@@ -1,0 +1,209 @@
+//! The plain-old-data structs of the C ABI, in `f64` and `f32`. Every field is a number (or an
+//! array of numbers), so any bytes are a value of the type: the functions validate what they
+//! read instead of trusting it.
+
+/// One leg as built (the core's `Leg`), in the unit of the robot's lengths.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_leg_f64 {
+    /// A_i, the shoulder point on the actuator axis, base frame.
+    pub shoulder: [f64; 3],
+    /// k_i, the actuator axis (any length): theta1 is positive by the right-hand rule about it.
+    pub axis: [f64; 3],
+    /// The upper arm's direction at theta1 = 0 (any length, perpendicular to `axis`).
+    pub zero_direction: [f64; 3],
+    /// a_i, |A_i B_i|.
+    pub upper_arm: f64,
+    /// b_i, |B_i C_i| (the parallelogram's length).
+    pub forearm: f64,
+    /// c_i, the forearm's platform joint in the platform frame (C_i = p + c_i).
+    pub platform_joint: [f64; 3],
+}
+
+/// Joint limits of the three legs (the core's `Limits`). No limit: an actuator range of
+/// `[-INFINITY, INFINITY]`, a cone of pi or more.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_limits_f64 {
+    /// Per leg: `[lo, hi]` of theta1, radians (absolute: a motor at 7 rad is not at 7 - 2 pi).
+    pub actuator: [[f64; 2]; 3],
+    /// Per leg: the largest angle between the forearm and the elbow joint's axis, radians.
+    pub elbow_cone: [f64; 3],
+    /// Per leg: the elbow joint's axis in the upper arm's frame (along the arm, along y_i,
+    /// along the arm's direction of motion); default (0, 0, -1).
+    pub elbow_axis: [[f64; 3]; 3],
+    /// Per leg: the largest angle between the forearm seen from the platform and the platform
+    /// joint's axis, radians.
+    pub platform_cone: [f64; 3],
+    /// Per leg: the platform joint's axis, platform frame; default (0, 0, 1).
+    pub platform_axis: [[f64; 3]; 3],
+}
+
+/// One leg's derived frame (the core's `LegFrame`): filled by the constructors.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_frame_f64 {
+    /// x_i, the upper arm's direction at theta1 = 0, base frame.
+    pub x: [f64; 3],
+    /// y_i = -k_i, base frame.
+    pub y: [f64; 3],
+    /// z_i = x_i x y_i, base frame.
+    pub z: [f64; 3],
+    /// A_i, base frame.
+    pub shoulder: [f64; 3],
+    /// c_i - A_i in the leg frame.
+    pub offset: [f64; 3],
+    /// A_i - c_i, base frame.
+    pub sphere_base: [f64; 3],
+    /// a_i.
+    pub a: f64,
+    /// b_i.
+    pub b: f64,
+    /// 1 / (2 a_i).
+    pub inv_2a: f64,
+    /// 1 / b_i.
+    pub inv_b: f64,
+    /// a_i + b_i.
+    pub reach: f64,
+}
+
+/// The joint limits in the derived form the kinematics reads: filled by the constructors.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_checks_f64 {
+    /// Non-zero when any limit is set.
+    pub active: u32,
+    /// Per leg: `[lo, hi]` of theta1, radians.
+    pub actuator: [[f64; 2]; 3],
+    /// Per leg: the elbow joint's unit axis in the upper arm's frame.
+    pub elbow_axis: [[f64; 3]; 3],
+    /// Per leg: the platform joint's unit axis in the leg's frame.
+    pub platform_axis: [[f64; 3]; 3],
+    /// Per leg: cos of the elbow cone (-INFINITY for none).
+    pub elbow_cos: [f64; 3],
+    /// Per leg: cos of the platform cone (-INFINITY for none).
+    pub platform_cos: [f64; 3],
+}
+
+/// A robot: the general per-leg model and its joint limits as given, and the data derived
+/// from them that every function reads. Allocate it anywhere (the stack is fine) and fill it
+/// with a constructor (`clavel_paper_robot_f64`, `clavel_robot_from_legs_f64`, the firmware
+/// constructors); after editing `legs` or `limits`, call `clavel_robot_update_f64` so that
+/// the derived fields follow.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_robot_f64 {
+    /// The three legs as given.
+    pub legs: [clavel_leg_f64; 3],
+    /// The joint limits as given.
+    pub limits: clavel_limits_f64,
+    /// Derived: the leg frames.
+    pub frames: [clavel_frame_f64; 3],
+    /// Derived: the joint limits as the kinematics reads them.
+    pub checks: clavel_checks_f64,
+    /// Derived: the largest a_i + b_i.
+    pub reach: f64,
+}
+
+/// One leg as built (the core's `Leg`), in the unit of the robot's lengths.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_leg_f32 {
+    /// A_i, the shoulder point on the actuator axis, base frame.
+    pub shoulder: [f32; 3],
+    /// k_i, the actuator axis (any length): theta1 is positive by the right-hand rule about it.
+    pub axis: [f32; 3],
+    /// The upper arm's direction at theta1 = 0 (any length, perpendicular to `axis`).
+    pub zero_direction: [f32; 3],
+    /// a_i, |A_i B_i|.
+    pub upper_arm: f32,
+    /// b_i, |B_i C_i| (the parallelogram's length).
+    pub forearm: f32,
+    /// c_i, the forearm's platform joint in the platform frame (C_i = p + c_i).
+    pub platform_joint: [f32; 3],
+}
+
+/// Joint limits of the three legs (the core's `Limits`). No limit: an actuator range of
+/// `[-INFINITY, INFINITY]`, a cone of pi or more.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_limits_f32 {
+    /// Per leg: `[lo, hi]` of theta1, radians (absolute: a motor at 7 rad is not at 7 - 2 pi).
+    pub actuator: [[f32; 2]; 3],
+    /// Per leg: the largest angle between the forearm and the elbow joint's axis, radians.
+    pub elbow_cone: [f32; 3],
+    /// Per leg: the elbow joint's axis in the upper arm's frame (along the arm, along y_i,
+    /// along the arm's direction of motion); default (0, 0, -1).
+    pub elbow_axis: [[f32; 3]; 3],
+    /// Per leg: the largest angle between the forearm seen from the platform and the platform
+    /// joint's axis, radians.
+    pub platform_cone: [f32; 3],
+    /// Per leg: the platform joint's axis, platform frame; default (0, 0, 1).
+    pub platform_axis: [[f32; 3]; 3],
+}
+
+/// One leg's derived frame (the core's `LegFrame`): filled by the constructors.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_frame_f32 {
+    /// x_i, the upper arm's direction at theta1 = 0, base frame.
+    pub x: [f32; 3],
+    /// y_i = -k_i, base frame.
+    pub y: [f32; 3],
+    /// z_i = x_i x y_i, base frame.
+    pub z: [f32; 3],
+    /// A_i, base frame.
+    pub shoulder: [f32; 3],
+    /// c_i - A_i in the leg frame.
+    pub offset: [f32; 3],
+    /// A_i - c_i, base frame.
+    pub sphere_base: [f32; 3],
+    /// a_i.
+    pub a: f32,
+    /// b_i.
+    pub b: f32,
+    /// 1 / (2 a_i).
+    pub inv_2a: f32,
+    /// 1 / b_i.
+    pub inv_b: f32,
+    /// a_i + b_i.
+    pub reach: f32,
+}
+
+/// The joint limits in the derived form the kinematics reads: filled by the constructors.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_checks_f32 {
+    /// Non-zero when any limit is set.
+    pub active: u32,
+    /// Per leg: `[lo, hi]` of theta1, radians.
+    pub actuator: [[f32; 2]; 3],
+    /// Per leg: the elbow joint's unit axis in the upper arm's frame.
+    pub elbow_axis: [[f32; 3]; 3],
+    /// Per leg: the platform joint's unit axis in the leg's frame.
+    pub platform_axis: [[f32; 3]; 3],
+    /// Per leg: cos of the elbow cone (-INFINITY for none).
+    pub elbow_cos: [f32; 3],
+    /// Per leg: cos of the platform cone (-INFINITY for none).
+    pub platform_cos: [f32; 3],
+}
+
+/// A robot: the general per-leg model and its joint limits as given, and the data derived
+/// from them that every function reads. Allocate it anywhere (the stack is fine) and fill it
+/// with a constructor (`clavel_paper_robot_f32`, `clavel_robot_from_legs_f32`, the firmware
+/// constructors); after editing `legs` or `limits`, call `clavel_robot_update_f32` so that
+/// the derived fields follow.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_robot_f32 {
+    /// The three legs as given.
+    pub legs: [clavel_leg_f32; 3],
+    /// The joint limits as given.
+    pub limits: clavel_limits_f32,
+    /// Derived: the leg frames.
+    pub frames: [clavel_frame_f32; 3],
+    /// Derived: the joint limits as the kinematics reads them.
+    pub checks: clavel_checks_f32,
+    /// Derived: the largest a_i + b_i.
+    pub reach: f32,
+}
