@@ -690,7 +690,12 @@ impl Table<'_> {
                 return Some(self.back_off(at, exit, length));
             }
             if s_end >= 1.0 {
-                return Some(p1);
+                // An exit just before s = 1 can round to it: p1 only if it is in the envelope.
+                return Some(if self.contains(p1) {
+                    p1
+                } else {
+                    self.back_off(at, 1.0, length)
+                });
             }
             // Into the next cell, if the boundary point is in it.
             let mut nk = k;

@@ -22,8 +22,8 @@ use crate::math::{all_finite, sqrt, Vec3};
 /// The platform position (m) of the virtual tripod with leg lengths `c` (m), eq. (29)-(30).
 ///
 /// Fails with [`Reason::ClosedFormDegenerate`] where eq. (32) holds (e2 = 0 or
-/// e2 e6 - e3 e5 = 0: always at r = R), and [`Reason::ForearmsCannotMeet`] when the three
-/// spheres do not meet.
+/// e2 e6 - e3 e5 = 0: always at r = R), [`Reason::ForearmsCannotMeet`] when the three
+/// spheres do not meet, and [`Reason::NonFiniteInput`] for lengths whose squares overflow.
 pub fn position_from_lengths(
     g: &Geometry,
     c: [f64; 3],
@@ -64,14 +64,19 @@ pub fn position_from_lengths(
         });
     }
     let pz = sqrt(rad.max(0.0));
-    Ok([
+    let p = [
         px,
         py,
         match assembly {
             Assembly::Below => -pz,
             Assembly::Above => pz,
         },
-    ])
+    ];
+    // Lengths so large that their squares overflow: no position to give, never an infinite one.
+    if !all_finite(&p) {
+        return Err(PoseError::pose(Reason::NonFiniteInput));
+    }
+    Ok(p)
 }
 
 /// The tripod lengths c_i = |p + (r - R) u_i| (eq. 21) at platform position `p`.

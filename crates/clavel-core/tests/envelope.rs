@@ -127,3 +127,47 @@ fn a_box_around_a_singular_pose_is_never_certified() {
         assert!(!matches!(v, Verdict::Certified(_)), "{h}: {v:?}");
     }
 }
+
+/// A move whose exit from the last slab rounds to s = 1 ends at a contained point, never at an
+/// end just outside (found by fuzzing: p1.z = -1e-17 below a table starting at z = 0, and a
+/// table of tiny cells).
+#[test]
+fn clip_never_returns_an_end_outside() {
+    let cells = |layout: Layout| vec![0.0; layout.slabs * layout.sectors * PIECES];
+    let layout = Layout {
+        z0: 0.0,
+        dz: 0.25,
+        slabs: 4,
+        sectors: 8,
+    };
+    let rin = cells(layout);
+    let rout = vec![0.5; rin.len()];
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    let (p0, p1) = ([0.0, 0.0, 0.5], [0.0, 0.0, -1e-17]);
+    assert!(t.contains(p0) && !t.contains(p1));
+    let q = t.clip(p0, p1).unwrap();
+    assert!(t.contains(q), "{q:?}");
+    assert!(q[2] >= 0.0 && q[2] < 1e-9);
+    let layout = Layout {
+        z0: 1.49e-314,
+        dz: 2.52e-29,
+        slabs: 4,
+        sectors: 24,
+    };
+    let rin = cells(layout);
+    let rout = vec![0.01; rin.len()];
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    let p0 = [6.2e-7, 8.3e-8, 2.52e-29];
+    if t.contains(p0) {
+        let q = t.clip(p0, [0.0; 3]).unwrap();
+        assert!(t.contains(q), "{q:?}");
+    }
+}

@@ -147,3 +147,18 @@ proptest! {
         }
     }
 }
+
+/// Tripod lengths whose squares overflow are an error, never an infinite or NaN position
+/// (found by fuzzing).
+#[test]
+fn tripod_lengths_that_overflow_are_an_error() {
+    let g = clavel_core::Geometry::with_default_legs(0.2, 0.05, 0.3, 0.8).unwrap();
+    for c in [[1e155, 1e155, 1e155], [1e200, 0.3, 0.3], [0.5, 0.5, 2e154]] {
+        for mode in [clavel_core::Assembly::Below, clavel_core::Assembly::Above] {
+            match clavel_core::tripod::position_from_lengths(&g, c, mode) {
+                Ok(p) => assert!(p.iter().all(|x| x.is_finite()), "{c:?} -> {p:?}"),
+                Err(e) => assert_eq!(e.reason, clavel_core::Reason::NonFiniteInput, "{c:?}"),
+            }
+        }
+    }
+}
