@@ -16,7 +16,7 @@
 //! [`math`] and [`consts`] (elementary functions, shared bounds) import nothing; then [`error`],
 //! [`linalg`] and [`interval`]; [`frame`] (a leg's derived frame), [`spheres`] and [`limits`];
 //! the model, [`geometry`]; a leg's chain, [`chain`]; the algorithms [`ik`], [`fk`], [`tripod`],
-//! [`jacobian`], [`singularity`]; the batch kernels and maps, [`batch`] and [`map`]; and the
+//! [`jacobian`], [`singularity`], [`segment`]; the batch kernels and maps, [`batch`] and [`map`]; and the
 //! certified regions, [`certify`] and [`envelope`].
 //!
 //! ```
@@ -46,6 +46,7 @@ pub mod limits;
 pub mod linalg;
 pub mod map;
 pub mod math;
+pub mod segment;
 pub mod singularity;
 pub mod spheres;
 pub mod tripod;

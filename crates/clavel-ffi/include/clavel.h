@@ -139,6 +139,44 @@ typedef struct clavel_robot_f64 {
   double reach;
 } clavel_robot_f64;
 
+// The Jacobians of a pose (`clavel_jacobians_f64`).
+typedef struct clavel_jacobians_f64 {
+  // J_p (eq. 14), dimensionless: row i is the unit vector of forearm i, base frame.
+  double direct[3][3];
+  // The diagonal of J_theta (eq. 15), a_i sin theta2_i sin theta3_i (length unit).
+  double inverse[3];
+  // The inverse kinematics' Jacobian d theta1 / dp = J_theta^-1 J_p (1 / length unit):
+  // theta1_dot = ik_jacobian v.
+  double ik_jacobian[3][3];
+  // The 2-norm condition number of `ik_jacobian`.
+  double condition;
+  // The singularity measure min(min_i |sin theta2_i sin theta3_i|, sigma_min(J_p)) in [0, 1]
+  // (near a singularity below `CLAVEL_MEASURE_MIN`).
+  double measure;
+} clavel_jacobians_f64;
+
+// A certified envelope table owned by the caller (the core's `Table`): `slabs` slabs of
+// height `dz` from `z0` up, `sectors` sectors of diamond angle (a positive multiple of 4),
+// and per cell (k, j) two radial pieces [rin, rout] at index ((k * sectors) + j) * 2 + q of
+// the arrays `rin` and `rout`, each of `len` = slabs * sectors * 2 values (an unused piece
+// has rin > rout). The envelope's JSON (`clavel workspace --envelope FILE`) has these fields.
+typedef struct clavel_envelope_f64 {
+  // The bottom of slab 0.
+  double z0;
+  // The slabs' height (> 0).
+  double dz;
+  // The number of slabs.
+  size_t slabs;
+  // The number of sectors, a positive multiple of 4.
+  size_t sectors;
+  // Inner radii, `len` values.
+  const double *rin;
+  // Outer radii, `len` values.
+  const double *rout;
+  // The length of each array: slabs * sectors * 2.
+  size_t len;
+} clavel_envelope_f64;
+
 // One leg as built (the core's `Leg`), in the unit of the robot's lengths.
 typedef struct clavel_leg_f32 {
   // A_i, the shoulder point on the actuator axis, base frame.
@@ -326,6 +364,72 @@ int clavel_fk_f64(const struct clavel_robot_f64 *robot,
                   const double *theta1,
                   int assembly,
                   double *p);
+
+// The Jacobians at platform position `p[0..3]` on `branch`: J_p, the diagonal of J_theta, the
+// inverse kinematics' Jacobian d theta1/dp = J_theta^-1 J_p, its 2-norm condition number and
+// the singularity measure (`clavel_jacobians_f64`).
+//
+// Statuses: those of `clavel_ik_f64`, and `CLAVEL_SINGULAR` where J_theta is singular (a leg
+// stretched or folded). A measure below `CLAVEL_MEASURE_MIN` is not an error: the caller
+// compares. `out` is written only on `CLAVEL_OK`.
+//
+// # Safety
+// Non-null pointers must point to a readable robot, 3 readable doubles and a writable struct.
+int clavel_jacobians_f64(const struct clavel_robot_f64 *robot,
+                         const double *p,
+                         unsigned int branch,
+                         struct clavel_jacobians_f64 *out);
+
+// The largest feed rate (length unit per second) along the straight move from `p0[0..3]` to
+// `p1[0..3]` on `branch` keeping every joint rate within `max_rate[i]` (rad/s) and every
+// joint acceleration at that constant feed rate within `max_accel[i]` (rad/s^2): what a
+// planner's move check calls. A limit of `INFINITY` is no limit; the speed is `DBL_MAX` when
+// none binds.
+//
+// Sampled, not certified: the move is sampled at 33 evenly spaced points (the ends included),
+// exact there (the derivatives in closed form), and between two samples the rate is bounded
+// by the larger sampled rate plus half a step of the larger sampled second derivative (see
+// `clavel_core::segment`). Check the move against the certified envelope first.
+//
+// Statuses: those of `clavel_ik_f64` at the first failing sample, `CLAVEL_SINGULAR` where
+// J_theta is singular at a sample, `CLAVEL_BAD_INPUT` for a zero-length move, non-finite ends,
+// or a limit that is NaN, zero or negative. `speed` is written only on `CLAVEL_OK`.
+//
+// # Safety
+// Non-null pointers must point to a readable robot, 3 readable doubles each (`p0`, `p1`,
+// `max_rate`, `max_accel`) and a writable double.
+int clavel_segment_speed_f64(const struct clavel_robot_f64 *robot,
+                             const double *p0,
+                             const double *p1,
+                             const double *max_rate,
+                             const double *max_accel,
+                             unsigned int branch,
+                             double *speed);
+
+// Whether platform position `p[0..3]` is inside the certified envelope `env`: `*inside` = 1
+// or 0 on `CLAVEL_OK`. `CLAVEL_BAD_INPUT` for a table whose layout or lengths are invalid
+// (`len` != slabs * sectors * 2, null arrays, dz <= 0, sectors not a multiple of 4) or a
+// non-finite `p`.
+//
+// # Safety
+// Non-null pointers must point to a readable struct whose arrays hold `len` readable doubles,
+// 3 readable doubles and a writable int.
+int clavel_envelope_contains_f64(const struct clavel_envelope_f64 *env,
+                                 const double *p,
+                                 int *inside);
+
+// The last point `out[0..3]` of the straight move from `p0` to `p1` up to which the move is
+// inside the certified envelope `env` (`p1` itself when the whole move is; the point is
+// always contained). `CLAVEL_OUTSIDE_ENVELOPE` when `p0` is not inside; `CLAVEL_BAD_INPUT` as
+// `clavel_envelope_contains_f64`. `out` is written only on `CLAVEL_OK`.
+//
+// # Safety
+// As `clavel_envelope_contains_f64`, with 3 readable doubles each in `p0`, `p1` and 3
+// writable in `out`.
+int clavel_envelope_clip_f64(const struct clavel_envelope_f64 *env,
+                             const double *p0,
+                             const double *p1,
+                             double *out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -4,6 +4,7 @@
 
 use crate::clavel_status::{self, *};
 use crate::types::*;
+use clavel_core::envelope::{Layout, Table, PIECES};
 use clavel_core::geometry::LegFrame;
 use clavel_core::limits::Checks;
 use clavel_core::{Geometry, GeometryError, Leg, Limits, Model, PoseError, Reason};
@@ -230,4 +231,31 @@ pub(crate) fn geometry(
 ) -> Result<Geometry, clavel_status> {
     let g = Geometry::from_legs(legs.each_ref().map(leg_of)).map_err(geometry_status)?;
     g.with_limits(limits_of(limits)).map_err(geometry_status)
+}
+
+/// The core's table of a C envelope, or `None` when its layout or lengths are invalid.
+///
+/// # Safety
+/// Non-null, aligned arrays must hold `len` readable doubles.
+pub(crate) unsafe fn table<'a>(e: &clavel_envelope_f64) -> Option<Table<'a>> {
+    let layout = Layout {
+        z0: e.z0,
+        dz: e.dz,
+        slabs: e.slabs,
+        sectors: e.sectors,
+    };
+    let n = e.slabs.checked_mul(e.sectors)?.checked_mul(PIECES)?;
+    if n != e.len || n > (isize::MAX as usize) / 8 || !layout.is_valid() {
+        return None;
+    }
+    let ok = |ptr: *const f64| !ptr.is_null() && (ptr as usize).is_multiple_of(8);
+    if !ok(e.rin) || !ok(e.rout) {
+        return None;
+    }
+    let t = Table {
+        layout,
+        rin: core::slice::from_raw_parts(e.rin, n),
+        rout: core::slice::from_raw_parts(e.rout, n),
+    };
+    t.is_valid().then_some(t)
 }

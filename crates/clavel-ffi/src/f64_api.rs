@@ -3,7 +3,7 @@
 use crate::abi::{self, code, finite, get, read, writable, write};
 use crate::clavel_status::*;
 use crate::types::*;
-use clavel_core::{fk, ik, Assembly, Geometry, Knee, Limits};
+use clavel_core::{fk, ik, segment, Assembly, Branch, Geometry, Jacobians, Knee, Limits};
 use core::ffi::{c_int, c_uint};
 
 /// Fills `out` with the paper's robot: legs at 0, 120 and 240 degrees counter-clockwise from
@@ -234,10 +234,194 @@ pub unsafe extern "C" fn clavel_fk_f64(
     }
 }
 
+/// The branch of `branch` (0 to 7).
+#[inline(always)]
+fn branch_of(branch: c_uint) -> Option<Branch> {
+    if branch > 7 {
+        None
+    } else {
+        Some(Branch([0, 1, 2].map(|leg| knee(branch, leg))))
+    }
+}
+
+/// The Jacobians at platform position `p[0..3]` on `branch`: J_p, the diagonal of J_theta, the
+/// inverse kinematics' Jacobian d theta1/dp = J_theta^-1 J_p, its 2-norm condition number and
+/// the singularity measure (`clavel_jacobians_f64`).
+///
+/// Statuses: those of `clavel_ik_f64`, and `CLAVEL_SINGULAR` where J_theta is singular (a leg
+/// stretched or folded). A measure below `CLAVEL_MEASURE_MIN` is not an error: the caller
+/// compares. `out` is written only on `CLAVEL_OK`.
+///
+/// # Safety
+/// Non-null pointers must point to a readable robot, 3 readable doubles and a writable struct.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_jacobians_f64(
+    robot: *const clavel_robot_f64,
+    p: *const f64,
+    branch: c_uint,
+    out: *mut clavel_jacobians_f64,
+) -> c_int {
+    let (Some(r), Some(p), Some(branch)) = (get(robot), read::<f64, 3>(p), branch_of(branch))
+    else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let m = abi::model(r);
+    let chain = match ik::chain(&m, p, branch) {
+        Ok(c) => c,
+        Err(e) => return code(abi::status_of(e)),
+    };
+    let j = Jacobians::of(&m, &chain);
+    let ik_jacobian = match j.platform_to_joint() {
+        Ok(x) => x,
+        Err(e) => return code(abi::status_of(e)),
+    };
+    let result = clavel_jacobians_f64 {
+        direct: j.direct,
+        inverse: j.inverse,
+        ik_jacobian,
+        condition: j.platform_to_joint_condition(),
+        measure: j.singularity_measure(),
+    };
+    let all = result
+        .direct
+        .iter()
+        .chain(result.ik_jacobian.iter())
+        .all(finite)
+        && finite(&result.inverse)
+        && result.condition.is_finite()
+        && result.measure.is_finite();
+    if !all {
+        return code(CLAVEL_SINGULAR);
+    }
+    *out = result;
+    code(CLAVEL_OK)
+}
+
+/// The largest feed rate (length unit per second) along the straight move from `p0[0..3]` to
+/// `p1[0..3]` on `branch` keeping every joint rate within `max_rate[i]` (rad/s) and every
+/// joint acceleration at that constant feed rate within `max_accel[i]` (rad/s^2): what a
+/// planner's move check calls. A limit of `INFINITY` is no limit; the speed is `DBL_MAX` when
+/// none binds.
+///
+/// Sampled, not certified: the move is sampled at 33 evenly spaced points (the ends included),
+/// exact there (the derivatives in closed form), and between two samples the rate is bounded
+/// by the larger sampled rate plus half a step of the larger sampled second derivative (see
+/// `clavel_core::segment`). Check the move against the certified envelope first.
+///
+/// Statuses: those of `clavel_ik_f64` at the first failing sample, `CLAVEL_SINGULAR` where
+/// J_theta is singular at a sample, `CLAVEL_BAD_INPUT` for a zero-length move, non-finite ends,
+/// or a limit that is NaN, zero or negative. `speed` is written only on `CLAVEL_OK`.
+///
+/// # Safety
+/// Non-null pointers must point to a readable robot, 3 readable doubles each (`p0`, `p1`,
+/// `max_rate`, `max_accel`) and a writable double.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_segment_speed_f64(
+    robot: *const clavel_robot_f64,
+    p0: *const f64,
+    p1: *const f64,
+    max_rate: *const f64,
+    max_accel: *const f64,
+    branch: c_uint,
+    speed: *mut f64,
+) -> c_int {
+    let (Some(r), Some(p0), Some(p1), Some(rate), Some(accel), Some(branch)) = (
+        get(robot),
+        read::<f64, 3>(p0),
+        read::<f64, 3>(p1),
+        read::<f64, 3>(max_rate),
+        read::<f64, 3>(max_accel),
+        branch_of(branch),
+    ) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if !writable(speed) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    match segment::segment_speed(&abi::model(r), p0, p1, rate, accel, branch) {
+        Ok(v) if v.is_finite() && v >= 0.0 => {
+            *speed = v;
+            code(CLAVEL_OK)
+        }
+        Ok(_) => code(CLAVEL_BAD_INPUT),
+        Err(e) => code(abi::status_of(e)),
+    }
+}
+
+/// Whether platform position `p[0..3]` is inside the certified envelope `env`: `*inside` = 1
+/// or 0 on `CLAVEL_OK`. `CLAVEL_BAD_INPUT` for a table whose layout or lengths are invalid
+/// (`len` != slabs * sectors * 2, null arrays, dz <= 0, sectors not a multiple of 4) or a
+/// non-finite `p`.
+///
+/// # Safety
+/// Non-null pointers must point to a readable struct whose arrays hold `len` readable doubles,
+/// 3 readable doubles and a writable int.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_envelope_contains_f64(
+    env: *const clavel_envelope_f64,
+    p: *const f64,
+    inside: *mut c_int,
+) -> c_int {
+    let (Some(e), Some(p)) = (get(env), read::<f64, 3>(p)) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let Some(t) = abi::table(e) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if !finite(&p) || !writable(inside) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    *inside = t.contains(p) as c_int;
+    code(CLAVEL_OK)
+}
+
+/// The last point `out[0..3]` of the straight move from `p0` to `p1` up to which the move is
+/// inside the certified envelope `env` (`p1` itself when the whole move is; the point is
+/// always contained). `CLAVEL_OUTSIDE_ENVELOPE` when `p0` is not inside; `CLAVEL_BAD_INPUT` as
+/// `clavel_envelope_contains_f64`. `out` is written only on `CLAVEL_OK`.
+///
+/// # Safety
+/// As `clavel_envelope_contains_f64`, with 3 readable doubles each in `p0`, `p1` and 3
+/// writable in `out`.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_envelope_clip_f64(
+    env: *const clavel_envelope_f64,
+    p0: *const f64,
+    p1: *const f64,
+    out: *mut f64,
+) -> c_int {
+    let (Some(e), Some(p0), Some(p1)) = (get(env), read::<f64, 3>(p0), read::<f64, 3>(p1)) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let Some(t) = abi::table(e) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if !finite(&p0) || !finite(&p1) || !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    if !t.contains(p0) {
+        return code(CLAVEL_OUTSIDE_ENVELOPE);
+    }
+    match t.clip(p0, p1) {
+        Some(q) if finite(&q) && t.contains(q) => {
+            write(out, q);
+            code(CLAVEL_OK)
+        }
+        // clip keeps its promise (a contained point); were it ever not kept, the start is the
+        // last point known inside.
+        _ => {
+            write(out, p0);
+            code(CLAVEL_OK)
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clavel_core::Branch;
 
     #[test]
     fn knee_bits() {

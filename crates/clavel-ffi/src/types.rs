@@ -207,3 +207,45 @@ pub struct clavel_robot_f32 {
     /// Derived: the largest a_i + b_i.
     pub reach: f32,
 }
+
+/// The Jacobians of a pose (`clavel_jacobians_f64`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_jacobians_f64 {
+    /// J_p (eq. 14), dimensionless: row i is the unit vector of forearm i, base frame.
+    pub direct: [[f64; 3]; 3],
+    /// The diagonal of J_theta (eq. 15), a_i sin theta2_i sin theta3_i (length unit).
+    pub inverse: [f64; 3],
+    /// The inverse kinematics' Jacobian d theta1 / dp = J_theta^-1 J_p (1 / length unit):
+    /// theta1_dot = ik_jacobian v.
+    pub ik_jacobian: [[f64; 3]; 3],
+    /// The 2-norm condition number of `ik_jacobian`.
+    pub condition: f64,
+    /// The singularity measure min(min_i |sin theta2_i sin theta3_i|, sigma_min(J_p)) in [0, 1]
+    /// (near a singularity below `CLAVEL_MEASURE_MIN`).
+    pub measure: f64,
+}
+
+/// A certified envelope table owned by the caller (the core's `Table`): `slabs` slabs of
+/// height `dz` from `z0` up, `sectors` sectors of diamond angle (a positive multiple of 4),
+/// and per cell (k, j) two radial pieces [rin, rout] at index ((k * sectors) + j) * 2 + q of
+/// the arrays `rin` and `rout`, each of `len` = slabs * sectors * 2 values (an unused piece
+/// has rin > rout). The envelope's JSON (`clavel workspace --envelope FILE`) has these fields.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct clavel_envelope_f64 {
+    /// The bottom of slab 0.
+    pub z0: f64,
+    /// The slabs' height (> 0).
+    pub dz: f64,
+    /// The number of slabs.
+    pub slabs: usize,
+    /// The number of sectors, a positive multiple of 4.
+    pub sectors: usize,
+    /// Inner radii, `len` values.
+    pub rin: *const f64,
+    /// Outer radii, `len` values.
+    pub rout: *const f64,
+    /// The length of each array: slabs * sectors * 2.
+    pub len: usize,
+}

@@ -209,3 +209,191 @@ fn a_zero_filled_robot_is_bad_input() {
     let (s, p) = fk_(&r, [0.0; 3], 0);
     assert!(s != OK || p.iter().all(|x| x.is_finite()));
 }
+
+#[test]
+fn jacobians_are_the_cores_and_map_rates() {
+    let r = paper(0.20, 0.05, 0.30, 0.80);
+    let g = Geometry::with_default_legs(0.20, 0.05, 0.30, 0.80).unwrap();
+    for p in poses() {
+        let mut out = MaybeUninit::<clavel_jacobians_f64>::uninit();
+        let s = unsafe { clavel_jacobians_f64(&r, p.as_ptr(), 0, out.as_mut_ptr()) };
+        assert_eq!(s, OK);
+        let out = unsafe { out.assume_init() };
+        let chain = ik::chain(&g, p, Branch::OUT).unwrap();
+        let j = clavel_core::Jacobians::of(&g, &chain);
+        assert_eq!(out.direct, j.direct);
+        assert_eq!(out.inverse, j.inverse);
+        assert_eq!(out.ik_jacobian, j.platform_to_joint().unwrap());
+        assert_eq!(
+            out.condition.to_bits(),
+            j.platform_to_joint_condition().to_bits()
+        );
+        assert_eq!(out.measure.to_bits(), j.singularity_measure().to_bits());
+        // d theta1/dp against central differences of clavel_ik_f64.
+        let h = 1e-6;
+        for c in 0..3 {
+            let (mut a, mut b) = (p, p);
+            a[c] -= h;
+            b[c] += h;
+            let (ta, tb) = (ik(&r, a, 0).1, ik(&r, b, 0).1);
+            for leg in 0..3 {
+                let fd = (tb[leg] - ta[leg]) / (2.0 * h);
+                assert!((fd - out.ik_jacobian[leg][c]).abs() < 1e-6, "{fd}");
+            }
+        }
+    }
+    // Every leg stretched: on the axis at |C_i - A_i| = a + b, pushed 1e-13 beyond (inside
+    // the reach tolerance, so the inverse kinematics clamps it to the stretched pose, where
+    // J_theta is exactly singular).
+    let z = -((1.1f64 * 1.1 - 0.15 * 0.15).sqrt() + 1e-13);
+    let p = [0.0, 0.0, z];
+    assert_eq!(ik(&r, p, 0).0, OK);
+    let mut out = MaybeUninit::<clavel_jacobians_f64>::uninit();
+    let s = unsafe { clavel_jacobians_f64(&r, p.as_ptr(), 0, out.as_mut_ptr()) };
+    assert_eq!(s, SINGULAR);
+    assert_eq!(
+        unsafe { clavel_jacobians_f64(&r, p.as_ptr(), 9, out.as_mut_ptr()) },
+        BAD
+    );
+}
+
+#[test]
+fn segment_speed_is_the_cores() {
+    let r = paper(0.20, 0.05, 0.30, 0.80);
+    let g = Geometry::with_default_legs(0.20, 0.05, 0.30, 0.80).unwrap();
+    let (p0, p1) = ([-0.1, 0.05, -0.6], [0.12, -0.08, -0.75]);
+    let (rate, accel) = ([2.0, 2.0, 3.0], [20.0, f64::INFINITY, 30.0]);
+    let mut v = f64::NAN;
+    let s = unsafe {
+        clavel_segment_speed_f64(
+            &r,
+            p0.as_ptr(),
+            p1.as_ptr(),
+            rate.as_ptr(),
+            accel.as_ptr(),
+            0,
+            &mut v,
+        )
+    };
+    assert_eq!(s, OK);
+    let core = clavel_core::segment::segment_speed(&g, p0, p1, rate, accel, Branch::OUT).unwrap();
+    assert_eq!(v.to_bits(), core.to_bits());
+    let far = [0.0, 0.0, -3.0];
+    let s = unsafe {
+        clavel_segment_speed_f64(
+            &r,
+            p0.as_ptr(),
+            far.as_ptr(),
+            rate.as_ptr(),
+            accel.as_ptr(),
+            0,
+            &mut v,
+        )
+    };
+    assert_eq!(s, UNREACHABLE);
+    let zero = [0.0; 3];
+    let s = unsafe {
+        clavel_segment_speed_f64(
+            &r,
+            p0.as_ptr(),
+            p1.as_ptr(),
+            zero.as_ptr(),
+            accel.as_ptr(),
+            0,
+            &mut v,
+        )
+    };
+    assert_eq!(s, BAD);
+}
+
+#[test]
+fn envelope_queries_are_the_cores() {
+    use clavel_core::envelope::{Layout, Table};
+    let layout = Layout {
+        z0: -0.9,
+        dz: 0.1,
+        slabs: 4,
+        sectors: 8,
+    };
+    let n = 4 * 8 * 2;
+    let mut rin = vec![f64::INFINITY; n];
+    let mut rout = vec![f64::NEG_INFINITY; n];
+    for cell in 0..32 {
+        rin[2 * cell] = 0.0;
+        rout[2 * cell] = 0.1 + 0.01 * (cell % 5) as f64;
+        if cell % 3 == 0 {
+            rin[2 * cell + 1] = 0.2;
+            rout[2 * cell + 1] = 0.25;
+        }
+    }
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    let env = clavel_envelope_f64 {
+        z0: -0.9,
+        dz: 0.1,
+        slabs: 4,
+        sectors: 8,
+        rin: rin.as_ptr(),
+        rout: rout.as_ptr(),
+        len: n,
+    };
+    let mut seed = 7u64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut inside_count = 0;
+    for _ in 0..2000 {
+        let p = [0.6 * next() - 0.3, 0.6 * next() - 0.3, -0.95 + 0.6 * next()];
+        let q = [0.6 * next() - 0.3, 0.6 * next() - 0.3, -0.95 + 0.6 * next()];
+        let mut inside = -1;
+        assert_eq!(
+            unsafe { clavel_envelope_contains_f64(&env, p.as_ptr(), &mut inside) },
+            OK
+        );
+        assert_eq!(inside == 1, t.contains(p));
+        let mut out = [f64::NAN; 3];
+        let s = unsafe { clavel_envelope_clip_f64(&env, p.as_ptr(), q.as_ptr(), out.as_mut_ptr()) };
+        if t.contains(p) {
+            inside_count += 1;
+            assert_eq!(s, OK);
+            assert_eq!(out, t.clip(p, q).unwrap());
+            assert!(t.contains(out));
+        } else {
+            assert_eq!(s, clavel_status::CLAVEL_OUTSIDE_ENVELOPE as i32);
+            assert!(out[0].is_nan());
+        }
+    }
+    assert!(inside_count > 100, "{inside_count}");
+    // Invalid tables.
+    let p = [0.0, 0.0, -0.7];
+    let mut inside = 0;
+    for bad in [
+        clavel_envelope_f64 { len: n - 1, ..env },
+        clavel_envelope_f64 {
+            sectors: 6,
+            len: 4 * 6 * 2,
+            ..env
+        },
+        clavel_envelope_f64 { dz: 0.0, ..env },
+        clavel_envelope_f64 {
+            rin: ptr::null(),
+            ..env
+        },
+        clavel_envelope_f64 {
+            slabs: usize::MAX,
+            sectors: usize::MAX,
+            ..env
+        },
+    ] {
+        assert_eq!(
+            unsafe { clavel_envelope_contains_f64(&bad, p.as_ptr(), &mut inside) },
+            BAD
+        );
+    }
+}
