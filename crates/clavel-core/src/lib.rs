@@ -16,7 +16,8 @@
 //! [`math`] and [`consts`] (elementary functions, shared bounds) import nothing; then [`error`],
 //! [`linalg`] and [`interval`]; [`frame`] (a leg's derived frame), [`spheres`] and [`limits`];
 //! the model, [`geometry`]; a leg's chain, [`chain`]; the algorithms [`ik`], [`fk`], [`tripod`],
-//! [`jacobian`], [`singularity`], [`segment`]; the batch kernels and maps, [`batch`] and [`map`]; and the
+//! [`jacobian`], [`singularity`], [`segment`]; the firmware subset written once for `f32` and
+//! `f64` over [`real::Real`], [`generic`]; the batch kernels and maps, [`batch`] and [`map`]; and the
 //! certified regions, [`certify`] and [`envelope`].
 //!
 //! ```
@@ -38,6 +39,7 @@ pub mod envelope;
 pub mod error;
 pub mod fk;
 pub mod frame;
+pub mod generic;
 pub mod geometry;
 pub mod ik;
 pub mod interval;
@@ -46,6 +48,7 @@ pub mod limits;
 pub mod linalg;
 pub mod map;
 pub mod math;
+pub mod real;
 pub mod segment;
 pub mod singularity;
 pub mod spheres;
