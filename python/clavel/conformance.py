@@ -324,7 +324,8 @@ def _envelope(env: Envelope, rng: np.random.Generator) -> dict[str, Any]:
     q = np.concatenate([q, _inside(env, 16, rng), env.home[None, :],
                         np.array([[math.nan, 0.0, z_lo], [0.0, math.inf, z_lo]])])
     inside = np.asarray(env.contains(np.where(np.isfinite(q), q, 0.0)), bool) & np.isfinite(q).all(axis=1)
-    contains = [{"p": nums(x), "inside": bool(v)} for x, v in zip(q, inside)]
+    contains = [{"p": nums(x), "status": "CLAVEL_OK" if np.isfinite(x).all() else "CLAVEL_BAD_INPUT",
+                 "inside": bool(v)} for x, v in zip(q, inside)]
     starts = _inside(env, 12, rng)
     ends = rng.uniform([-1.5 * r_max, -1.5 * r_max, z_lo - 0.2 * span], [1.5 * r_max, 1.5 * r_max, z_hi + 0.2 * span],
                        size=(len(starts), 3))
@@ -343,8 +344,66 @@ def _envelope(env: Envelope, rng: np.random.Generator) -> dict[str, Any]:
             "contains": contains, "clip": clip}
 
 
+# -- the largest feed rate along a segment -----------------------------------------------------
+SEGMENT_SAMPLES = 4001
+
+
+def segment_speed(robot: Delta, p0: F64, p1: F64, max_rate: F64, max_accel: F64, branch: int,
+                  samples: int = SEGMENT_SAMPLES) -> tuple[list[str], float, float, float]:
+    """The reference of the largest feed rate v (length/s) along the straight segment p0 -> p1 at
+    which every joint keeps |theta1_i'| <= max_rate_i (rad/s) and, moving at constant v,
+    |theta1_i''| = v^2 |d^2 theta1_i / ds^2| <= max_accel_i (rad/s^2): ``(statuses, v, v_rate,
+    v_accel)``. d theta1/ds = J u (u the unit direction, J = J_theta^-1 J_p, the Python API's
+    joint rates of the velocity u) at ``samples`` points along the segment, its derivative by
+    central differences of those (second order); the suprema over the samples. Where samples
+    fail, ``statuses`` are the C statuses of the failures along the segment, in order (a
+    function sampling the segment more coarsely meets one of them first); else ["CLAVEL_OK"]."""
+    d = p1 - p0
+    length = float(np.linalg.norm(d))
+    u = d / length
+    s = np.linspace(0.0, length, samples)
+    pts = p0[None, :] + s[:, None] * u[None, :]
+    rates, status = robot.joint_rates(pts, np.broadcast_to(u, pts.shape), branch, return_status=True)
+    bad = np.flatnonzero(status != 0)
+    if len(bad):
+        names = list(dict.fromkeys(status_name(int(c)) for c in status[bad]))
+        return names, math.nan, math.nan, math.nan
+    curvature = np.gradient(rates, s, axis=0, edge_order=2)
+    with np.errstate(divide="ignore"):
+        v_rate = float(np.min(max_rate / np.max(np.abs(rates), axis=0)))
+        v_accel = float(np.min(np.sqrt(max_accel / np.max(np.abs(curvature), axis=0))))
+    return ["CLAVEL_OK"], min(v_rate, v_accel), v_rate, v_accel
+
+
+def _segments(robot: Delta, env: Envelope, rng: np.random.Generator) -> list[dict[str, Any]]:
+    """Segments inside the envelope (short and long, rate- or acceleration-bound, one limit
+    infinite), and segments that leave the reachable workspace."""
+    starts = _inside(env, 8, rng)
+    ends = _inside(env, 8, rng)
+    reach = robot.reach
+    out = []
+    for i, (a, b) in enumerate(zip(starts, ends)):
+        if i % 4 == 3:  # a short segment
+            b = a + 0.01 * (b - a)
+        rate = np.array([3.0, 2.5, 4.0]) if i % 2 == 0 else np.array([math.inf, 3.0, 3.0])
+        accel = np.array([40.0, 50.0, 30.0]) if i % 3 else np.array([math.inf] * 3)
+        statuses, v, vr, va = segment_speed(robot, a, b, rate, accel, 0)
+        out.append({"p0": nums(a), "p1": nums(b), "max_rate": nums(rate), "max_accel": nums(accel), "branch": 0,
+                    "statuses": statuses, "speed": num(v) if statuses == ["CLAVEL_OK"] else None,
+                    "rate_speed": num(vr), "accel_speed": num(va)})
+    if len(starts):
+        a = starts[0]
+        b = a + np.array([0.0, 0.0, -3.0 * reach])
+        rate, accel = np.array([3.0, 3.0, 3.0]), np.array([40.0, 40.0, 40.0])
+        statuses, v, vr, va = segment_speed(robot, a, b, rate, accel, 0)
+        out.append({"p0": nums(a), "p1": nums(b), "max_rate": nums(rate), "max_accel": nums(accel), "branch": 0,
+                    "statuses": statuses, "speed": None, "rate_speed": num(vr), "accel_speed": num(va)})
+    return out
+
+
 def _bad_input() -> dict[str, Any]:
-    """Inputs every function must refuse (CLAVEL_BAD_INPUT) on any valid robot."""
+    """Inputs every function must refuse (CLAVEL_BAD_INPUT) on any valid robot, and paper
+    robots that cannot be built."""
     nan, inf = math.nan, math.inf
     return {
         "points": [nums(v) for v in ([nan, 0.0, -0.5], [0.0, inf, -0.5], [0.0, 0.0, -inf])],
@@ -352,9 +411,20 @@ def _bad_input() -> dict[str, Any]:
         "branches": [8, 255, 4294967295],
         "assemblies": [-1, 2, 100],
         "legs": [-1, 3, 1000],
-        "paper": [nums(v) for v in ([0.0, 0.05, 0.3, 0.8], [0.2, 0.05, -0.3, 0.8], [0.2, 0.05, 0.3, nan],
-                                    [0.2, -0.05, 0.3, 0.8], [inf, 0.05, 0.3, 0.8])],
+        "paper": [_paper_case(v) for v in ([0.0, 0.05, 0.3, 0.8], [0.2, 0.05, -0.3, 0.8], [0.2, 0.05, 0.3, nan],
+                                           [0.2, -0.05, 0.3, 0.8], [inf, 0.05, 0.3, 0.8], [0.2, 0.0, 0.3, 0.8],
+                                           [0.2, 0.05, 0.0, 0.8], [0.2, 0.05, 0.3, -inf])],
     }
+
+
+def _paper_case(args: Sequence[float]) -> dict[str, Any]:
+    """The paper's constructor on ``args`` (R, r, a, b): its status as the Python API has it."""
+    try:
+        Delta(base_radius=args[0], platform_radius=args[1], upper_arm=args[2], forearm=args[3])
+        status = "CLAVEL_OK"
+    except ClavelError:
+        status = "CLAVEL_BAD_INPUT"
+    return {"args": nums(args), "status": status}
 
 
 def vectors(seed: int = SEED) -> dict[str, Any]:
@@ -369,6 +439,7 @@ def vectors(seed: int = SEED) -> dict[str, Any]:
         entry["fk"] = _fk(robot, p, rng)
         entry["leg_angle"] = _leg_angle(robot, p)
         entry["jacobians"] = _jacobians(robot, p)
+        entry["segment_speed"] = _segments(robot, env, rng)
         entry["envelope"] = _envelope(env, rng)
         entries.append(entry)
     return {"format": FORMAT, "version": VERSION,
