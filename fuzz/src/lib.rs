@@ -405,15 +405,25 @@ pub fn jacobian_vs_differences(g: &Geometry, p: [f64; 3], branch: Branch) -> [f6
             worst[0] = worst[0].max(e / bound);
         }
     }
-    // Joint to platform, column k.
-    let assembly = fk::assembly_of(g, theta, p).expect("assembly of a solved pose");
+    // Joint to platform, column k. The direct kinematics' solution is followed by continuity
+    // (of the two assembly modes, the one nearer p): the modes' labels swap where the plane of
+    // the sphere centres turns vertical (its normal is oriented by n_z > 0), which a step
+    // across it would take for a jump.
     let ht = c * mu * mu;
+    let near = |t: [f64; 3]| -> Option<[f64; 3]> {
+        let d = |q: &[f64; 3]| norm([q[0] - p[0], q[1] - p[1], q[2] - p[2]]);
+        let below = fk::position(g, t, Assembly::Below).ok();
+        let above = fk::position(g, t, Assembly::Above).ok();
+        match (below, above) {
+            (Some(a), Some(b)) => Some(if d(&a) <= d(&b) { a } else { b }),
+            (a, b) => a.or(b),
+        }
+    };
     for k in 0..3 {
         let (mut tp, mut tm) = (theta, theta);
         tp[k] += ht;
         tm[k] -= ht;
-        let (Ok(qp), Ok(qm)) = (fk::position(g, tp, assembly), fk::position(g, tm, assembly))
-        else {
+        let (Some(qp), Some(qm)) = (near(tp), near(tm)) else {
             return worst;
         };
         for i in 0..3 {
