@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Compare the step streams of two Klipper batch runs, as ``klippy/parsedump.py`` decodes them.
+
+Usage: ``compare_steps.py DICT_CLOCK_FREQ A.txt B.txt [--tolerance-us 25]``
+
+Each stepper's steps are expanded from its ``queue_step`` messages (``interval``, ``count``,
+``add``: the first step ``interval`` ticks after the last one, each next one ``add`` ticks
+further apart than the one before), with ``set_next_step_dir`` giving each step's direction and
+``reset_step_clock`` the clock the next interval counts from. The two runs agree when every
+stepper has the same number of steps, in the same directions, and every step time differs by at
+most the tolerance (Klipper's step compression allows 25 us by default). Prints a summary per
+stepper; exit 0 when they agree, 1 when not, 2 on bad input. Only the standard library: it runs
+under Klipper's own Python.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+
+_FIELD = re.compile(r"(\w+)=(\S+)")
+
+
+def steps(path: str) -> dict[int, list[tuple[int, int]]]:
+    """Per stepper oid, its steps as (clock, direction), in order."""
+    out: dict[int, list[tuple[int, int]]] = {}
+    clock: dict[int, int] = {}
+    direction: dict[int, int] = {}
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            name = line.split(" ", 1)[0]
+            if name not in ("queue_step", "set_next_step_dir", "reset_step_clock", "config_stepper"):
+                continue
+            fields = {k: int(v) for k, v in _FIELD.findall(line) if re.fullmatch(r"-?\d+", v)}
+            oid = fields["oid"]
+            if name == "config_stepper":
+                out.setdefault(oid, [])
+            elif name == "set_next_step_dir":
+                direction[oid] = fields["dir"]
+            elif name == "reset_step_clock":
+                clock[oid] = fields["clock"]
+            else:
+                t, step, add = clock.get(oid, 0), fields["interval"], fields["add"]
+                for _ in range(fields["count"]):
+                    t += step
+                    out.setdefault(oid, []).append((t, direction.get(oid, 0)))
+                    step += add
+                clock[oid] = t
+    return out
+
+
+def compare(a: dict[int, list[tuple[int, int]]], b: dict[int, list[tuple[int, int]]], tolerance_ticks: float,
+            clock_freq: float) -> tuple[bool, list[str]]:
+    """Whether the runs agree, and one line per stepper."""
+    ok = sorted(a) == sorted(b)
+    lines = [] if ok else [f"steppers differ: {sorted(a)} vs {sorted(b)}"]
+    for oid in sorted(set(a) & set(b)):
+        sa, sb = a[oid], b[oid]
+        same_dirs = len(sa) == len(sb) and all(x[1] == y[1] for x, y in zip(sa, sb))
+        worst = max((abs(x[0] - y[0]) for x, y in zip(sa, sb)), default=0)
+        good = same_dirs and worst <= tolerance_ticks
+        ok &= good
+        lines.append(f"oid {oid}: {len(sa)} vs {len(sb)} steps, directions {'equal' if same_dirs else 'DIFFER'}, "
+                     f"largest time difference {worst} ticks = {worst / clock_freq * 1e6:.3f} us "
+                     f"({'ok' if good else 'MISMATCH'})")
+    return ok, lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("clock_freq", type=float, help="the MCU's CLOCK_FREQ (Hz), from its dictionary")
+    parser.add_argument("a")
+    parser.add_argument("b")
+    parser.add_argument("--tolerance-us", type=float, default=25.0)
+    args = parser.parse_args(argv)
+    if not args.clock_freq > 0:
+        print("clock_freq must be > 0", file=sys.stderr)
+        return 2
+    try:
+        a, b = steps(args.a), steps(args.b)
+    except (OSError, KeyError, ValueError) as e:
+        print(f"cannot read the step streams: {e}", file=sys.stderr)
+        return 2
+    ok, lines = compare(a, b, args.tolerance_us * 1e-6 * args.clock_freq, args.clock_freq)
+    print("\n".join(lines))
+    print("step streams agree" if ok else "step streams DIFFER")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
