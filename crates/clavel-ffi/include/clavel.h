@@ -21,6 +21,16 @@
 // measure is below it is near a singularity.
 #define CLAVEL_MEASURE_MIN 0.05
 
+// The default of `clavel_robot_f32.near_singular_measure`: the f32 functions refuse
+// (`CLAVEL_NEAR_SINGULAR`) a pose whose singularity measure (for a leg's inverse kinematics,
+// that leg's |sin theta2 sin theta3|) is below it.
+#define CLAVEL_F32_MEASURE_MIN 0.05
+
+// The default of `clavel_robot_f32.near_singular_condition`: the f32 direct kinematics,
+// Jacobians and segment speed refuse (`CLAVEL_NEAR_SINGULAR`) a pose where the condition
+// number of d theta1/dp exceeds it.
+#define CLAVEL_F32_CONDITION_MAX 1000.0
+
 // The status every function returns. The header names each value.
 typedef enum clavel_status {
   // Success: the outputs are written.
@@ -45,6 +55,122 @@ typedef enum clavel_status {
   // The point (or a segment's start) is outside the certified envelope.
   CLAVEL_OUTSIDE_ENVELOPE = 6,
 } clavel_status;
+
+// One leg as built (the core's `Leg`), in the unit of the robot's lengths.
+typedef struct clavel_leg_f32 {
+  // A_i, the shoulder point on the actuator axis, base frame.
+  float shoulder[3];
+  // k_i, the actuator axis (any length): theta1 is positive by the right-hand rule about it.
+  float axis[3];
+  // The upper arm's direction at theta1 = 0 (any length, perpendicular to `axis`).
+  float zero_direction[3];
+  // a_i, |A_i B_i|.
+  float upper_arm;
+  // b_i, |B_i C_i| (the parallelogram's length).
+  float forearm;
+  // c_i, the forearm's platform joint in the platform frame (C_i = p + c_i).
+  float platform_joint[3];
+} clavel_leg_f32;
+
+// Joint limits of the three legs (the core's `Limits`). No limit: an actuator range of
+// `[-INFINITY, INFINITY]`, a cone of pi or more.
+typedef struct clavel_limits_f32 {
+  // Per leg: `[lo, hi]` of theta1, radians (absolute: a motor at 7 rad is not at 7 - 2 pi).
+  float actuator[3][2];
+  // Per leg: the largest angle between the forearm and the elbow joint's axis, radians.
+  float elbow_cone[3];
+  // Per leg: the elbow joint's axis in the upper arm's frame (along the arm, along y_i,
+  // along the arm's direction of motion); default (0, 0, -1).
+  float elbow_axis[3][3];
+  // Per leg: the largest angle between the forearm seen from the platform and the platform
+  // joint's axis, radians.
+  float platform_cone[3];
+  // Per leg: the platform joint's axis, platform frame; default (0, 0, 1).
+  float platform_axis[3][3];
+} clavel_limits_f32;
+
+// One leg's derived frame (the core's `LegFrame`): filled by the constructors.
+typedef struct clavel_frame_f32 {
+  // x_i, the upper arm's direction at theta1 = 0, base frame.
+  float x[3];
+  // y_i = -k_i, base frame.
+  float y[3];
+  // z_i = x_i x y_i, base frame.
+  float z[3];
+  // A_i, base frame.
+  float shoulder[3];
+  // c_i - A_i in the leg frame.
+  float offset[3];
+  // A_i - c_i, base frame.
+  float sphere_base[3];
+  // a_i.
+  float a;
+  // b_i.
+  float b;
+  // 1 / (2 a_i).
+  float inv_2a;
+  // 1 / b_i.
+  float inv_b;
+  // a_i + b_i.
+  float reach;
+} clavel_frame_f32;
+
+// The joint limits in the derived form the kinematics reads: filled by the constructors.
+typedef struct clavel_checks_f32 {
+  // Non-zero when any limit is set.
+  uint32_t active;
+  // Per leg: `[lo, hi]` of theta1, radians.
+  float actuator[3][2];
+  // Per leg: the elbow joint's unit axis in the upper arm's frame.
+  float elbow_axis[3][3];
+  // Per leg: the platform joint's unit axis in the leg's frame.
+  float platform_axis[3][3];
+  // Per leg: cos of the elbow cone (-INFINITY for none).
+  float elbow_cos[3];
+  // Per leg: cos of the platform cone (-INFINITY for none).
+  float platform_cos[3];
+} clavel_checks_f32;
+
+// A robot: the general per-leg model and its joint limits as given, and the data derived
+// from them that every function reads. Allocate it anywhere (the stack is fine) and fill it
+// with a constructor (`clavel_paper_robot_f32`, `clavel_robot_from_legs_f32`, the firmware
+// constructors); after editing `legs` or `limits`, call `clavel_robot_update_f32` so that
+// the derived fields follow.
+typedef struct clavel_robot_f32 {
+  // The three legs as given.
+  struct clavel_leg_f32 legs[3];
+  // The joint limits as given.
+  struct clavel_limits_f32 limits;
+  // Derived: the leg frames.
+  struct clavel_frame_f32 frames[3];
+  // Derived: the joint limits as the kinematics reads them.
+  struct clavel_checks_f32 checks;
+  // Derived: the largest a_i + b_i.
+  float reach;
+  // The refusal threshold of the singularity measure: a function answers
+  // `CLAVEL_NEAR_SINGULAR` where the measure (for the inverse kinematics of a leg, that leg's
+  // |sin theta2 sin theta3|) is below it. Set by the constructors to
+  // `CLAVEL_F32_MEASURE_MIN`; 0 disables it.
+  float near_singular_measure;
+  // The refusal threshold of the condition number of d theta1/dp (direct kinematics,
+  // Jacobians, segment speed): `CLAVEL_NEAR_SINGULAR` above it. Set by the constructors to
+  // `CLAVEL_F32_CONDITION_MAX`; INFINITY disables it.
+  float near_singular_condition;
+} clavel_robot_f32;
+
+// The Jacobians of a pose in `f32` (written by `clavel_jacobians_f32`).
+typedef struct clavel_pose_jacobians_f32 {
+  // J_p, row i the unit vector of forearm i.
+  float direct[3][3];
+  // The diagonal of J_theta.
+  float inverse[3];
+  // d theta1 / dp = J_theta^-1 J_p.
+  float ik_jacobian[3][3];
+  // The 2-norm condition number of `ik_jacobian`.
+  float condition;
+  // The singularity measure.
+  float measure;
+} clavel_pose_jacobians_f32;
 
 // One leg as built (the core's `Leg`), in the unit of the robot's lengths.
 typedef struct clavel_leg_f64 {
@@ -139,8 +265,8 @@ typedef struct clavel_robot_f64 {
   double reach;
 } clavel_robot_f64;
 
-// The Jacobians of a pose (`clavel_jacobians_f64`).
-typedef struct clavel_jacobians_f64 {
+// The Jacobians of a pose (`clavel_pose_jacobians_f64`).
+typedef struct clavel_pose_jacobians_f64 {
   // J_p (eq. 14), dimensionless: row i is the unit vector of forearm i, base frame.
   double direct[3][3];
   // The diagonal of J_theta (eq. 15), a_i sin theta2_i sin theta3_i (length unit).
@@ -153,7 +279,7 @@ typedef struct clavel_jacobians_f64 {
   // The singularity measure min(min_i |sin theta2_i sin theta3_i|, sigma_min(J_p)) in [0, 1]
   // (near a singularity below `CLAVEL_MEASURE_MIN`).
   double measure;
-} clavel_jacobians_f64;
+} clavel_pose_jacobians_f64;
 
 // A certified envelope table owned by the caller (the core's `Table`): `slabs` slabs of
 // height `dz` from `z0` up, `sectors` sectors of diamond angle (a positive multiple of 4),
@@ -177,99 +303,6 @@ typedef struct clavel_envelope_f64 {
   size_t len;
 } clavel_envelope_f64;
 
-// One leg as built (the core's `Leg`), in the unit of the robot's lengths.
-typedef struct clavel_leg_f32 {
-  // A_i, the shoulder point on the actuator axis, base frame.
-  float shoulder[3];
-  // k_i, the actuator axis (any length): theta1 is positive by the right-hand rule about it.
-  float axis[3];
-  // The upper arm's direction at theta1 = 0 (any length, perpendicular to `axis`).
-  float zero_direction[3];
-  // a_i, |A_i B_i|.
-  float upper_arm;
-  // b_i, |B_i C_i| (the parallelogram's length).
-  float forearm;
-  // c_i, the forearm's platform joint in the platform frame (C_i = p + c_i).
-  float platform_joint[3];
-} clavel_leg_f32;
-
-// Joint limits of the three legs (the core's `Limits`). No limit: an actuator range of
-// `[-INFINITY, INFINITY]`, a cone of pi or more.
-typedef struct clavel_limits_f32 {
-  // Per leg: `[lo, hi]` of theta1, radians (absolute: a motor at 7 rad is not at 7 - 2 pi).
-  float actuator[3][2];
-  // Per leg: the largest angle between the forearm and the elbow joint's axis, radians.
-  float elbow_cone[3];
-  // Per leg: the elbow joint's axis in the upper arm's frame (along the arm, along y_i,
-  // along the arm's direction of motion); default (0, 0, -1).
-  float elbow_axis[3][3];
-  // Per leg: the largest angle between the forearm seen from the platform and the platform
-  // joint's axis, radians.
-  float platform_cone[3];
-  // Per leg: the platform joint's axis, platform frame; default (0, 0, 1).
-  float platform_axis[3][3];
-} clavel_limits_f32;
-
-// One leg's derived frame (the core's `LegFrame`): filled by the constructors.
-typedef struct clavel_frame_f32 {
-  // x_i, the upper arm's direction at theta1 = 0, base frame.
-  float x[3];
-  // y_i = -k_i, base frame.
-  float y[3];
-  // z_i = x_i x y_i, base frame.
-  float z[3];
-  // A_i, base frame.
-  float shoulder[3];
-  // c_i - A_i in the leg frame.
-  float offset[3];
-  // A_i - c_i, base frame.
-  float sphere_base[3];
-  // a_i.
-  float a;
-  // b_i.
-  float b;
-  // 1 / (2 a_i).
-  float inv_2a;
-  // 1 / b_i.
-  float inv_b;
-  // a_i + b_i.
-  float reach;
-} clavel_frame_f32;
-
-// The joint limits in the derived form the kinematics reads: filled by the constructors.
-typedef struct clavel_checks_f32 {
-  // Non-zero when any limit is set.
-  uint32_t active;
-  // Per leg: `[lo, hi]` of theta1, radians.
-  float actuator[3][2];
-  // Per leg: the elbow joint's unit axis in the upper arm's frame.
-  float elbow_axis[3][3];
-  // Per leg: the platform joint's unit axis in the leg's frame.
-  float platform_axis[3][3];
-  // Per leg: cos of the elbow cone (-INFINITY for none).
-  float elbow_cos[3];
-  // Per leg: cos of the platform cone (-INFINITY for none).
-  float platform_cos[3];
-} clavel_checks_f32;
-
-// A robot: the general per-leg model and its joint limits as given, and the data derived
-// from them that every function reads. Allocate it anywhere (the stack is fine) and fill it
-// with a constructor (`clavel_paper_robot_f32`, `clavel_robot_from_legs_f32`, the firmware
-// constructors); after editing `legs` or `limits`, call `clavel_robot_update_f32` so that
-// the derived fields follow.
-typedef struct clavel_robot_f32 {
-  // The three legs as given.
-  struct clavel_leg_f32 legs[3];
-  // The joint limits as given.
-  struct clavel_limits_f32 limits;
-  // Derived: the leg frames.
-  struct clavel_frame_f32 frames[3];
-  // Derived: the joint limits as the kinematics reads them.
-  struct clavel_checks_f32 checks;
-  // Derived: the largest a_i + b_i.
-  float reach;
-} clavel_robot_f32;
-
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -277,6 +310,93 @@ extern "C" {
 // A static, NUL-terminated name of a status (`"CLAVEL_OK"`, ...); `"CLAVEL_UNKNOWN_STATUS"`
 // for a value that is none.
 const char *clavel_status_name(int status);
+
+// As `clavel_paper_robot_f64`, for the f32 robot: the lengths (as floats) are validated and
+// the robot derived in f64, then rounded to f32; the refusal thresholds get their defaults.
+//
+// # Safety
+// A non-null `out` must point to a writable struct.
+int clavel_paper_robot_f32(float base_radius,
+                           float platform_radius,
+                           float upper_arm,
+                           float forearm,
+                           struct clavel_robot_f32 *out);
+
+// As `clavel_no_limits_f64`, in f32.
+//
+// # Safety
+// A non-null `limits` must point to a writable struct.
+int clavel_no_limits_f32(struct clavel_limits_f32 *limits);
+
+// As `clavel_robot_from_legs_f64`, for the f32 robot (validated and derived in f64, rounded).
+//
+// # Safety
+// Non-null pointers must point to readable (`legs`: three) structs and a writable one.
+int clavel_robot_from_legs_f32(const struct clavel_leg_f32 *legs,
+                               const struct clavel_limits_f32 *limits,
+                               struct clavel_robot_f32 *out);
+
+// As `clavel_robot_update_f64`, for the f32 robot; the refusal thresholds are kept.
+//
+// # Safety
+// A non-null `robot` must point to a readable and writable struct.
+int clavel_robot_update_f32(struct clavel_robot_f32 *robot);
+
+// As `clavel_ik_f64`, in f32; also `CLAVEL_NEAR_SINGULAR` when a leg's measure
+// |sin theta2 sin theta3| is below `robot->near_singular_measure` (there f32 cannot give the
+// angle to the documented bound).
+//
+// # Safety
+// Non-null pointers must point to a readable robot, 3 readable and 3 writable floats.
+int clavel_ik_f32(const struct clavel_robot_f32 *robot,
+                  const float *p,
+                  unsigned int branch,
+                  float *theta1);
+
+// As `clavel_leg_angle_f64`, in f32 (knee out), with the leg's refusal of `clavel_ik_f32`.
+//
+// # Safety
+// Non-null pointers must point to a readable robot and a writable float.
+int clavel_leg_angle_f32(const struct clavel_robot_f32 *robot,
+                         int leg,
+                         float x,
+                         float y,
+                         float z,
+                         float *theta1);
+
+// As `clavel_fk_f64`, in f32; also `CLAVEL_NEAR_SINGULAR` when at the answer the singularity
+// measure is below `robot->near_singular_measure` or the condition number of d theta1/dp
+// exceeds `robot->near_singular_condition` (the legs' knees at the answer taken as they are).
+//
+// # Safety
+// Non-null pointers must point to a readable robot, 3 readable and 3 writable floats.
+int clavel_fk_f32(const struct clavel_robot_f32 *robot,
+                  const float *theta1,
+                  int assembly,
+                  float *p);
+
+// As `clavel_jacobians_f64`, in f32; `CLAVEL_NEAR_SINGULAR` (outputs untouched) by the
+// thresholds of `clavel_fk_f32`.
+//
+// # Safety
+// Non-null pointers must point to a readable robot, 3 readable floats and a writable struct.
+int clavel_jacobians_f32(const struct clavel_robot_f32 *robot,
+                         const float *p,
+                         unsigned int branch,
+                         struct clavel_pose_jacobians_f32 *out);
+
+// As `clavel_segment_speed_f64`, in f32; `CLAVEL_NEAR_SINGULAR` when a sample fails the
+// thresholds of `clavel_fk_f32`.
+//
+// # Safety
+// As `clavel_segment_speed_f64`, with floats.
+int clavel_segment_speed_f32(const struct clavel_robot_f32 *robot,
+                             const float *p0,
+                             const float *p1,
+                             const float *max_rate,
+                             const float *max_accel,
+                             unsigned int branch,
+                             float *speed);
 
 // Fills `out` with the paper's robot: legs at 0, 120 and 240 degrees counter-clockwise from
 // +x, shoulder A_i at `base_radius` R from the centre, platform joint at `platform_radius` r,
@@ -367,7 +487,7 @@ int clavel_fk_f64(const struct clavel_robot_f64 *robot,
 
 // The Jacobians at platform position `p[0..3]` on `branch`: J_p, the diagonal of J_theta, the
 // inverse kinematics' Jacobian d theta1/dp = J_theta^-1 J_p, its 2-norm condition number and
-// the singularity measure (`clavel_jacobians_f64`).
+// the singularity measure (`clavel_pose_jacobians_f64`).
 //
 // Statuses: those of `clavel_ik_f64`, and `CLAVEL_SINGULAR` where J_theta is singular (a leg
 // stretched or folded). A measure below `CLAVEL_MEASURE_MIN` is not an error: the caller
@@ -378,7 +498,7 @@ int clavel_fk_f64(const struct clavel_robot_f64 *robot,
 int clavel_jacobians_f64(const struct clavel_robot_f64 *robot,
                          const double *p,
                          unsigned int branch,
-                         struct clavel_jacobians_f64 *out);
+                         struct clavel_pose_jacobians_f64 *out);
 
 // The largest feed rate (length unit per second) along the straight move from `p0[0..3]` to
 // `p1[0..3]` on `branch` keeping every joint rate within `max_rate[i]` (rad/s) and every

@@ -259,3 +259,146 @@ pub(crate) unsafe fn table<'a>(e: &clavel_envelope_f64) -> Option<Table<'a>> {
     };
     t.is_valid().then_some(t)
 }
+
+// -- f32 ----------------------------------------------------------------------------------------
+
+use clavel_core::generic;
+
+/// The generic frame of the C struct's.
+#[inline(always)]
+pub(crate) fn frame32(f: &clavel_frame_f32) -> generic::Frame<f32> {
+    generic::Frame {
+        x: f.x,
+        y: f.y,
+        z: f.z,
+        shoulder: f.shoulder,
+        offset: f.offset,
+        sphere_base: f.sphere_base,
+        a: f.a,
+        b: f.b,
+        inv_2a: f.inv_2a,
+        inv_b: f.inv_b,
+        reach: f.reach,
+    }
+}
+
+/// The generic checks of the C struct's.
+#[inline(always)]
+pub(crate) fn checks32(c: &clavel_checks_f32) -> generic::Checks<f32> {
+    if c.active == 0 {
+        return generic::Checks::none();
+    }
+    generic::Checks {
+        active: true,
+        actuator: c.actuator,
+        elbow_axis: c.elbow_axis,
+        platform_axis: c.platform_axis,
+        elbow_cos: c.elbow_cos,
+        platform_cos: c.platform_cos,
+    }
+}
+
+/// The generic model of the C struct's derived fields.
+#[inline(always)]
+pub(crate) fn model32(r: &clavel_robot_f32) -> generic::Model<f32> {
+    generic::Model {
+        frames: [
+            frame32(&r.frames[0]),
+            frame32(&r.frames[1]),
+            frame32(&r.frames[2]),
+        ],
+        checks: checks32(&r.checks),
+        reach: r.reach,
+    }
+}
+
+fn w3(v: [f32; 3]) -> [f64; 3] {
+    v.map(f64::from)
+}
+
+fn n3(v: [f64; 3]) -> [f32; 3] {
+    v.map(|x| x as f32)
+}
+
+/// The f64 legs of the C struct's (exact).
+pub(crate) fn legs_widened(legs: &[clavel_leg_f32; 3]) -> [clavel_leg_f64; 3] {
+    legs.each_ref().map(|l| clavel_leg_f64 {
+        shoulder: w3(l.shoulder),
+        axis: w3(l.axis),
+        zero_direction: w3(l.zero_direction),
+        upper_arm: f64::from(l.upper_arm),
+        forearm: f64::from(l.forearm),
+        platform_joint: w3(l.platform_joint),
+    })
+}
+
+/// The f64 limits of the C struct's (exact; +-inf stay infinite).
+pub(crate) fn limits_widened(l: &clavel_limits_f32) -> clavel_limits_f64 {
+    clavel_limits_f64 {
+        actuator: l.actuator.map(|r| r.map(f64::from)),
+        elbow_cone: w3(l.elbow_cone),
+        elbow_axis: l.elbow_axis.map(w3),
+        platform_cone: w3(l.platform_cone),
+        platform_axis: l.platform_axis.map(w3),
+    }
+}
+
+/// The f32 limits of the core's, rounded.
+pub(crate) fn c_limits32(l: &Limits) -> clavel_limits_f32 {
+    clavel_limits_f32 {
+        actuator: l.actuator.map(|r| r.map(|x| x as f32)),
+        elbow_cone: n3(l.elbow_cone),
+        elbow_axis: l.elbow_axis.map(n3),
+        platform_cone: n3(l.platform_cone),
+        platform_axis: l.platform_axis.map(n3),
+    }
+}
+
+/// The C f32 struct of a validated geometry: its f64 derived data rounded to f32 (the nearest
+/// single-precision robot), with the default refusal thresholds.
+pub(crate) fn c_robot32(g: &Geometry) -> clavel_robot_f32 {
+    let m: generic::Model<f32> = generic::Model::from_core(g);
+    let f = |f: &generic::Frame<f32>| clavel_frame_f32 {
+        x: f.x,
+        y: f.y,
+        z: f.z,
+        shoulder: f.shoulder,
+        offset: f.offset,
+        sphere_base: f.sphere_base,
+        a: f.a,
+        b: f.b,
+        inv_2a: f.inv_2a,
+        inv_b: f.inv_b,
+        reach: f.reach,
+    };
+    let c = &m.checks;
+    clavel_robot_f32 {
+        legs: g.legs().map(|l| clavel_leg_f32 {
+            shoulder: n3(l.shoulder),
+            axis: n3(l.axis),
+            zero_direction: n3(l.zero_direction),
+            upper_arm: l.upper_arm as f32,
+            forearm: l.forearm as f32,
+            platform_joint: n3(l.platform_joint),
+        }),
+        limits: c_limits32(g.limits()),
+        frames: [f(&m.frames[0]), f(&m.frames[1]), f(&m.frames[2])],
+        checks: clavel_checks_f32 {
+            active: c.active as u32,
+            actuator: c.actuator,
+            elbow_axis: c.elbow_axis,
+            platform_axis: c.platform_axis,
+            elbow_cos: c.elbow_cos,
+            platform_cos: c.platform_cos,
+        },
+        reach: m.reach,
+        near_singular_measure: crate::CLAVEL_F32_MEASURE_MIN,
+        near_singular_condition: crate::CLAVEL_F32_CONDITION_MAX,
+    }
+}
+
+/// The status of a generic failure.
+#[cold]
+pub(crate) fn status_of_reason(r: Reason) -> clavel_status {
+    status_of(PoseError::pose(r))
+}

@@ -246,7 +246,7 @@ fn branch_of(branch: c_uint) -> Option<Branch> {
 
 /// The Jacobians at platform position `p[0..3]` on `branch`: J_p, the diagonal of J_theta, the
 /// inverse kinematics' Jacobian d theta1/dp = J_theta^-1 J_p, its 2-norm condition number and
-/// the singularity measure (`clavel_jacobians_f64`).
+/// the singularity measure (`clavel_pose_jacobians_f64`).
 ///
 /// Statuses: those of `clavel_ik_f64`, and `CLAVEL_SINGULAR` where J_theta is singular (a leg
 /// stretched or folded). A measure below `CLAVEL_MEASURE_MIN` is not an error: the caller
@@ -259,7 +259,7 @@ pub unsafe extern "C" fn clavel_jacobians_f64(
     robot: *const clavel_robot_f64,
     p: *const f64,
     branch: c_uint,
-    out: *mut clavel_jacobians_f64,
+    out: *mut clavel_pose_jacobians_f64,
 ) -> c_int {
     let (Some(r), Some(p), Some(branch)) = (get(robot), read::<f64, 3>(p), branch_of(branch))
     else {
@@ -278,7 +278,7 @@ pub unsafe extern "C" fn clavel_jacobians_f64(
         Ok(x) => x,
         Err(e) => return code(abi::status_of(e)),
     };
-    let result = clavel_jacobians_f64 {
+    let result = clavel_pose_jacobians_f64 {
         direct: j.direct,
         inverse: j.inverse,
         ik_jacobian,

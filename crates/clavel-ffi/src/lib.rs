@@ -35,9 +35,11 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 }
 
 mod abi;
+pub mod f32_api;
 pub mod f64_api;
 pub mod types;
 
+pub use f32_api::*;
 pub use f64_api::*;
 pub use types::*;
 
@@ -78,6 +80,16 @@ pub const CLAVEL_STATUS_COUNT: c_int = 7;
 pub const CLAVEL_MEASURE_MIN: f64 = 0.05;
 
 const _: () = assert!(CLAVEL_MEASURE_MIN == clavel_core::MEASURE_MIN);
+
+/// The default of `clavel_robot_f32.near_singular_measure`: the f32 functions refuse
+/// (`CLAVEL_NEAR_SINGULAR`) a pose whose singularity measure (for a leg's inverse kinematics,
+/// that leg's |sin theta2 sin theta3|) is below it.
+pub const CLAVEL_F32_MEASURE_MIN: f32 = 0.05;
+
+/// The default of `clavel_robot_f32.near_singular_condition`: the f32 direct kinematics,
+/// Jacobians and segment speed refuse (`CLAVEL_NEAR_SINGULAR`) a pose where the condition
+/// number of d theta1/dp exceeds it.
+pub const CLAVEL_F32_CONDITION_MAX: f32 = 1000.0;
 
 /// A static, NUL-terminated name of a status (`"CLAVEL_OK"`, ...); `"CLAVEL_UNKNOWN_STATUS"`
 /// for a value that is none.

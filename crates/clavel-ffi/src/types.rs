@@ -206,12 +206,21 @@ pub struct clavel_robot_f32 {
     pub checks: clavel_checks_f32,
     /// Derived: the largest a_i + b_i.
     pub reach: f32,
+    /// The refusal threshold of the singularity measure: a function answers
+    /// `CLAVEL_NEAR_SINGULAR` where the measure (for the inverse kinematics of a leg, that leg's
+    /// |sin theta2 sin theta3|) is below it. Set by the constructors to
+    /// `CLAVEL_F32_MEASURE_MIN`; 0 disables it.
+    pub near_singular_measure: f32,
+    /// The refusal threshold of the condition number of d theta1/dp (direct kinematics,
+    /// Jacobians, segment speed): `CLAVEL_NEAR_SINGULAR` above it. Set by the constructors to
+    /// `CLAVEL_F32_CONDITION_MAX`; INFINITY disables it.
+    pub near_singular_condition: f32,
 }
 
-/// The Jacobians of a pose (`clavel_jacobians_f64`).
+/// The Jacobians of a pose (`clavel_pose_jacobians_f64`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct clavel_jacobians_f64 {
+pub struct clavel_pose_jacobians_f64 {
     /// J_p (eq. 14), dimensionless: row i is the unit vector of forearm i, base frame.
     pub direct: [[f64; 3]; 3],
     /// The diagonal of J_theta (eq. 15), a_i sin theta2_i sin theta3_i (length unit).
@@ -248,4 +257,20 @@ pub struct clavel_envelope_f64 {
     pub rout: *const f64,
     /// The length of each array: slabs * sectors * 2.
     pub len: usize,
+}
+
+/// The Jacobians of a pose in `f32` (written by `clavel_jacobians_f32`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct clavel_pose_jacobians_f32 {
+    /// J_p, row i the unit vector of forearm i.
+    pub direct: [[f32; 3]; 3],
+    /// The diagonal of J_theta.
+    pub inverse: [f32; 3],
+    /// d theta1 / dp = J_theta^-1 J_p.
+    pub ik_jacobian: [[f32; 3]; 3],
+    /// The 2-norm condition number of `ik_jacobian`.
+    pub condition: f32,
+    /// The singularity measure.
+    pub measure: f32,
 }

@@ -215,7 +215,7 @@ fn jacobians_are_the_cores_and_map_rates() {
     let r = paper(0.20, 0.05, 0.30, 0.80);
     let g = Geometry::with_default_legs(0.20, 0.05, 0.30, 0.80).unwrap();
     for p in poses() {
-        let mut out = MaybeUninit::<clavel_jacobians_f64>::uninit();
+        let mut out = MaybeUninit::<clavel_pose_jacobians_f64>::uninit();
         let s = unsafe { clavel_jacobians_f64(&r, p.as_ptr(), 0, out.as_mut_ptr()) };
         assert_eq!(s, OK);
         let out = unsafe { out.assume_init() };
@@ -248,7 +248,7 @@ fn jacobians_are_the_cores_and_map_rates() {
     let z = -((1.1f64 * 1.1 - 0.15 * 0.15).sqrt() + 1e-13);
     let p = [0.0, 0.0, z];
     assert_eq!(ik(&r, p, 0).0, OK);
-    let mut out = MaybeUninit::<clavel_jacobians_f64>::uninit();
+    let mut out = MaybeUninit::<clavel_pose_jacobians_f64>::uninit();
     let s = unsafe { clavel_jacobians_f64(&r, p.as_ptr(), 0, out.as_mut_ptr()) };
     assert_eq!(s, SINGULAR);
     assert_eq!(

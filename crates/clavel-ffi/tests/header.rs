@@ -25,3 +25,42 @@ fn header_is_current() {
         "include/clavel.h is stale: regenerate it with CLAVEL_BLESS=1 cargo test -p clavel-ffi --test header"
     );
 }
+
+/// The header compiles as C11 with every warning an error (and as C++ where a compiler is
+/// installed): a name used for both a type and a function, say, fails here. Skipped, with a
+/// message, when no C compiler is installed.
+#[test]
+fn header_compiles_as_c11() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let header = dir.join("include").join("clavel.h");
+    let out = std::env::temp_dir().join(format!("clavel-header-{}.c", std::process::id()));
+    std::fs::write(&out, "#include \"clavel.h\"\nint main(void) { clavel_robot_f64 r; clavel_robot_f32 s; (void)r; (void)s; return 0; }\n").unwrap();
+    for (cc, std_flag) in [("cc", "-std=c11"), ("c++", "-std=c++17")] {
+        let mut cmd = std::process::Command::new(cc);
+        if cc == "c++" {
+            cmd.args(["-x", "c++"]);
+        }
+        let result = cmd
+            .args([
+                std_flag,
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-pedantic",
+                "-fsyntax-only",
+                "-I",
+            ])
+            .arg(header.parent().unwrap())
+            .arg(&out)
+            .output();
+        match result {
+            Err(_) => eprintln!("{cc} not found: the header's compile check is skipped"),
+            Ok(o) => assert!(
+                o.status.success(),
+                "{cc} {std_flag} rejects include/clavel.h:\n{}",
+                String::from_utf8_lossy(&o.stderr)
+            ),
+        }
+    }
+    let _ = std::fs::remove_file(&out);
+}

@@ -1,0 +1,395 @@
+//! The `f32` functions: single-precision arithmetic throughout (the core's generic firmware
+//! subset, `clavel_core::generic`, instantiated at `f32`), for microcontrollers whose FPU has
+//! single precision only. The constructors validate in `f64` (once) and round the derived data.
+//!
+//! Where an `f32` answer could be off by more than the documented bound the functions return
+//! `CLAVEL_NEAR_SINGULAR` instead (the thresholds are fields of `clavel_robot_f32`).
+
+// `!(x >= y)` is deliberate: true for NaN, which must be refused.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::abi::{self, code, get, read, writable, write};
+use crate::clavel_status::{self, *};
+use crate::types::*;
+use clavel_core::generic::{self, LegSolution, Model};
+use clavel_core::real::Real;
+use clavel_core::{Geometry, Limits, Reason};
+use core::ffi::{c_int, c_uint};
+
+fn finite<const N: usize>(v: &[f32; N]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// As `clavel_paper_robot_f64`, for the f32 robot: the lengths (as floats) are validated and
+/// the robot derived in f64, then rounded to f32; the refusal thresholds get their defaults.
+///
+/// # Safety
+/// A non-null `out` must point to a writable struct.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_paper_robot_f32(
+    base_radius: f32,
+    platform_radius: f32,
+    upper_arm: f32,
+    forearm: f32,
+    out: *mut clavel_robot_f32,
+) -> c_int {
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    match Geometry::with_default_legs(
+        base_radius.into(),
+        platform_radius.into(),
+        upper_arm.into(),
+        forearm.into(),
+    ) {
+        Ok(g) => {
+            *out = abi::c_robot32(&g);
+            code(CLAVEL_OK)
+        }
+        Err(e) => code(abi::geometry_status(e)),
+    }
+}
+
+/// As `clavel_no_limits_f64`, in f32.
+///
+/// # Safety
+/// A non-null `limits` must point to a writable struct.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_no_limits_f32(limits: *mut clavel_limits_f32) -> c_int {
+    if !writable(limits) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    *limits = abi::c_limits32(&Limits::NONE);
+    code(CLAVEL_OK)
+}
+
+/// As `clavel_robot_from_legs_f64`, for the f32 robot (validated and derived in f64, rounded).
+///
+/// # Safety
+/// Non-null pointers must point to readable (`legs`: three) structs and a writable one.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_robot_from_legs_f32(
+    legs: *const clavel_leg_f32,
+    limits: *const clavel_limits_f32,
+    out: *mut clavel_robot_f32,
+) -> c_int {
+    let Some(legs) = read::<clavel_leg_f32, 3>(legs) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let limits = if limits.is_null() {
+        abi::c_limits(&Limits::NONE)
+    } else {
+        match get(limits) {
+            Some(l) => abi::limits_widened(l),
+            None => return code(CLAVEL_BAD_INPUT),
+        }
+    };
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    match abi::geometry(&abi::legs_widened(&legs), &limits) {
+        Ok(g) => {
+            *out = abi::c_robot32(&g);
+            code(CLAVEL_OK)
+        }
+        Err(s) => code(s),
+    }
+}
+
+/// As `clavel_robot_update_f64`, for the f32 robot; the refusal thresholds are kept.
+///
+/// # Safety
+/// A non-null `robot` must point to a readable and writable struct.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_robot_update_f32(robot: *mut clavel_robot_f32) -> c_int {
+    let Some(r) = get(robot.cast_const()) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let legs = abi::legs_widened(&r.legs);
+    match abi::geometry(&legs, &abi::limits_widened(&r.limits)) {
+        Ok(g) => {
+            let mut out = abi::c_robot32(&g);
+            out.near_singular_measure = r.near_singular_measure;
+            out.near_singular_condition = r.near_singular_condition;
+            *robot = out;
+            code(CLAVEL_OK)
+        }
+        Err(s) => code(s),
+    }
+}
+
+/// The refusal thresholds of a robot: (measure, condition); NaN thresholds are bad input.
+#[inline(always)]
+fn thresholds(r: &clavel_robot_f32) -> Option<(f32, f32)> {
+    let (m, c) = (r.near_singular_measure, r.near_singular_condition);
+    if m.is_nan() || c.is_nan() {
+        None
+    } else {
+        Some((m, c))
+    }
+}
+
+/// Whether a solved leg is too near an inverse singularity for f32.
+#[inline(always)]
+fn leg_near_singular(l: &LegSolution<f32>, f: &generic::Frame<f32>, measure_min: f32) -> bool {
+    !(l.measure(f) >= measure_min)
+}
+
+/// As `clavel_ik_f64`, in f32; also `CLAVEL_NEAR_SINGULAR` when a leg's measure
+/// |sin theta2 sin theta3| is below `robot->near_singular_measure` (there f32 cannot give the
+/// angle to the documented bound).
+///
+/// # Safety
+/// Non-null pointers must point to a readable robot, 3 readable and 3 writable floats.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_ik_f32(
+    robot: *const clavel_robot_f32,
+    p: *const f32,
+    branch: c_uint,
+    theta1: *mut f32,
+) -> c_int {
+    let (Some(r), Some(p)) = (get(robot), read::<f32, 3>(p)) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let Some((measure_min, _)) = thresholds(r) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if branch > 7 || !writable(theta1) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let c = abi::checks32(&r.checks);
+    let mut out = [0.0f32; 3];
+    for (leg, t) in out.iter_mut().enumerate() {
+        let f = abi::frame32(&r.frames[leg]);
+        match generic::leg(&f, &c, leg, p, generic::knee_of(branch, leg)) {
+            Ok(l) if leg_near_singular(&l, &f, measure_min) => return code(CLAVEL_NEAR_SINGULAR),
+            Ok(l) => *t = l.theta1,
+            Err(e) => return code(abi::status_of_reason(e)),
+        }
+    }
+    if !finite(&out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    write(theta1, out);
+    code(CLAVEL_OK)
+}
+
+/// As `clavel_leg_angle_f64`, in f32 (knee out), with the leg's refusal of `clavel_ik_f32`.
+///
+/// # Safety
+/// Non-null pointers must point to a readable robot and a writable float.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_leg_angle_f32(
+    robot: *const clavel_robot_f32,
+    leg: c_int,
+    x: f32,
+    y: f32,
+    z: f32,
+    theta1: *mut f32,
+) -> c_int {
+    let Some(r) = get(robot) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let Some((measure_min, _)) = thresholds(r) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if !(0..3).contains(&leg) || !writable(theta1) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let leg = leg as usize;
+    let f = abi::frame32(&r.frames[leg]);
+    let c = abi::checks32(&r.checks);
+    match generic::leg(&f, &c, leg, [x, y, z], clavel_core::Knee::Out) {
+        Ok(l) if leg_near_singular(&l, &f, measure_min) => code(CLAVEL_NEAR_SINGULAR),
+        Ok(l) if l.theta1.is_finite() => {
+            *theta1 = l.theta1;
+            code(CLAVEL_OK)
+        }
+        Ok(_) => code(CLAVEL_BAD_INPUT),
+        Err(e) => code(abi::status_of_reason(e)),
+    }
+}
+
+/// The pose's legs on `branch` and whether it passes the refusal thresholds (measure and
+/// condition): `Err(status)` otherwise.
+fn checked_pose(
+    m: &Model<f32>,
+    p: [f32; 3],
+    branch: c_uint,
+    (measure_min, condition_max): (f32, f32),
+) -> Result<([LegSolution<f32>; 3], generic::Jacobians<f32>), clavel_status> {
+    let legs = generic::ik(m, p, branch).map_err(abi::status_of_reason)?;
+    let j = generic::jacobians(m, &legs).map_err(abi::status_of_reason)?;
+    if !(j.measure >= measure_min) || !(j.condition <= condition_max) {
+        return Err(CLAVEL_NEAR_SINGULAR);
+    }
+    Ok((legs, j))
+}
+
+/// As `clavel_fk_f64`, in f32; also `CLAVEL_NEAR_SINGULAR` when at the answer the singularity
+/// measure is below `robot->near_singular_measure` or the condition number of d theta1/dp
+/// exceeds `robot->near_singular_condition` (the legs' knees at the answer taken as they are).
+///
+/// # Safety
+/// Non-null pointers must point to a readable robot, 3 readable and 3 writable floats.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_fk_f32(
+    robot: *const clavel_robot_f32,
+    theta1: *const f32,
+    assembly: c_int,
+    p: *mut f32,
+) -> c_int {
+    let (Some(r), Some(t)) = (get(robot), read::<f32, 3>(theta1)) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let Some(th) = thresholds(r) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if !(0..=1).contains(&assembly) || !writable(p) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let m = abi::model32(r);
+    let q = match generic::fk(&m, t, assembly == 1) {
+        Ok(q) => q,
+        Err(e) => return code(abi::status_of_reason(e)),
+    };
+    // The conditioning at the answer, on the branch the answer is on: the knee of each leg is
+    // the side of its elbow, read from the forearm (theta2's sign).
+    let mut branch = 0u32;
+    for (i, f) in m.frames.iter().enumerate() {
+        let w = [
+            q[0] * f.x[0] + q[1] * f.x[1] + q[2] * f.x[2] + f.offset[0],
+            q[0] * f.y[0] + q[1] * f.y[1] + q[2] * f.y[2] + f.offset[1],
+            q[0] * f.z[0] + q[1] * f.z[1] + q[2] * f.z[2] + f.offset[2],
+        ];
+        let (s1, c1) = (Real::sin(t[i]), Real::cos(t[i]));
+        let (fx, fz) = (w[0] - f.a * c1, w[2] - f.a * s1);
+        // rho sin theta2 = (cos1, sin1) x (fx, fz) > 0: knee in.
+        if c1 * fz - s1 * fx > 0.0 {
+            branch |= 1 << i;
+        }
+    }
+    let unlimited = generic::Model {
+        checks: generic::Checks::none(),
+        ..m
+    };
+    match checked_pose(&unlimited, q, branch, th) {
+        Ok(_) => {}
+        Err(CLAVEL_UNREACHABLE) | Err(CLAVEL_SINGULAR) => return code(CLAVEL_NEAR_SINGULAR),
+        Err(s) => return code(s),
+    }
+    if !finite(&q) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    write(p, q);
+    code(CLAVEL_OK)
+}
+
+/// As `clavel_jacobians_f64`, in f32; `CLAVEL_NEAR_SINGULAR` (outputs untouched) by the
+/// thresholds of `clavel_fk_f32`.
+///
+/// # Safety
+/// Non-null pointers must point to a readable robot, 3 readable floats and a writable struct.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_jacobians_f32(
+    robot: *const clavel_robot_f32,
+    p: *const f32,
+    branch: c_uint,
+    out: *mut clavel_pose_jacobians_f32,
+) -> c_int {
+    let (Some(r), Some(p)) = (get(robot), read::<f32, 3>(p)) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let Some(th) = thresholds(r) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if branch > 7 || !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let m = abi::model32(r);
+    let j = match checked_pose(&m, p, branch, th) {
+        Ok((_, j)) => j,
+        Err(s) => return code(s),
+    };
+    let result = clavel_pose_jacobians_f32 {
+        direct: j.direct,
+        inverse: j.inverse,
+        ik_jacobian: j.ik_jacobian,
+        condition: j.condition,
+        measure: j.measure,
+    };
+    let all = result
+        .direct
+        .iter()
+        .chain(result.ik_jacobian.iter())
+        .all(finite)
+        && finite(&result.inverse)
+        && result.condition.is_finite()
+        && result.measure.is_finite();
+    if !all {
+        return code(CLAVEL_SINGULAR);
+    }
+    *out = result;
+    code(CLAVEL_OK)
+}
+
+/// As `clavel_segment_speed_f64`, in f32; `CLAVEL_NEAR_SINGULAR` when a sample fails the
+/// thresholds of `clavel_fk_f32`.
+///
+/// # Safety
+/// As `clavel_segment_speed_f64`, with floats.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_segment_speed_f32(
+    robot: *const clavel_robot_f32,
+    p0: *const f32,
+    p1: *const f32,
+    max_rate: *const f32,
+    max_accel: *const f32,
+    branch: c_uint,
+    speed: *mut f32,
+) -> c_int {
+    let (Some(r), Some(p0), Some(p1), Some(rate), Some(accel)) = (
+        get(robot),
+        read::<f32, 3>(p0),
+        read::<f32, 3>(p1),
+        read::<f32, 3>(max_rate),
+        read::<f32, 3>(max_accel),
+    ) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let Some((measure_min, condition_max)) = thresholds(r) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if branch > 7 || !writable(speed) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let m = abi::model32(r);
+    // Reason::SingularJacobian stands for "near singular" out of the closure.
+    let mut near = false;
+    let result =
+        generic::segment_speed(
+            &m,
+            p0,
+            p1,
+            rate,
+            accel,
+            branch,
+            |legs| match generic::jacobians(&m, legs) {
+                Ok(j) if j.measure >= measure_min && j.condition <= condition_max => Ok(()),
+                Ok(_) => {
+                    near = true;
+                    Err(Reason::SingularJacobian)
+                }
+                Err(e) => Err(e),
+            },
+        );
+    match result {
+        _ if near => code(CLAVEL_NEAR_SINGULAR),
+        Ok(v) if v.is_finite() && v >= 0.0 => {
+            *speed = v;
+            code(CLAVEL_OK)
+        }
+        Ok(_) => code(CLAVEL_BAD_INPUT),
+        Err(e) => code(abi::status_of_reason(e)),
+    }
+}
