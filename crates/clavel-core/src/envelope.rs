@@ -503,7 +503,13 @@ pub const QUERY_MARGIN: f64 = 1e-12;
 impl Table<'_> {
     /// Whether the table's arrays fit its layout.
     pub fn is_valid(&self) -> bool {
-        let n = self.layout.slabs * self.layout.sectors * PIECES;
+        // Checked: a caller's layout may be any sizes (a product that overflows is invalid).
+        let Some(n) = (self.layout.slabs)
+            .checked_mul(self.layout.sectors)
+            .and_then(|n| n.checked_mul(PIECES))
+        else {
+            return false;
+        };
         self.layout.is_valid() && self.rin.len() == n && self.rout.len() == n
     }
 

@@ -171,3 +171,21 @@ fn clip_never_returns_an_end_outside() {
         assert!(t.contains(q), "{q:?}");
     }
 }
+
+/// A layout whose cell count overflows is invalid, not a panic or a wrapped product (found by
+/// fuzzing).
+#[test]
+fn a_layout_that_overflows_is_invalid() {
+    let layout = Layout {
+        z0: 0.0,
+        dz: 1.0,
+        slabs: usize::MAX / 2 + 1,
+        sectors: 4,
+    };
+    let t = Table {
+        layout,
+        rin: &[],
+        rout: &[],
+    };
+    assert!(!t.is_valid());
+}
