@@ -11,7 +11,7 @@
 #![no_main]
 use clavel::*;
 use clavel_core::{fk, ik, Assembly, Branch, Geometry, Knee, Reason};
-use clavel_fuzz::{angles, pick_robot, position, Input};
+use clavel_fuzz::{angles, pick_robot, pointer, position, Input};
 use libfuzzer_sys::fuzz_target;
 
 /// An output slot's bits before a call: a NaN pattern no function writes.
@@ -72,19 +72,6 @@ fn c_limits(g: &Geometry) -> clavel_limits_f64 {
         elbow_axis: l.elbow_axis,
         platform_cone: l.platform_cone,
         platform_axis: l.platform_axis,
-    }
-}
-
-/// A pointer for an argument: the real one, null, or misaligned (into `spare`, never read).
-fn pointer<T>(inp: &mut Input, real: *mut T, spare: &mut [u64; 64]) -> (*mut T, bool) {
-    match inp.byte() {
-        0 => (std::ptr::null_mut(), false),
-        1 => {
-            let off = 1 + inp.below(7);
-            let base = spare.as_mut_ptr().cast::<u8>();
-            (unsafe { base.add(off) }.cast::<T>(), false)
-        }
-        _ => (real, true),
     }
 }
 

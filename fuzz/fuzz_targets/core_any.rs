@@ -107,7 +107,11 @@ fuzz_target!(|data: &[u8]| {
                 Knee::In
             };
             if let Ok(l) = ik::leg(&g, leg, p, knee) {
-                assert!(l.theta1.is_finite() && l.theta2.is_finite() && l.theta3.is_finite());
+                assert!(
+                    l.theta1.is_finite() && l.theta2.is_finite() && l.theta3.is_finite(),
+                    "ik::leg {leg} at {p:?}: {l:?}; legs {:?}",
+                    g.legs()
+                );
             }
         }
         if let Ok(c) = ik::chain(&g, p, b) {

@@ -82,6 +82,25 @@ impl<'a> Input<'a> {
     }
 }
 
+/// A pointer argument for a C function: `real`, null (input byte 0), or misaligned (byte 1: an
+/// address inside `spare` at an offset that is not a multiple of T's alignment, which no
+/// function may read or write). The flag says whether it is `real`.
+pub fn pointer<T>(inp: &mut Input, real: *mut T, spare: &mut [u64; 64]) -> (*mut T, bool) {
+    match inp.byte() {
+        0 => (std::ptr::null_mut(), false),
+        1 => {
+            let mut off = 1 + inp.below(7);
+            if off % std::mem::align_of::<T>() == 0 {
+                off = 1;
+            }
+            // In bounds of `spare` (512 bytes), never dereferenced by a correct callee.
+            let p = spare.as_mut_ptr().cast::<u8>().wrapping_add(off);
+            (p.cast::<T>(), false)
+        }
+        _ => (real, true),
+    }
+}
+
 /// The smallest singularity measure at which the numeric properties are asserted.
 pub const MU_MIN: f64 = 1e-3;
 
