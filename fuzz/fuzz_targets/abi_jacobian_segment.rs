@@ -7,6 +7,8 @@
 //! within their limits (J u v <= max_rate, from the core's Jacobian, independently of the
 //! sampling).
 #![no_main]
+// Loops over the three legs index several arrays at once.
+#![allow(clippy::needless_range_loop)]
 use clavel::*;
 use clavel_core::{ik, segment, Branch, Geometry, Jacobians, Leg};
 use clavel_fuzz::{pick_robot, pointer, position, Input};

@@ -90,7 +90,7 @@ pub fn pointer<T>(inp: &mut Input, real: *mut T, spare: &mut [u64; 64]) -> (*mut
         0 => (std::ptr::null_mut(), false),
         1 => {
             let mut off = 1 + inp.below(7);
-            if off % std::mem::align_of::<T>() == 0 {
+            if off.is_multiple_of(std::mem::align_of::<T>()) {
                 off = 1;
             }
             // In bounds of `spare` (512 bytes), never dereferenced by a correct callee.
