@@ -734,3 +734,184 @@ pub fn margin_ok(t: &Table) -> bool {
 
 /// The query margin the core keeps, re-exported for the targets' messages.
 pub const TABLE_MARGIN: f64 = QUERY_MARGIN;
+
+/// The f32 ABI against the f64 one: robot pairs and the agreement bounds (`abi_f32`).
+pub mod f32_pair {
+    use super::*;
+    use clavel::*;
+
+    /// Rounding-error constant of the f32 bounds.
+    pub const K32: f64 = 64.0;
+    /// The f32 epsilon, as f64.
+    pub const EPS32: f64 = f32::EPSILON as f64;
+
+    /// A robot in both precisions from the same numbers: the paper's robot from f32 dimensions
+    /// (`clavel_paper_robot_f32` and the core's f64 robot of the same values), or one of
+    /// [`robots`] of the paper's kind (moved leg angles, actuator ranges) with its legs rounded to
+    /// f32 (`clavel_robot_from_legs_f32`; the f64 robot from the rounded legs). `None` when a
+    /// constructor refuses (then both must).
+    pub fn robots_pair(inp: &mut Input) -> Option<(clavel_robot_f32, Geometry)> {
+        let mut r32: clavel_robot_f32 = unsafe { std::mem::zeroed() };
+        if inp.byte() & 1 == 0 {
+            let scale = libm::exp2(inp.below(9) as f64 - 4.0);
+            let d = [
+                (inp.range(0.02, 0.4) * scale) as f32,
+                (inp.range(0.005, 0.2) * scale) as f32,
+                (inp.range(0.05, 0.6) * scale) as f32,
+                (inp.range(0.1, 1.6) * scale) as f32,
+            ];
+            let s = unsafe { clavel_paper_robot_f32(d[0], d[1], d[2], d[3], &mut r32) };
+            let g = Geometry::with_default_legs(d[0] as f64, d[1] as f64, d[2] as f64, d[3] as f64);
+            assert_eq!(s == 0, g.is_ok(), "paper robot f32 {d:?}: {s} vs {g:?}");
+            return g.ok().map(|g| (r32, g));
+        }
+        let g = pick_robot(inp);
+        let round = |v: [f64; 3]| v.map(|x| x as f32);
+        let legs32 = g.legs().map(|l| clavel_leg_f32 {
+            shoulder: round(l.shoulder),
+            axis: round(l.axis),
+            zero_direction: round(l.zero_direction),
+            upper_arm: l.upper_arm as f32,
+            forearm: l.forearm as f32,
+            platform_joint: round(l.platform_joint),
+        });
+        let l = g.limits();
+        let lim32 = clavel_limits_f32 {
+            actuator: l.actuator.map(|r| r.map(|x| x as f32)),
+            elbow_cone: l.elbow_cone.map(|x| x as f32),
+            elbow_axis: l.elbow_axis.map(round),
+            platform_cone: l.platform_cone.map(|x| x as f32),
+            platform_axis: l.platform_axis.map(round),
+        };
+        let s = unsafe { clavel_robot_from_legs_f32(legs32.as_ptr(), &lim32, &mut r32) };
+        let up = |v: [f32; 3]| v.map(|x| x as f64);
+        let legs64 = legs32.map(|l| clavel_core::Leg {
+            shoulder: up(l.shoulder),
+            axis: up(l.axis),
+            zero_direction: up(l.zero_direction),
+            upper_arm: l.upper_arm as f64,
+            forearm: l.forearm as f64,
+            platform_joint: up(l.platform_joint),
+        });
+        let lim64 = Limits {
+            actuator: lim32.actuator.map(|r| r.map(|x| x as f64)),
+            elbow_cone: lim32.elbow_cone.map(|x| x as f64),
+            elbow_axis: lim32.elbow_axis.map(up),
+            platform_cone: lim32.platform_cone.map(|x| x as f64),
+            platform_axis: lim32.platform_axis.map(up),
+        };
+        let g64 = Geometry::from_legs(legs64).and_then(|g| g.with_limits(lim64));
+        assert_eq!(s == 0, g64.is_ok(), "from_legs f32: {s} vs {g64:?}");
+        g64.ok().map(|g| (r32, g))
+    }
+
+    fn up3(v: [f32; 3]) -> [f64; 3] {
+        v.map(|x| x as f64)
+    }
+
+    /// `clavel_ik_f32` against the core's f64 IK on the same robot: where f32 answers, f64 solves
+    /// the pose too and the angles agree within K32 eps32 (L / a) / mu_leg^2 (the f64 error
+    /// bound of [`ik_then_fk`] at f32's epsilon, mu_leg the smallest leg measure, the only one
+    /// the IK of a leg depends on). Returns the error over its bound.
+    pub fn ik(r32: &clavel_robot_f32, g: &Geometry, p: [f32; 3], branch: Branch) -> f64 {
+        let mut t = [0f32; 3];
+        let s = unsafe { clavel_ik_f32(r32, p.as_ptr(), branch.index() as u32, t.as_mut_ptr()) };
+        if s != 0 {
+            return 0.0;
+        }
+        let p64 = up3(p);
+        let Ok(chain) = ik::chain(g, p64, branch) else {
+            panic!(
+                "ik_f32 solves {p:?} (branch {}), f64 does not",
+                branch.index()
+            );
+        };
+        let lm = Jacobians::of(g, &chain).leg_measures();
+        let mu = lm[0].min(lm[1]).min(lm[2]);
+        let l = size(g).max(norm(p64));
+        let bound = K32 * EPS32 * (l / smallest_upper_arm(g)) / (mu * mu);
+        let mut worst = 0.0f64;
+        for i in 0..3 {
+            let e = angle_diff(t[i] as f64, chain.legs[i].theta1).abs();
+            assert!(
+                e <= bound,
+                "ik_f32 leg {i} at {p:?}: {} vs f64 {} (error {e:e} > {bound:e}, leg measure {mu:e})",
+                t[i],
+                chain.legs[i].theta1
+            );
+            worst = worst.max(e / bound);
+        }
+        worst
+    }
+
+    /// `clavel_fk_f32` against the core's f64 FK: where f32 answers (it refuses below its
+    /// measure threshold), f64 gives the same mode's point within K32 eps32 L / mu^2.
+    pub fn fk(r32: &clavel_robot_f32, g: &Geometry, theta: [f32; 3], assembly: i32) -> f64 {
+        let mut q = [0f32; 3];
+        let s = unsafe { clavel_fk_f32(r32, theta.as_ptr(), assembly, q.as_mut_ptr()) };
+        if s != 0 {
+            return 0.0;
+        }
+        let mode = if assembly == 0 {
+            clavel_core::Assembly::Below
+        } else {
+            clavel_core::Assembly::Above
+        };
+        let t64 = up3(theta);
+        let Ok(p) = fk::position(g, t64, mode) else {
+            panic!("fk_f32 solves {theta:?}, f64 does not");
+        };
+        let chain = fk::chain(g, t64, mode).expect("chain of an fk pose");
+        let mu = Jacobians::of(g, &chain).singularity_measure();
+        let l = size(g).max(norm(p));
+        let bound = K32 * EPS32 * l / (mu * mu);
+        let e = norm([q[0] as f64 - p[0], q[1] as f64 - p[1], q[2] as f64 - p[2]]);
+        assert!(
+            e <= bound,
+            "fk_f32 {theta:?}: {q:?} vs f64 {p:?} (error {e:e} > {bound:e}, mu {mu:e})"
+        );
+        e / bound
+    }
+
+    /// `clavel_jacobians_f32` against the core's: d theta1/dp within
+    /// K32 eps32 (L / a) / mu^3 |J|_max (the f64 rounding of [`jacobian_vs_differences`] at
+    /// f32's epsilon, one more 1/mu for the derivative of the perturbed model), the measure within
+    /// K32 eps32 / mu.
+    pub fn jacobians(r32: &clavel_robot_f32, g: &Geometry, p: [f32; 3], branch: Branch) -> f64 {
+        let mut j: clavel_pose_jacobians_f32 = unsafe { std::mem::zeroed() };
+        let s = unsafe { clavel_jacobians_f32(r32, p.as_ptr(), branch.index() as u32, &mut j) };
+        if s != 0 {
+            return 0.0;
+        }
+        let p64 = up3(p);
+        let chain = ik::chain(g, p64, branch).expect("f64 solves what f32 does");
+        let jac = Jacobians::of(g, &chain);
+        let m = jac.platform_to_joint().expect("f64 J where f32 has it");
+        let mu = jac.singularity_measure();
+        let l = size(g).max(norm(p64));
+        let a = smallest_upper_arm(g);
+        let jmax = m.iter().fold(0.0f64, |x, r| x.max(max_abs(*r)));
+        let bound = K32 * EPS32 * (l / a) / (mu * mu * mu) * jmax;
+        let mut worst = 0.0f64;
+        for r in 0..3 {
+            for c in 0..3 {
+                let e = (j.ik_jacobian[r][c] as f64 - m[r][c]).abs();
+                assert!(
+                    e <= bound,
+                    "jacobians_f32 J[{r}][{c}] at {p:?}: {} vs {} (error {e:e} > {bound:e}, mu {mu:e})",
+                    j.ik_jacobian[r][c],
+                    m[r][c]
+                );
+                worst = worst.max(e / bound);
+            }
+        }
+        let e = (j.measure as f64 - mu).abs();
+        let bound = K32 * EPS32 / mu;
+        assert!(
+            e <= bound,
+            "jacobians_f32 measure {} vs {mu} at {p:?}",
+            j.measure
+        );
+        worst.max(e / bound)
+    }
+}
