@@ -307,6 +307,11 @@ class ClavelRotaryDeltaKinematics:
         max_xy = math.sqrt(self.max_xy2)
         self.axes_min = toolhead.Coord((-max_xy, -max_xy, self.min_z))
         self.axes_max = toolhead.Coord((max_xy, max_xy, self.max_z))
+        logging.info(
+            "clavel_rotary_delta: clavel's kinematics (envelope %s, max_joint_velocity %s,"
+            " max_joint_accel %s, joint limits %s)"
+            % (envelope_path, self.max_joint_velocity, self.max_joint_accel,
+               'set' if self.limits is not None else 'none'))
         self.checks_every_move = (self.envelope is not None
                                   or self.max_joint_velocity is not None
                                   or self.max_joint_accel is not None)
@@ -383,13 +388,20 @@ class ClavelRotaryDeltaKinematics:
         return self.max_xy2
     def below_home(self, pos):
         """Whether ``pos`` is on the vertical line of the home position, between min_z and it
-        (where homing goes, and a return toward home is allowed past the other limits)."""
+        (where a return toward home is allowed past the other limits)."""
         return (tuple(pos[:2]) == tuple(self.home_position[:2])
                 and self.min_z <= pos[2] <= self.home_position[2])
+    def on_home_line(self, move):
+        """Whether the move runs up or down the vertical line below the home position: the
+        homing's own move, and the way back down from home, which a certified envelope need
+        not hold (the arms are at their endstops at home)."""
+        sp = move.start_pos
+        return (tuple(sp[:2]) == tuple(self.home_position[:2])
+                and sp[2] <= self.home_position[2] and self.below_home(move.end_pos))
     def check_envelope(self, move):
         """Refuses a move leaving the certified envelope (except one up or down the vertical
         line of the home position, which homing has just travelled)."""
-        if self.below_home(move.start_pos) and self.below_home(move.end_pos):
+        if self.on_home_line(move):
             return
         out = self.ffi.new('double[3]')
         res = self.lib.clavel_klipper_clip(
@@ -404,7 +416,7 @@ class ClavelRotaryDeltaKinematics:
     def check_joint_limits(self, move):
         """Limits the move's speed and acceleration so that every arm's rate stays within
         max_joint_velocity and its acceleration within max_joint_accel along the whole move."""
-        if self.below_home(move.start_pos) and self.below_home(move.end_pos):
+        if self.on_home_line(move):
             return  # the homing line: max_z_velocity governs it, as in the stock module
         inf = float('inf')
         speed, accel = self.ffi.new('double *'), self.ffi.new('double *')

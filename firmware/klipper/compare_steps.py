@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
 """Compare the step streams of two Klipper batch runs, as ``klippy/parsedump.py`` decodes them.
 
-Usage: ``compare_steps.py DICT_CLOCK_FREQ A.txt B.txt [--tolerance-us 25]``
+Usage: ``compare_steps.py CLOCK_FREQ A.txt B.txt [--tolerance-us 25] [--prefix]``
 
 Each stepper's steps are expanded from its ``queue_step`` messages (``interval``, ``count``,
 ``add``: the first step ``interval`` ticks after the last one, each next one ``add`` ticks
 further apart than the one before), with ``set_next_step_dir`` giving each step's direction and
 ``reset_step_clock`` the clock the next interval counts from. The two runs agree when every
 stepper has the same number of steps, in the same directions, and every step time differs by at
-most the tolerance (Klipper's step compression allows 25 us by default). Prints a summary per
+most the tolerance (Klipper's step compression allows 25 us by default); with ``--prefix``, when
+B's steps are A's first ones (a run that stopped early). Prints a summary per
 stepper; exit 0 when they agree, 1 when not, 2 on bad input. Only the standard library: it runs
 under Klipper's own Python.
 """
@@ -51,12 +52,14 @@ def steps(path: str) -> dict[int, list[tuple[int, int]]]:
 
 
 def compare(a: dict[int, list[tuple[int, int]]], b: dict[int, list[tuple[int, int]]], tolerance_ticks: float,
-            clock_freq: float) -> tuple[bool, list[str]]:
-    """Whether the runs agree, and one line per stepper."""
+            clock_freq: float, prefix: bool = False) -> tuple[bool, list[str]]:
+    """Whether the runs agree (``prefix``: B's steps are A's first ones), and one line per stepper."""
     ok = sorted(a) == sorted(b)
     lines = [] if ok else [f"steppers differ: {sorted(a)} vs {sorted(b)}"]
     for oid in sorted(set(a) & set(b)):
         sa, sb = a[oid], b[oid]
+        if prefix:
+            sa = sa[:len(sb)]
         same_dirs = len(sa) == len(sb) and all(x[1] == y[1] for x, y in zip(sa, sb))
         worst = max((abs(x[0] - y[0]) for x, y in zip(sa, sb)), default=0)
         good = same_dirs and worst <= tolerance_ticks
@@ -73,6 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("a")
     parser.add_argument("b")
     parser.add_argument("--tolerance-us", type=float, default=25.0)
+    parser.add_argument("--prefix", action="store_true", help="B's steps are the first of A's")
     args = parser.parse_args(argv)
     if not args.clock_freq > 0:
         print("clock_freq must be > 0", file=sys.stderr)
@@ -82,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, KeyError, ValueError) as e:
         print(f"cannot read the step streams: {e}", file=sys.stderr)
         return 2
-    ok, lines = compare(a, b, args.tolerance_us * 1e-6 * args.clock_freq, args.clock_freq)
+    ok, lines = compare(a, b, args.tolerance_us * 1e-6 * args.clock_freq, args.clock_freq, args.prefix)
     print("\n".join(lines))
     print("step streams agree" if ok else "step streams DIFFER")
     return 0 if ok else 1

@@ -365,6 +365,8 @@ def test_check_move_refuses_a_move_leaving_the_certified_envelope(module: Any, t
     # From the home position down its vertical line into the envelope: the homing's path, allowed.
     home = np.array(kin.home_position)
     kin.check_move(klippy_stub.Move(home, [home[0], home[1], inside[2]], 50, toolhead, printer))
+    # The homing's own move: from below the bed (Klipper's forced start) up to the home position.
+    kin.check_move(klippy_stub.Move([home[0], home[1], -1.0], home, 50, toolhead, printer))
     with pytest.raises(klippy_stub.CommandError, match="starts outside"):
         kin.check_move(klippy_stub.Move(home, inside + np.array([10.0, 0.0, 0.0]), 50, toolhead, printer))
 
@@ -392,3 +394,23 @@ def test_install_is_idempotent_and_checks_its_argument(checkout: Path, tmp_path:
     assert so.exists()
     res = install(tmp_path)
     assert res.returncode == 2 and "not a Klipper checkout" in res.stderr
+
+
+def test_step_stream_decoder(tmp_path: Path) -> None:
+    """compare_steps.py expands queue_step as the MCU runs it: the first step `interval` ticks
+    after the last, each next interval `add` longer; directions from set_next_step_dir."""
+    sys.path.insert(0, str(FIRMWARE))
+    import compare_steps
+    a = tmp_path / "a.txt"
+    a.write_text("config_stepper oid=2 step_pin=gpio0\nset_next_step_dir oid=2 dir=1\n"
+                 "queue_step oid=2 interval=100 count=3 add=10\nset_next_step_dir oid=2 dir=0\n"
+                 "queue_step oid=2 interval=50 count=1 add=0\nreset_step_clock oid=2 clock=1000\n"
+                 "queue_step oid=2 interval=7 count=1 add=0\n")
+    steps = compare_steps.steps(str(a))
+    assert steps == {2: [(100, 1), (210, 1), (330, 1), (380, 0), (1007, 0)]}
+    shifted = {2: [(t + 1250, d) for t, d in steps[2]]}
+    assert compare_steps.compare(steps, shifted, 1250, 50e6)[0]  # 25 us at 50 MHz
+    assert not compare_steps.compare(steps, {2: [(t + 1251, d) for t, d in steps[2]]}, 1250, 50e6)[0]
+    assert not compare_steps.compare(steps, {2: steps[2][:3]}, 1250, 50e6)[0]
+    assert compare_steps.compare(steps, {2: steps[2][:3]}, 1250, 50e6, prefix=True)[0]
+    assert not compare_steps.compare(steps, {2: [(100, 0)] + steps[2][1:]}, 1250, 50e6)[0]
