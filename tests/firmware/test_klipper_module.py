@@ -259,6 +259,30 @@ def test_module_reads_as_built_options(module: Any) -> None:
         assert np.allclose(got, robot.ik(p, "out"), rtol=0, atol=1e-11)
 
 
+def test_arm_angle_ranges_are_joint_limits(module: Any) -> None:
+    """min_angle / max_angle (degrees): a position needing an arm angle outside its range is a
+    joint limit, inside it the angle of the robot without limits."""
+    sections = cfg_sections(KLIPPER_CFG)
+    sections["stepper_b"].update(min_angle="-30", max_angle="60")
+    kin, _, _ = kinematics(module, sections)
+    robot, h = from_klipper(KLIPPER_CFG)
+    checked = {"inside": 0, "outside": 0}
+    for p in reachable_poses(robot, 40, seed=11):
+        c = p_to_klipper_position_mm(p, h)
+        want = robot.ik(p, "out")[1]
+        if -math.pi / 6 < want < math.pi / 3:
+            assert kin.leg_angle(1, c) == pytest.approx(want, abs=1e-13)
+            checked["inside"] += 1
+        elif want < -math.pi / 6 - 1e-9:
+            with pytest.raises(module.error, match="stepper_b.*outside a joint limit"):
+                kin.leg_angle(1, c)
+            checked["outside"] += 1
+    assert min(checked.values()) >= 3
+    sections["stepper_b"].update(min_angle="60")
+    with pytest.raises(klippy_stub.ConfigError, match="min_angle must be below max_angle"):
+        kinematics(module, sections)
+
+
 def test_bad_options_are_config_errors(module: Any) -> None:
     sections = cfg_sections(KLIPPER_CFG)
     sections["stepper_b"]["axis"] = "1, 0"
