@@ -6,8 +6,10 @@ use crate::error::{GeometryError, GeometryField};
 use crate::math::{norm, scale, Vec3};
 
 /// One leg, derived once for the algorithms: the leg frame, the wrist offset in it, the sphere
-/// centre's fixed part and the lengths with their reciprocals.
+/// centre's fixed part and the lengths with their reciprocals. `repr(C)`, every field an `f64`:
+/// a C ABI may keep one in its own structs with the same layout.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct LegFrame {
     /// x_i: the upper arm's direction at theta1 = 0, base frame.
     pub x: Vec3,

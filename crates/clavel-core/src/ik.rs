@@ -70,6 +70,26 @@ pub(crate) fn leg_raw(g: &Model, leg: usize, p: Vec3, sign: f64) -> LegRaw {
 /// [`leg_raw`] from the leg's frame.
 #[inline(always)]
 pub(crate) fn leg_raw_in(f: &LegFrame, p: Vec3, sign: f64) -> LegRaw {
+    finish(&leg_core(f, p, sign), f.a)
+}
+
+/// What theta1 needs of one leg's solution (the first half of [`leg_raw_in`]): the wrist,
+/// rho, K, S, the scaled (cos theta1, sin theta1) = (cx, cz), d^2 and the failure code.
+#[derive(Clone, Copy, Debug)]
+struct LegCore {
+    cx: f64,
+    cz: f64,
+    w: Vec3,
+    rho: f64,
+    k: f64,
+    s: f64,
+    d2: f64,
+    code: u64,
+}
+
+/// The first half of [`leg_raw_in`]: everything up to theta1 = atan2(cz, cx).
+#[inline(always)]
+fn leg_core(f: &LegFrame, p: Vec3, sign: f64) -> LegCore {
     let (a, b) = (f.a, f.b);
     let w = wrist_in(f, p);
     let [x, y, z] = w;
@@ -91,8 +111,6 @@ pub(crate) fn leg_raw_in(f: &LegFrame, p: Vec3, sign: f64) -> LegRaw {
     // (x K - z S, z K + x S) has length d sqrt(K^2 + S^2) = d^2 when no clamp acted.
     let cx = x * k - z * s;
     let cz = z * k + x * s;
-    let inv_h = 1.0 / sqrt(cx * cx + cz * cz);
-    let q = d2 * inv_h;
     // Every test evaluated, then the first failure picked by bit masks, without a branch: an
     // `else if` chain leaves the load of the leg's reach inside a branch, which LLVM cannot
     // speculate (the frame is indexed by leg), and the loops over poses then do not vectorise.
@@ -113,16 +131,34 @@ pub(crate) fn leg_raw_in(f: &LegFrame, p: Vec3, sign: f64) -> LegRaw {
             ),
         ),
     );
-    LegRaw {
+    LegCore {
         cx,
         cz,
-        cos1: cx * inv_h,
-        sin1: cz * inv_h,
         w,
         rho,
-        sin2_rho: -s * q,
-        cos2_rho: k * q - a,
+        k,
+        s,
+        d2,
         code,
+    }
+}
+
+/// The second half of [`leg_raw_in`]: the unit (cos theta1, sin theta1) and rho (sin, cos)
+/// theta2, from [`leg_core`]'s result and the upper arm `a`.
+#[inline(always)]
+fn finish(c: &LegCore, a: f64) -> LegRaw {
+    let inv_h = 1.0 / sqrt(c.cx * c.cx + c.cz * c.cz);
+    let q = c.d2 * inv_h;
+    LegRaw {
+        cx: c.cx,
+        cz: c.cz,
+        cos1: c.cx * inv_h,
+        sin1: c.cz * inv_h,
+        w: c.w,
+        rho: c.rho,
+        sin2_rho: -c.s * q,
+        cos2_rho: c.k * q - a,
+        code: c.code,
     }
 }
 
@@ -241,7 +277,32 @@ pub fn leg_theta1(
     knee: Knee,
 ) -> Result<f64, PoseError> {
     check_finite(p)?;
-    solve_leg_in(f, c, leg.min(2), p, knee).map(|(_, t)| t)
+    solve_theta1_in(f, c, leg.min(2), p, knee)
+}
+
+/// [`solve_leg_in`]'s theta1 alone: the second half of the solution ([`finish`]) is computed
+/// only when a joint limit needs it (the same bits).
+#[inline(always)]
+fn solve_theta1_in(
+    f: &LegFrame,
+    c: &Checks,
+    leg: usize,
+    p: Vec3,
+    knee: Knee,
+) -> Result<f64, PoseError> {
+    let core = leg_core(f, p, knee_sign(knee));
+    if core.code != 0 {
+        return Err(leg_error(f, leg, &finish(&core, f.a)));
+    }
+    let theta1 = atan2(core.cz, core.cx);
+    if !c.active {
+        return Ok(theta1);
+    }
+    let raw = finish(&core, f.a);
+    match limit_code_in(f, c, leg, raw.w, raw.cos1, raw.sin1, theta1) {
+        (0, t) => Ok(t),
+        (code, _) => Err(limit_error(f, c, leg, &raw, code, theta1)),
+    }
 }
 
 /// The chain of one leg from its raw solution and theta1.
@@ -252,6 +313,7 @@ pub(crate) fn leg_chain(g: &Model, leg: usize, s: &LegRaw, theta1: f64) -> LegCh
     )
 }
 
+#[inline(always)]
 fn check_finite(p: Vec3) -> Result<(), PoseError> {
     if all_finite(&p) {
         Ok(())
@@ -267,7 +329,7 @@ pub fn theta1(g: &Model, p: Vec3, branch: Branch) -> Result<[f64; 3], PoseError>
     check_finite(p)?;
     let mut out = [0.0; 3];
     for (leg, t) in out.iter_mut().enumerate() {
-        *t = solve_leg_in(g.frame(leg), g.checks(), leg, p, branch.0[leg])?.1;
+        *t = solve_theta1_in(g.frame(leg), g.checks(), leg, p, branch.0[leg])?;
     }
     Ok(out)
 }

@@ -95,21 +95,47 @@ pub(crate) fn finite<const N: usize>(v: &[f64; N]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// The core's frame from the C struct's.
+/// The core's frame from the C struct's: a copy.
 #[inline(always)]
 pub(crate) fn frame(f: &clavel_frame_f64) -> LegFrame {
-    LegFrame {
-        x: f.x,
-        y: f.y,
-        z: f.z,
-        shoulder: f.shoulder,
-        offset: f.offset,
-        sphere_base: f.sphere_base,
-        a: f.a,
-        b: f.b,
-        inv_2a: f.inv_2a,
-        inv_b: f.inv_b,
-        reach: f.reach,
+    *frame_ref(f)
+}
+
+// The C frame and the core's `LegFrame` are both `repr(C)` with the same f64 fields in the same
+// order: the same layout, checked here field by field.
+const _: () = {
+    use core::mem::{align_of, offset_of, size_of};
+    assert!(size_of::<clavel_frame_f64>() == size_of::<LegFrame>());
+    assert!(align_of::<clavel_frame_f64>() == align_of::<LegFrame>());
+    assert!(offset_of!(clavel_frame_f64, x) == offset_of!(LegFrame, x));
+    assert!(offset_of!(clavel_frame_f64, y) == offset_of!(LegFrame, y));
+    assert!(offset_of!(clavel_frame_f64, z) == offset_of!(LegFrame, z));
+    assert!(offset_of!(clavel_frame_f64, shoulder) == offset_of!(LegFrame, shoulder));
+    assert!(offset_of!(clavel_frame_f64, offset) == offset_of!(LegFrame, offset));
+    assert!(offset_of!(clavel_frame_f64, sphere_base) == offset_of!(LegFrame, sphere_base));
+    assert!(offset_of!(clavel_frame_f64, a) == offset_of!(LegFrame, a));
+    assert!(offset_of!(clavel_frame_f64, b) == offset_of!(LegFrame, b));
+    assert!(offset_of!(clavel_frame_f64, inv_2a) == offset_of!(LegFrame, inv_2a));
+    assert!(offset_of!(clavel_frame_f64, inv_b) == offset_of!(LegFrame, inv_b));
+    assert!(offset_of!(clavel_frame_f64, reach) == offset_of!(LegFrame, reach));
+};
+
+/// The C frame seen as the core's, without a copy (the per-call path of the inverse
+/// kinematics).
+#[inline(always)]
+pub(crate) fn frame_ref(f: &clavel_frame_f64) -> &LegFrame {
+    // SAFETY: the same layout (checked above), every field an f64 (any bits are a value).
+    unsafe { &*(f as *const clavel_frame_f64).cast::<LegFrame>() }
+}
+
+/// `f` applied to the core's limit checks of the C struct's: `Checks::NONE` itself when no
+/// limit is active (no copy), else a copy.
+#[inline(always)]
+pub(crate) fn with_checks<T>(c: &clavel_checks_f64, f: impl FnOnce(&Checks) -> T) -> T {
+    if c.active == 0 {
+        f(&Checks::NONE)
+    } else {
+        f(&checks(c))
     }
 }
 

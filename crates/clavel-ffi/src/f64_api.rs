@@ -141,13 +141,16 @@ pub unsafe extern "C" fn clavel_ik_f64(
     if branch > 7 || !writable(theta1) {
         return code(CLAVEL_BAD_INPUT);
     }
-    let c = abi::checks(&r.checks);
     let mut out = [0.0; 3];
-    for (leg, t) in out.iter_mut().enumerate() {
-        match ik::leg_theta1(&abi::frame(&r.frames[leg]), &c, leg, p, knee(branch, leg)) {
-            Ok(v) => *t = v,
-            Err(e) => return code(abi::status_of(e)),
+    let solved = abi::with_checks(&r.checks, |c| {
+        for (leg, t) in out.iter_mut().enumerate() {
+            let f = abi::frame_ref(&r.frames[leg]);
+            *t = ik::leg_theta1(f, c, leg, p, knee(branch, leg))?;
         }
+        Ok(())
+    });
+    if let Err(e) = solved {
+        return code(abi::status_of(e));
     }
     if !finite(&out) {
         return code(CLAVEL_BAD_INPUT);
@@ -178,8 +181,8 @@ pub unsafe extern "C" fn clavel_leg_angle_f64(
         return code(CLAVEL_BAD_INPUT);
     }
     let leg = leg as usize;
-    let c = abi::checks(&r.checks);
-    match ik::leg_theta1(&abi::frame(&r.frames[leg]), &c, leg, [x, y, z], Knee::Out) {
+    let f = abi::frame_ref(&r.frames[leg]);
+    match abi::with_checks(&r.checks, |c| ik::leg_theta1(f, c, leg, [x, y, z], Knee::Out)) {
         Ok(v) if v.is_finite() => {
             *theta1 = v;
             code(CLAVEL_OK)
