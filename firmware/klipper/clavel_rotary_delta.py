@@ -146,7 +146,9 @@ def read_geometry(config, stepper_configs):
     shoulder_height = config.getfloat('shoulder_height', above=0.)
     difference = exact_mm_to_m(config.get('shoulder_radius'))
     r = float(difference)
-    R = float(Decimal(repr(r)) + difference)
+    with localcontext() as ctx:
+        ctx.prec = 60
+        R = float(Decimal(repr(r)) + difference)
     a_upper = stepper_configs[0].getfloat('upper_arm_length', above=0.)
     a_lower = stepper_configs[0].getfloat('lower_arm_length', above=0.)
     uppers, lowers, angles, legs = [], [], [], []

@@ -10,7 +10,9 @@
 #      are planned exactly as stock plans them;
 #   3. a move stock accepts past the certified envelope is refused (with its error; the steps
 #      up to where klippy stops are stock's of the job without that move);
-#   4. with max_joint_velocity / max_joint_accel the moves are slowed (a longer print time).
+#   4. with max_joint_velocity / max_joint_accel the moves are slowed (a longer print time);
+#   5. with Klipper's input shaper (which calls the kinematics at shaped positions) and the
+#      envelope, the step streams still equal stock's.
 # Not run in CI: it needs a Klipper checkout (docs/FIRMWARE.md). Environment: KLIPPY_PYTHON
 # (a Python with Klipper's requirements, default python3), CLAVEL_PYTHON (a Python that imports
 # clavel, default python3 with the repository's python/ on PYTHONPATH), ENVELOPE (a ready
@@ -54,7 +56,7 @@ elif [ ! -f "$work/envelope.json" ]; then
 fi
 
 # The example printer's kinematic settings, with steppers and an MCU.
-printer_cfg() { # kinematics, extra [printer] lines
+printer_cfg() { # kinematics, extra lines ([printer] options, then other sections)
     cat <<EOF
 [mcu]
 serial: /tmp/klipper_host_mcu
@@ -88,6 +90,14 @@ EOF
 printer_cfg rotary_delta "" >"$work/stock.cfg"
 printer_cfg clavel_rotary_delta "" >"$work/clavel.cfg"
 printer_cfg clavel_rotary_delta "clavel_envelope: $work/envelope.json" >"$work/clavel-envelope.cfg"
+shaper="
+[input_shaper]
+shaper_type: mzv
+shaper_freq_x: 40
+shaper_freq_y: 40"
+printer_cfg rotary_delta "$shaper" >"$work/stock-shaper.cfg"
+printer_cfg clavel_rotary_delta "clavel_envelope: $work/envelope.json
+$shaper" >"$work/clavel-shaper.cfg"
 printer_cfg clavel_rotary_delta "max_joint_velocity: 0.5
 max_joint_accel: 20" >"$work/clavel-joints.cfg"
 
@@ -147,6 +157,8 @@ run stock-outside stock.cfg outside.gcode
 run stock-outside-skipped stock.cfg outside-skipped.gcode
 run clavel-outside clavel-envelope.cfg outside.gcode fails
 run clavel-joints clavel-joints.cfg inside.gcode
+run stock-shaper stock-shaper.cfg inside.gcode
+run clavel-shaper clavel-shaper.cfg inside.gcode
 
 echo "== 1. no options of its own: clavel_rotary_delta vs rotary_delta"
 check "step streams equal stock's" compare stock clavel
@@ -163,5 +175,7 @@ t_joints=$(print_time clavel-joints)
 echo "print time: stock ${t_stock} s, clavel_rotary_delta with joint limits ${t_joints} s"
 check "the moves are slowed" "$kpy" -c "import sys; sys.exit(not float(sys.argv[2]) > float(sys.argv[1]))" \
     "$t_stock" "$t_joints"
+echo "== 5. with Klipper's input shaper (MZV, 40 Hz: the callback at shaped positions)"
+check "step streams equal stock's" compare stock-shaper clavel-shaper
 [ $status -eq 0 ] && echo "every check holds" || echo "some check FAILED"
 exit $status
