@@ -48,6 +48,8 @@ CDEFS = """
     int clavel_klipper_clip(const struct clavel_klipper *k, const double start[3],
         const double end[3], double out[3]);
     const char *clavel_klipper_status_name(int status);
+    int clavel_klipper_paper_legs(double base_radius, double platform_radius,
+        const double upper[3], const double lower[3], double legs[42]);
     struct stepper_kinematics *clavel_rotary_delta_stepper_alloc(const double legs[42],
         const double *limits, int leg, double shoulder_height, double mm_per_unit);
     int clavel_rotary_delta_stepper_failures(struct stepper_kinematics *sk, int *last_status);
@@ -132,16 +134,20 @@ def read_vector(config, option, default):
     return values
 
 
-def read_geometry(config, stepper_configs):
+def read_geometry(config, stepper_configs, helper=None):
     """The stock options (and the optional as-built ones) -> (legs: 42 numbers in clavel's
-    frame, m; shoulder_height, mm; per-stepper upper and lower arms, angles, mm and degrees).
+    frame, m; shoulder_radius, shoulder_height, mm; per-stepper upper and lower arms, mm, and
+    angles, degrees).
 
     As clavel.firmware.klipper.from_klipper reads them: r = shoulder_radius / 1000 (m), R = r +
     shoulder_radius / 1000 in decimal, leg angle = stepper angle - 30 degrees, each stepper's
-    arms (stepper_a's by default). Each stepper may override, in Klipper's frame (mm, the bed's
-    axes): ``shoulder`` (the shoulder joint), ``axis`` (the arm's rotation axis, the angle
-    positive by the right-hand rule), ``zero_direction`` (the upper arm's direction at angle 0)
-    and ``platform_joint`` (the forearm's joint on the effector, from the effector's centre)."""
+    arms (stepper_a's by default), the lengths converted exactly from their decimals. With the
+    default stepper angles the ideal legs are the library's (``helper``: (ffi, lib)), so that
+    the robot is clavel's bit for bit; other angles use Python's sine and cosine (an ulp away).
+    Each stepper may override, in Klipper's frame (mm, the bed's axes): ``shoulder`` (the
+    shoulder joint), ``axis`` (the arm's rotation axis, the angle positive by the right-hand
+    rule), ``zero_direction`` (the upper arm's direction at angle 0) and ``platform_joint`` (the
+    forearm's joint on the effector, from the effector's centre)."""
     shoulder_radius = config.getfloat('shoulder_radius', above=0.)
     shoulder_height = config.getfloat('shoulder_height', above=0.)
     difference = exact_mm_to_m(config.get('shoulder_radius'))
@@ -151,37 +157,49 @@ def read_geometry(config, stepper_configs):
         R = float(Decimal(repr(r)) + difference)
     a_upper = stepper_configs[0].getfloat('upper_arm_length', above=0.)
     a_lower = stepper_configs[0].getfloat('lower_arm_length', above=0.)
-    uppers, lowers, angles, legs = [], [], [], []
+    uppers, lowers, angles, phis, lengths = [], [], [], [], []
     for sconfig, angle in zip(stepper_configs, [30., 150., 270.]):
-        upper = sconfig.getfloat('upper_arm_length', a_upper, above=0.)
-        lower = sconfig.getfloat('lower_arm_length', a_lower, above=0.)
-        angle = sconfig.getfloat('angle', angle)
-        uppers.append(upper)
-        lowers.append(lower)
-        angles.append(angle)
+        uppers.append(sconfig.getfloat('upper_arm_length', a_upper, above=0.))
+        lowers.append(sconfig.getfloat('lower_arm_length', a_lower, above=0.))
+        angles.append(sconfig.getfloat('angle', angle))
         text = sconfig.get('angle', None)
-        phi = deg_to_rad(Decimal(text.strip() if text is not None else repr(angle)) - 30)
+        phis.append(deg_to_rad(Decimal(text.strip() if text is not None else repr(angle)) - 30))
         # The lengths' decimal texts as written (stepper_a's by default), converted exactly
         upper_text = sconfig.get('upper_arm_length', None) or stepper_configs[0].get(
             'upper_arm_length')
         lower_text = sconfig.get('lower_arm_length', None) or stepper_configs[0].get(
             'lower_arm_length')
-        shoulder, axis, zero, a, b, joint = ideal_leg(
-            R, r, float(exact_mm_to_m(upper_text)), float(exact_mm_to_m(lower_text)), phi)
-        own = sconfig.get('shoulder', None)
+        lengths.append((float(exact_mm_to_m(upper_text)), float(exact_mm_to_m(lower_text))))
+    # The ideal legs: per leg shoulder, axis, zero direction, a, b, platform joint
+    legs = [list(ideal_leg(R, r, a, b, phi)) for (a, b), phi in zip(lengths, phis)]
+    if helper is not None and angles == [30., 150., 270.]:
+        ffi, lib = helper
+        paper = ffi.new('double[42]')
+        if lib.clavel_klipper_paper_legs(
+                R, r, ffi.new('double[3]', [a for a, b in lengths]),
+                ffi.new('double[3]', [b for a, b in lengths]), paper) == 0:
+            v = list(paper)
+            legs = [[v[14 * i:14 * i + 3], v[14 * i + 3:14 * i + 6], v[14 * i + 6:14 * i + 9],
+                     v[14 * i + 9], v[14 * i + 10], v[14 * i + 11:14 * i + 14]]
+                    for i in range(3)]
+    # The as-built overrides
+    for leg, sconfig in zip(legs, stepper_configs):
+        own = read_vector(sconfig, 'shoulder', None)
         if own is not None:
-            shoulder = to_clavel_point(read_vector(sconfig, 'shoulder', None), shoulder_height)
+            leg[0] = to_clavel_point(own, shoulder_height)
         own = read_vector(sconfig, 'axis', None)
         if own is not None:
-            axis = to_clavel_vector(own)
+            leg[1] = to_clavel_vector(own)
         own = read_vector(sconfig, 'zero_direction', None)
         if own is not None:
-            zero = to_clavel_vector(own)
+            leg[2] = to_clavel_vector(own)
         own = read_vector(sconfig, 'platform_joint', None)
         if own is not None:
-            joint = [c / MM_PER_UNIT for c in to_clavel_vector(own)]
-        legs += list(shoulder) + list(axis) + list(zero) + [a, b] + list(joint)
-    return legs, shoulder_radius, shoulder_height, uppers, lowers, angles
+            leg[5] = [c / MM_PER_UNIT for c in to_clavel_vector(own)]
+    flat = []
+    for shoulder, axis, zero, a, b, joint in legs:
+        flat += list(shoulder) + list(axis) + list(zero) + [a, b] + list(joint)
+    return flat, shoulder_radius, shoulder_height, uppers, lowers, angles
 
 
 def read_limits(stepper_configs):
@@ -238,16 +256,15 @@ class ClavelRotaryDeltaKinematics:
         max_velocity, max_accel = toolhead.get_max_velocity()
         self.max_z_velocity = config.getfloat('max_z_velocity', max_velocity,
                                               above=0., maxval=max_velocity)
+        self.ffi, self.lib = helper if helper is not None else get_helper()
+        ffi, lib = self.ffi, self.lib
         (self.legs, shoulder_radius, self.shoulder_height, upper_arms, lower_arms,
-         angles) = read_geometry(config, stepper_configs)
+         angles) = read_geometry(config, stepper_configs, (ffi, lib))
         self.limits = read_limits(stepper_configs)
         # The module's own options
         self.max_joint_velocity = config.getfloat('max_joint_velocity', None, above=0.)
         self.max_joint_accel = config.getfloat('max_joint_accel', None, above=0.)
         envelope_path = config.get('clavel_envelope', None)
-        # The library
-        self.ffi, self.lib = helper if helper is not None else get_helper()
-        ffi, lib = self.ffi, self.lib
         status = ffi.new('int *')
         legs = ffi.new('double[42]', self.legs)
         limits = ffi.NULL if self.limits is None else ffi.new('double[30]', self.limits)

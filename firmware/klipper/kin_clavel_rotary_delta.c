@@ -343,6 +343,34 @@ clavel_klipper_clip(const struct clavel_klipper *k, const double start[3], const
     return CLAVEL_OUTSIDE_ENVELOPE;
 }
 
+// The paper's legs at leg angles 0, 120, 240 degrees (Klipper's default stepper angles 30,
+// 150, 270) of radii R, r and each leg's arm lengths, as 42 doubles: the library's own sines
+// and cosines (clavel_paper_robot_f64), so the robot is clavel's Python API's bit for bit.
+int __visible
+clavel_klipper_paper_legs(double base_radius, double platform_radius, const double upper[3],
+                          const double lower[3], double legs[42])
+{
+    if (!upper || !lower || !legs)
+        return CLAVEL_BAD_INPUT;
+    clavel_robot_f64 r;
+    int res = clavel_paper_robot_f64(base_radius, platform_radius, upper[0], lower[0], &r);
+    if (res != CLAVEL_OK)
+        return res;
+    for (int i = 0; i < 3; i++) {
+        double *v = legs + 14 * i;
+        const clavel_leg_f64 *l = &r.legs[i];
+        for (int k = 0; k < 3; k++) {
+            v[k] = l->shoulder[k];
+            v[3 + k] = l->axis[k];
+            v[6 + k] = l->zero_direction[k];
+            v[11 + k] = l->platform_joint[k];
+        }
+        v[9] = upper[i];
+        v[10] = lower[i];
+    }
+    return CLAVEL_OK;
+}
+
 // The name of a status code, for messages.
 const char * __visible
 clavel_klipper_status_name(int status)

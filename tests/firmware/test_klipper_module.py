@@ -224,17 +224,32 @@ def test_module_reads_the_stock_options_as_from_klipper(module: Any) -> None:
     kin, _, _ = kinematics(module, cfg_sections(KLIPPER_CFG))
     robot, h = from_klipper(KLIPPER_CFG)
     assert kin.shoulder_height == h
-    # Leg.ideal's sine and cosine are the core's, the module's Python's: within an ulp or two.
-    assert np.allclose(kin.legs, legs42(robot), rtol=1e-15, atol=1e-17)
+    assert kin.legs == legs42(robot)  # the default angles: the library's legs, bit for bit
     poses = reachable_poses(robot, 20, seed=7)
     for p in poses:
         c = p_to_klipper_position_mm(p, h)
-        want = robot.ik(p, "out")
+        want, ok = ik1(robot, klipper_position_mm_to_p(c, h))
+        assert ok
         got = [kin.leg_angle(i, c) for i in range(3)]
-        assert np.allclose(got, want, rtol=0, atol=1e-13)
+        assert got == [float(v) for v in want]  # the same robot and frame: bit for bit
         # calc_position: the direct kinematics, in Klipper's frame
         pos = kin.calc_position({f"stepper_{s}": v for s, v in zip("abc", want)})
         assert np.allclose(pos, c, rtol=0, atol=1e-9)
+
+
+def test_module_reads_other_stepper_angles_and_arms(module: Any) -> None:
+    """Stepper angles of its own and per-stepper arms: from_klipper's robot as built, to an ulp
+    (the module's sine and cosine are Python's, the core's libm's)."""
+    text = KLIPPER_CFG.read_text().replace("[stepper_c]", "[stepper_c]\nangle: 271.5\nlower_arm_length: 321.25")
+    sections = cfg_sections(KLIPPER_CFG)
+    sections["stepper_c"].update(angle="271.5", lower_arm_length="321.25")
+    kin, _, _ = kinematics(module, sections)
+    robot, h = from_klipper(text)
+    assert not robot.is_ideal
+    assert np.allclose(kin.legs, legs42(robot), rtol=1e-15, atol=1e-17)
+    for p in reachable_poses(robot, 20, seed=5):
+        got = [kin.leg_angle(i, p_to_klipper_position_mm(p, h)) for i in range(3)]
+        assert np.allclose(got, robot.ik(p, "out"), rtol=0, atol=1e-13)
 
 
 def test_module_reads_as_built_options(module: Any) -> None:
