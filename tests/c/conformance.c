@@ -210,7 +210,8 @@ static long f32_near_singular, f32_answers;
 struct robots {
     clavel_robot_f64 r64;
     clavel_robot_f32 r32;
-    int ok;
+    int ok;   /* the f64 robot is built */
+    int ok32; /* the f32 robot is built */
 };
 
 static void read_legs(const struct json *entry, clavel_leg_f64 legs[3], clavel_leg_f32 legs32[3])
@@ -276,10 +277,9 @@ static struct robots build(const struct json *entry)
 #if CLAVEL_TEST_F32
     int s32 = clavel_robot_from_legs_f32(legs32, limited ? &lim32 : NULL, &out.r32);
     check(K_CTOR_F32, s32 == CLAVEL_OK, "clavel_robot_from_legs_f32: %s", status_text(s32));
-#else
-    int s32 = CLAVEL_OK;
+    out.ok32 = s32 == CLAVEL_OK;
 #endif
-    out.ok = s == CLAVEL_OK && s32 == CLAVEL_OK;
+    out.ok = s == CLAVEL_OK;
 
     const struct json *paper = json_get(entry, "paper");
     if (paper && paper->kind == JSON_OBJECT && out.ok) {
@@ -304,8 +304,10 @@ static struct robots build(const struct json *entry)
 #if CLAVEL_TEST_F32
         clavel_robot_f32 p32;
         s32 = clavel_paper_robot_f32((float)R, (float)r, (float)a, (float)b, &p32);
-        if (check(K_CTOR_F32, s32 == CLAVEL_OK, "clavel_paper_robot_f32: %s", status_text(s32)))
+        if (check(K_CTOR_F32, s32 == CLAVEL_OK, "clavel_paper_robot_f32: %s", status_text(s32))) {
             out.r32 = p32;
+            out.ok32 = 1;
+        }
 #endif
     }
     return out;
@@ -333,6 +335,7 @@ static void check_ik(const struct robots *rb, const struct json *vectors)
                       "clavel_ik_f64 wrote theta1 on %s", status_text(s));
         }
 #if CLAVEL_TEST_F32
+        if (rb->ok32) {
         float p32[3] = {(float)p[0], (float)p[1], (float)p[2]}, g32[3] = {(float)SENTINEL, (float)SENTINEL, (float)SENTINEL};
         s = clavel_ik_f32(&rb->r32, p32, branch, g32);
         if (check(K_IK_F32, f32_status_ok(s, status), "clavel_ik_f32(p = (%.9g, %.9g, %.9g), branch %u): %s, expected %s",
@@ -350,6 +353,7 @@ static void check_ik(const struct robots *rb, const struct json *vectors)
                 check(K_IK_F32, g32[0] == (float)SENTINEL && g32[1] == (float)SENTINEL && g32[2] == (float)SENTINEL,
                       "clavel_ik_f32 wrote theta1 on %s", status_text(s));
             }
+        }
         }
 #endif
     }
@@ -376,6 +380,7 @@ static void check_fk(const struct robots *rb, const struct json *vectors)
                       "clavel_fk_f64 wrote p on %s", status_text(s));
         }
 #if CLAVEL_TEST_F32
+        if (rb->ok32) {
         float t32[3] = {(float)t[0], (float)t[1], (float)t[2]}, g32[3] = {(float)SENTINEL, (float)SENTINEL, (float)SENTINEL};
         s = clavel_fk_f32(&rb->r32, t32, assembly, g32);
         if (check(K_FK_F32, f32_status_ok(s, status), "clavel_fk_f32(theta1 = (%.9g, %.9g, %.9g), assembly %d): %s, expected %s",
@@ -392,6 +397,7 @@ static void check_fk(const struct robots *rb, const struct json *vectors)
                 f32_near_singular += s == CLAVEL_NEAR_SINGULAR && status == CLAVEL_OK;
                 check(K_FK_F32, g32[0] == (float)SENTINEL, "clavel_fk_f32 wrote p on %s", status_text(s));
             }
+        }
         }
 #endif
     }
@@ -417,6 +423,7 @@ static void check_leg_angle(const struct robots *rb, const struct json *vectors)
                 check(K_LEG_F64, got == SENTINEL, "clavel_leg_angle_f64 wrote theta1 on %s", status_text(s));
         }
 #if CLAVEL_TEST_F32
+        if (rb->ok32) {
         float g32 = (float)SENTINEL;
         s = clavel_leg_angle_f32(&rb->r32, leg, (float)p[0], (float)p[1], (float)p[2], &g32);
         if (check(K_LEG_F32, f32_status_ok(s, status), "clavel_leg_angle_f32(leg %d, %.9g, %.9g, %.9g): %s, expected %s", leg,
@@ -429,6 +436,7 @@ static void check_leg_angle(const struct robots *rb, const struct json *vectors)
             } else {
                 check(K_LEG_F32, g32 == (float)SENTINEL, "clavel_leg_angle_f32 wrote theta1 on %s", status_text(s));
             }
+        }
         }
 #endif
     }
@@ -469,9 +477,9 @@ static void check_jacobians(const struct robots *rb, const struct json *vectors)
             measure = num(field(e, "measure"));
             condition = num(field(e, "condition"));
         }
-        clavel_jacobians_f64 j;
+        clavel_pose_jacobians_f64 j;
         memset(&j, 0xA5, sizeof j);
-        clavel_jacobians_f64 untouched = j;
+        clavel_pose_jacobians_f64 untouched = j;
         int s = clavel_jacobians_f64(&rb->r64, p, branch, &j);
         if (check(K_JAC_F64, s == status, "clavel_jacobians_f64(p = (%.17g, %.17g, %.17g), branch %u): %s, expected %s",
                   p[0], p[1], p[2], branch, status_text(s), status_text(status))) {
@@ -488,10 +496,11 @@ static void check_jacobians(const struct robots *rb, const struct json *vectors)
             }
         }
 #if CLAVEL_TEST_F32
+        if (rb->ok32) {
         float p32[3] = {(float)p[0], (float)p[1], (float)p[2]};
-        clavel_jacobians_f32 k;
+        clavel_pose_jacobians_f32 k;
         memset(&k, 0xA5, sizeof k);
-        clavel_jacobians_f32 untouched32 = k;
+        clavel_pose_jacobians_f32 untouched32 = k;
         s = clavel_jacobians_f32(&rb->r32, p32, branch, &k);
         if (check(K_JAC_F32, f32_status_ok(s, status), "clavel_jacobians_f32(p = (%.9g, %.9g, %.9g), branch %u): %s, expected %s",
                   (double)p32[0], (double)p32[1], (double)p32[2], branch, status_text(s), status_text(status))) {
@@ -520,6 +529,7 @@ static void check_jacobians(const struct robots *rb, const struct json *vectors)
             } else {
                 check(K_JAC_F32, memcmp(&k, &untouched32, sizeof k) == 0, "clavel_jacobians_f32 wrote on %s", status_text(s));
             }
+        }
         }
 #endif
     }
@@ -568,6 +578,7 @@ static void check_segments(const struct robots *rb, const struct json *vectors)
             }
         }
 #if CLAVEL_TEST_F32
+        if (rb->ok32) {
         float a32[3], b32[3], r32[3], c32[3], g32 = (float)SENTINEL;
         for (int i = 0; i < 3; i++) {
             a32[i] = (float)p0[i];
@@ -581,6 +592,7 @@ static void check_segments(const struct robots *rb, const struct json *vectors)
             double ratio = (double)g32 / want;
             check(K_SEG_F32, ratio <= 1.0 + 1e-4 && ratio >= SEGMENT_SLACK,
                   "clavel_segment_speed_f32 = %.9g, the reference %.12g (ratio %.6f)", (double)g32, want, ratio);
+        }
         }
 #endif
     }
@@ -612,7 +624,7 @@ struct table {
     float *rin32, *rout32;
     size_t len;
     clavel_envelope_f64 env;
-#if CLAVEL_TEST_F32
+#if CLAVEL_TEST_ENVELOPE_F32
     clavel_envelope_f32 env32;
 #endif
 };
@@ -642,7 +654,7 @@ static int read_table(const struct json *e, struct table *t)
     t->env.rin = t->rin;
     t->env.rout = t->rout;
     t->env.len = t->len;
-#if CLAVEL_TEST_F32
+#if CLAVEL_TEST_ENVELOPE_F32
     t->env32.z0 = (float)t->env.z0;
     t->env32.dz = (float)t->env.dz;
     t->env32.slabs = t->env.slabs;
@@ -696,7 +708,7 @@ static void check_envelope(const struct json *e)
                   p[2], status_text(s), status_text(status)))
             check(K_ENV_F64, status == CLAVEL_OK ? in == want : in == -7, "contains(%.17g, %.17g, %.17g) = %d, expected %d",
                   p[0], p[1], p[2], in, want);
-#if CLAVEL_TEST_F32
+#if CLAVEL_TEST_ENVELOPE_F32
         float p32[3] = {(float)p[0], (float)p[1], (float)p[2]};
         int in32 = -7;
         s = clavel_envelope_contains_f32(&t.env32, p32, &in32);
@@ -726,7 +738,7 @@ static void check_envelope(const struct json *e)
                 check(K_ENV_F64, got[0] == SENTINEL, "clavel_envelope_clip_f64 wrote on %s", status_text(s));
             }
         }
-#if CLAVEL_TEST_F32
+#if CLAVEL_TEST_ENVELOPE_F32
         float a32[3] = {(float)p0[0], (float)p0[1], (float)p0[2]}, b32[3] = {(float)p1[0], (float)p1[1], (float)p1[2]};
         float g32[3] = {(float)SENTINEL, (float)SENTINEL, (float)SENTINEL};
         s = clavel_envelope_clip_f32(&t.env32, a32, b32, g32);
@@ -972,7 +984,7 @@ static void check_arbitrary_bytes(const struct robots *rb, long rounds)
               "clavel_leg_angle_f64 on scrambled robot %ld: status %d", n, s);
 #if CLAVEL_TEST_JACOBIANS
         {
-            clavel_jacobians_f64 j;
+            clavel_pose_jacobians_f64 j;
             s = clavel_jacobians_f64(&r, p, branch, &j);
             check(K_BYTES, is_status(s) && (s != CLAVEL_OK || (isfinite(j.condition) && isfinite(j.measure)
                                                                && isfinite(j.ik_jacobian[2][2]))),
@@ -1005,7 +1017,7 @@ static void check_arbitrary_bytes(const struct robots *rb, long rounds)
               "clavel_leg_angle_f32 on scrambled robot %ld: status %d", n, s);
 #if CLAVEL_TEST_JACOBIANS
         {
-            clavel_jacobians_f32 j;
+            clavel_pose_jacobians_f32 j;
             s = clavel_jacobians_f32(&r32, p32, branch, &j);
             check(K_BYTES, is_status(s) && (s != CLAVEL_OK || (isfinite(j.condition) && isfinite(j.measure))),
                   "clavel_jacobians_f32 on scrambled robot %ld: status %d", n, s);
