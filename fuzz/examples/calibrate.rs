@@ -6,7 +6,7 @@
 use clavel_core::Assembly;
 use clavel_fuzz::{
     angles, branch, f32_pair, fk_then_ik, ik_then_fk, jacobian_vs_differences, pick_robot,
-    position, Input,
+    position, some_position, Input,
 };
 
 fn main() {
@@ -27,7 +27,7 @@ fn main() {
         }
         let mut inp = Input::new(&buf);
         let g = pick_robot(&mut inp);
-        let p = position(&mut inp, g);
+        let p = some_position(&mut inp, g);
         let br = branch(&mut inp);
         let r = ik_then_fk(g, p, br);
         na += (r > 0.0) as usize;

@@ -200,6 +200,20 @@ pub fn position(inp: &mut Input, g: &Geometry) -> [f64; 3] {
     [inp.range(-h, h), inp.range(-h, h), inp.range(-h, h)]
 }
 
+/// A platform position: half the time in the box of [`position`], half the time the direct
+/// kinematics' point (below) of actuated angles from the input, which the inverse kinematics can
+/// reach on some branch (the box's points mostly cannot).
+pub fn some_position(inp: &mut Input, g: &Geometry) -> [f64; 3] {
+    if inp.byte() & 1 == 0 {
+        return position(inp, g);
+    }
+    let t = angles(inp);
+    match fk::position(g, t, Assembly::Below) {
+        Ok(p) => p,
+        Err(_) => position(inp, g),
+    }
+}
+
 /// Actuated angles in [-pi, pi].
 pub fn angles(inp: &mut Input) -> [f64; 3] {
     let pi = core::f64::consts::PI;
