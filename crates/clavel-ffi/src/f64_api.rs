@@ -182,7 +182,9 @@ pub unsafe extern "C" fn clavel_leg_angle_f64(
     }
     let leg = leg as usize;
     let f = abi::frame_ref(&r.frames[leg]);
-    match abi::with_checks(&r.checks, |c| ik::leg_theta1(f, c, leg, [x, y, z], Knee::Out)) {
+    match abi::with_checks(&r.checks, |c| {
+        ik::leg_theta1(f, c, leg, [x, y, z], Knee::Out)
+    }) {
         Ok(v) if v.is_finite() => {
             *theta1 = v;
             code(CLAVEL_OK)

@@ -37,10 +37,12 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 mod abi;
 pub mod f32_api;
 pub mod f64_api;
+pub mod firmware;
 pub mod types;
 
 pub use f32_api::*;
 pub use f64_api::*;
+pub use firmware::*;
 pub use types::*;
 
 use core::ffi::c_int;
