@@ -45,6 +45,7 @@ fuzz_target!(|data: &[u8]| {
         let p = position(&mut inp, &g).map(|x| x as f32);
         let b = Branch::from_index(inp.byte() & 7).expect("0..7");
         f32_pair::ik(&r32, &g, p, b);
+        f32_pair::leg_angles(&r32, p);
         f32_pair::jacobians(&r32, &g, p, b);
         let t = angles(&mut inp).map(|x| x as f32);
         f32_pair::fk(&r32, &g, t, (inp.byte() & 1) as i32);

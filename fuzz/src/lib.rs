@@ -858,6 +858,25 @@ pub mod f32_pair {
         worst
     }
 
+    /// `clavel_leg_angle_f32` against `clavel_ik_f32` with every knee out: where the IK answers,
+    /// each leg's angle is the IK's, bit for bit.
+    pub fn leg_angles(r32: &clavel_robot_f32, p: [f32; 3]) {
+        let mut t = [0f32; 3];
+        if unsafe { clavel_ik_f32(r32, p.as_ptr(), 0, t.as_mut_ptr()) } != 0 {
+            return;
+        }
+        for (leg, want) in t.iter().enumerate() {
+            let mut v = 0f32;
+            let s = unsafe { clavel_leg_angle_f32(r32, leg as i32, p[0], p[1], p[2], &mut v) };
+            assert_eq!(s, 0, "leg_angle_f32 {leg} at {p:?}: {s}, ik_f32 answered");
+            assert_eq!(
+                v.to_bits(),
+                want.to_bits(),
+                "leg_angle_f32 {leg} vs ik_f32 at {p:?}"
+            );
+        }
+    }
+
     /// `clavel_fk_f32` against the core's f64 FK: where f32 answers (it refuses below its
     /// measure threshold), f64 gives the same mode's point within K32 eps32 L / mu^2.
     pub fn fk(r32: &clavel_robot_f32, g: &Geometry, theta: [f32; 3], assembly: i32) -> f64 {
