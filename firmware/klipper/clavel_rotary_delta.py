@@ -435,8 +435,10 @@ class ClavelRotaryDeltaKinematics:
     def check_joint_limits(self, move):
         """Limits the move's speed and acceleration so that every arm's rate stays within
         max_joint_velocity and its acceleration within max_joint_accel along the whole move."""
-        if self.on_home_line(move):
-            return  # the homing line: max_z_velocity governs it, as in the stock module
+        if tuple(move.end_pos[:3]) == tuple(self.home_position[:3]):
+            # The homing move (from a position Klipper forces, not the arms' own) or a return
+            # to home: homing_speed and max_z_velocity govern it, as in the stock module.
+            return
         inf = float('inf')
         speed, accel = self.ffi.new('double *'), self.ffi.new('double *')
         rate = inf if self.max_joint_velocity is None else self.max_joint_velocity

@@ -10,7 +10,8 @@
 #      are planned exactly as stock plans them;
 #   3. a move stock accepts past the certified envelope is refused (with its error; the steps
 #      up to where klippy stops are stock's of the job without that move);
-#   4. with max_joint_velocity / max_joint_accel the moves are slowed (a longer print time);
+#   4. with max_joint_velocity / max_joint_accel the moves are slowed (a longer print time) and
+#      no arm turns faster than max_joint_velocity after homing, measured on its decoded steps;
 #   5. with Klipper's input shaper (which calls the kinematics at shaped positions) and the
 #      envelope, the step streams still equal stock's.
 # Not run in CI: it needs a Klipper checkout (docs/FIRMWARE.md). Environment: KLIPPY_PYTHON
@@ -98,7 +99,7 @@ shaper_freq_y: 40"
 printer_cfg rotary_delta "$shaper" >"$work/stock-shaper.cfg"
 printer_cfg clavel_rotary_delta "clavel_envelope: $work/envelope.json
 $shaper" >"$work/clavel-shaper.cfg"
-printer_cfg clavel_rotary_delta "max_joint_velocity: 0.5
+printer_cfg clavel_rotary_delta "max_joint_velocity: 0.2
 max_joint_accel: 20" >"$work/clavel-joints.cfg"
 
 # Moves inside the certified envelope (home, down the axis, then about the workspace).
@@ -169,12 +170,16 @@ check "stock accepts it" sh -c "! grep -q 'Move' '$work/stock-outside.log'"
 grep -h "certified envelope" "$work/clavel-outside.log" | head -1 || true
 check "clavel_rotary_delta refuses it" grep -q "leaves clavel's certified envelope" "$work/clavel-outside.log"
 check "its steps are stock's of the job without that move" compare stock-outside-skipped clavel-outside --prefix
-echo "== 4. joint rate and acceleration limits (0.5 rad/s, 20 rad/s^2)"
+echo "== 4. joint rate and acceleration limits (0.2 rad/s, 20 rad/s^2)"
 t_stock=$(print_time stock)
 t_joints=$(print_time clavel-joints)
 echo "print time: stock ${t_stock} s, clavel_rotary_delta with joint limits ${t_joints} s"
 check "the moves are slowed" "$kpy" -c "import sys; sys.exit(not float(sys.argv[2]) > float(sys.argv[1]))" \
     "$t_stock" "$t_joints"
+# The arms' step distance (rad): 2 pi / (200 full steps x 16 microsteps x the gear ratio).
+step_dist=$("$kpy" -c "import math; print(2 * math.pi / (200 * 16 * (107 / 16) * (60 / 16)))")
+check "no arm turns faster than 0.2 rad/s after homing (from its steps)" \
+    compare stock clavel-joints "--max-rate 0.2 --step-dist $step_dist"
 echo "== 5. with Klipper's input shaper (MZV, 40 Hz: the callback at shaped positions)"
 check "step streams equal stock's" compare stock-shaper clavel-shaper
 [ $status -eq 0 ] && echo "every check holds" || echo "some check FAILED"

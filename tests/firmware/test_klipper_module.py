@@ -356,6 +356,14 @@ def test_check_move_keeps_joint_rates_and_accelerations_within_limits(module: An
     robot, h = from_klipper(KLIPPER_CFG)
     moves = [((-60.0, -40.0, 80.0), (70.0, 50.0, 120.0)), ((0.0, 80.0, 60.0), (0.0, -80.0, 60.0)),
              ((30.0, -20.0, 40.0), (-30.0, 25.0, 150.0))]
+    # The way down from home is limited too; the homing move (ending at home) is not.
+    home = kin.home_position
+    m = klippy_stub.Move(home, (home[0], home[1], 100.0), 2000.0, toolhead, printer)
+    kin.check_move(m)
+    assert m.max_cruise_v2 < 2000.0 ** 2 and m.accel < 50000.0
+    m = klippy_stub.Move((home[0], home[1], -1.0), home, 50.0, toolhead, printer)
+    kin.check_move(m)
+    assert (m.max_cruise_v2, m.accel) == (50.0 ** 2, 50000.0)
     for a, b in moves:
         m = klippy_stub.Move(a, b, 2000.0, toolhead, printer)
         kin.check_move(m)
@@ -453,3 +461,8 @@ def test_step_stream_decoder(tmp_path: Path) -> None:
     assert not compare_steps.compare(steps, {2: steps[2][:3]}, 1250, 50e6)[0]
     assert compare_steps.compare(steps, {2: steps[2][:3]}, 1250, 50e6, prefix=True)[0]
     assert not compare_steps.compare(steps, {2: [(100, 0)] + steps[2][1:]}, 1250, 50e6)[0]
+    # The rate after homing's three turns: 32 steps of 0.01 rad in 32 x 1000 ticks of a 50 kHz
+    # clock = 0.5 rad/s; the faster homing before and a run of fewer than 33 steps after not counted.
+    homing = [(10 * k, d) for d, n in ((1, 5), (0, 5), (1, 5)) for k in range(n)]
+    moves = [(200 + 1000 * k, 0) for k in range(40)] + [(50000 + 500 * k, 1) for k in range(20)]
+    assert compare_steps.largest_rate(homing + moves, 0.01, 50e3) == pytest.approx(0.5, rel=1e-12)
