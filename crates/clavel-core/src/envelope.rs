@@ -596,7 +596,8 @@ impl Table<'_> {
         );
         let length = sqrt(a2 + dp[2] * dp[2]);
         if length == 0.0 {
-            return Some(p1);
+            // A move too short for its length to be represented: p1 only if it is inside.
+            return Some(if self.contains(p1) { p1 } else { p0 });
         }
         // Events closer than this (in s) are one event.
         let eps = 1e-12 * (1.0 + 1.0 / length);

@@ -74,7 +74,8 @@ pub(crate) fn leg_raw_in(f: &LegFrame, p: Vec3, sign: f64) -> LegRaw {
 }
 
 /// What theta1 needs of one leg's solution (the first half of [`leg_raw_in`]): the wrist,
-/// rho, K, S, the scaled (cos theta1, sin theta1) = (cx, cz), d^2 and the failure code.
+/// rho, K, S, the scaled (cos theta1, sin theta1) = (cx, cz), d^2, |(cx, cz)|^2 and the failure
+/// code.
 #[derive(Clone, Copy, Debug)]
 struct LegCore {
     cx: f64,
@@ -84,6 +85,7 @@ struct LegCore {
     k: f64,
     s: f64,
     d2: f64,
+    h2: f64,
     code: u64,
 }
 
@@ -111,6 +113,7 @@ fn leg_core(f: &LegFrame, p: Vec3, sign: f64) -> LegCore {
     // (x K - z S, z K + x S) has length d sqrt(K^2 + S^2) = d^2 when no clamp acted.
     let cx = x * k - z * s;
     let cz = z * k + x * s;
+    let h2 = cx * cx + cz * cz;
     // Every test evaluated, then the first failure picked by bit masks, without a branch: an
     // `else if` chain leaves the load of the leg's reach inside a branch, which LLVM cannot
     // speculate (the frame is indexed by leg), and the loops over poses then do not vectorise.
@@ -123,8 +126,9 @@ fn leg_core(f: &LegFrame, p: Vec3, sign: f64) -> LegCore {
             pick(
                 inner_raw < -tol_plane,
                 Reason::TooCloseInLegPlane as u64,
+                // On the axis, or so near it that |(cx, cz)|^2 (about d^4) underflows.
                 pick(
-                    d2 < f64::MIN_POSITIVE,
+                    (d2 < f64::MIN_POSITIVE) | (h2 < f64::MIN_POSITIVE),
                     Reason::WristOnShoulderAxis as u64,
                     0,
                 ),
@@ -139,6 +143,7 @@ fn leg_core(f: &LegFrame, p: Vec3, sign: f64) -> LegCore {
         k,
         s,
         d2,
+        h2,
         code,
     }
 }
@@ -147,7 +152,7 @@ fn leg_core(f: &LegFrame, p: Vec3, sign: f64) -> LegCore {
 /// theta2, from [`leg_core`]'s result and the upper arm `a`.
 #[inline(always)]
 fn finish(c: &LegCore, a: f64) -> LegRaw {
-    let inv_h = 1.0 / sqrt(c.cx * c.cx + c.cz * c.cz);
+    let inv_h = 1.0 / sqrt(c.h2);
     let q = c.d2 * inv_h;
     LegRaw {
         cx: c.cx,
@@ -268,7 +273,7 @@ fn solve_leg_in(
 /// for callers that keep the derived frames themselves (the C ABI). [`theta1`], [`leg`] and
 /// [`chain`] go through the same code, so the bits are the same. `leg` (0, 1 or 2) selects the
 /// leg's entries of `c`; a larger value reads leg 2's.
-#[inline]
+#[inline(always)]
 pub fn leg_theta1(
     f: &LegFrame,
     c: &Checks,

@@ -189,3 +189,25 @@ fn a_layout_that_overflows_is_invalid() {
     };
     assert!(!t.is_valid());
 }
+
+/// A move whose squared length underflows ends inside (found by fuzzing).
+#[test]
+fn clip_of_a_move_too_short_to_measure_ends_inside() {
+    let layout = Layout {
+        z0: -0.109,
+        dz: 0.319,
+        slabs: 1,
+        sectors: 4,
+    };
+    let inf = f64::INFINITY;
+    let rin = [0.0, 0.166, 0.0, inf, inf, 0.494, 0.148, inf];
+    let rout = [0.0215, 0.413, 1.7e-8, -inf, -inf, 0.741, 0.395, -inf];
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    let p0 = [0.0, 0.0, 0.0];
+    let q = t.clip(p0, [-6.83e-229, 2.6e-260, 2.6e-260]).unwrap();
+    assert!(t.contains(q), "{q:?}");
+}

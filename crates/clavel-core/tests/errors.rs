@@ -162,3 +162,25 @@ fn tripod_lengths_that_overflow_are_an_error() {
         }
     }
 }
+
+/// A wrist so near the shoulder axis that |(cx, cz)|^2 underflows is on the axis, not a chain
+/// of infinities and NaNs (found by fuzzing: a = b, the shoulder at the platform joint).
+#[test]
+fn a_wrist_a_hair_from_the_shoulder_axis_is_on_it() {
+    let g = Geometry::with_default_legs(0.7, 0.7, 0.7, 0.7).unwrap();
+    for x in [1.16e-101, 1e-160, 3e-200] {
+        match ik::leg(&g, 0, [x, 0.0, 0.0], clavel_core::Knee::Out) {
+            Ok(leg) => {
+                assert!(
+                    leg.theta2.is_finite() && leg.sin_theta2.is_finite(),
+                    "{x}: {leg:?}"
+                );
+                assert!(
+                    leg.forearm_dir.iter().all(|v| v.is_finite()),
+                    "{x}: {leg:?}"
+                );
+            }
+            Err(e) => assert_eq!(e.reason, Reason::WristOnShoulderAxis, "{x}"),
+        }
+    }
+}
