@@ -105,12 +105,6 @@ def to_clavel_point(v, shoulder_height):
     return [c / MM_PER_UNIT for c in q]
 
 
-def from_clavel_point(p, shoulder_height):
-    """A point in clavel's frame (m) -> Klipper's (mm)."""
-    q = [MM_PER_UNIT * c for c in p]
-    return [q[0] * COS30 - q[1] * SIN30, q[0] * SIN30 + q[1] * COS30, q[2] + shoulder_height]
-
-
 def ideal_leg(base_radius, platform_radius, upper_arm, forearm, phi):
     """The paper's leg at angle phi (clavel.legs.Leg.ideal): 14 numbers, clavel's frame, m."""
     c, s = math.cos(phi), math.sin(phi)

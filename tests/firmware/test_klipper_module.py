@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import filecmp
 import importlib.util
+import json
 import math
 import os
 import shutil
@@ -298,7 +299,7 @@ def test_arm_angle_ranges_are_joint_limits(module: Any) -> None:
         kinematics(module, sections)
 
 
-def test_bad_options_are_config_errors(module: Any) -> None:
+def test_bad_options_are_config_errors(module: Any, tmp_path: Path) -> None:
     sections = cfg_sections(KLIPPER_CFG)
     sections["stepper_b"]["axis"] = "1, 0"
     with pytest.raises(klippy_stub.ConfigError, match="axis.*stepper_b.*three numbers"):
@@ -310,6 +311,16 @@ def test_bad_options_are_config_errors(module: Any) -> None:
     sections = cfg_sections(KLIPPER_CFG)
     sections["printer"]["clavel_envelope"] = str(KLIPPER_CFG)
     with pytest.raises(klippy_stub.ConfigError, match="clavel_envelope"):
+        kinematics(module, sections)
+    # A table whose arrays do not fit its layout (one slab more than it holds).
+    robot, _ = from_klipper(KLIPPER_CFG)
+    data = envelope(robot, slabs=8, sectors=8, max_level=0).to_dict()
+    data["slabs"] += 1
+    bad = tmp_path / "bad-envelope.json"
+    bad.write_text(json.dumps(data))
+    sections = cfg_sections(KLIPPER_CFG)
+    sections["printer"]["clavel_envelope"] = str(bad)
+    with pytest.raises(klippy_stub.ConfigError, match="does not fit its layout"):
         kinematics(module, sections)
     with pytest.raises(module.error, match="install.sh"):
         module.get_helper("/nonexistent/clavel_rotary_delta.so")
