@@ -313,6 +313,95 @@ static struct robots build(const struct json *entry)
     return out;
 }
 
+#if CLAVEL_TEST_FIRMWARE
+/* -- robots from firmware parameter sets ------------------------------------------------------ */
+static int legs_equal64(const clavel_robot_f64 *r, const clavel_robot_f64 *want)
+{
+    for (int i = 0; i < 3; i++) {
+        const clavel_leg_f64 *x = &r->legs[i], *y = &want->legs[i];
+        if (!(all_close64(x->shoulder, y->shoulder, 3) && all_close64(x->axis, y->axis, 3)
+              && all_close64(x->zero_direction, y->zero_direction, 3) && all_close64(x->platform_joint, y->platform_joint, 3)
+              && close64(x->upper_arm, y->upper_arm) && close64(x->forearm, y->forearm)))
+            return 0;
+        for (int j = 0; j < 2; j++) /* +-INFINITY: no limit */
+            if (!(r->limits.actuator[i][j] == want->limits.actuator[i][j]
+                  || close64(r->limits.actuator[i][j], want->limits.actuator[i][j])))
+                return 0;
+    }
+    return 1;
+}
+
+static int legs_close32(const clavel_robot_f32 *r, const clavel_robot_f64 *want)
+{
+    for (int i = 0; i < 3; i++) {
+        const clavel_leg_f32 *x = &r->legs[i];
+        const clavel_leg_f64 *y = &want->legs[i];
+        double e = fmax(fabs((double)x->upper_arm - y->upper_arm), fabs((double)x->forearm - y->forearm));
+        for (int j = 0; j < 3; j++) {
+            e = fmax(e, fabs((double)x->shoulder[j] - y->shoulder[j]));
+            e = fmax(e, fabs((double)x->platform_joint[j] - y->platform_joint[j]));
+        }
+        if (!(e <= 1e-6 * (1.0 + want->reach)))
+            return 0;
+    }
+    return 1;
+}
+
+/* The firmware constructors give the robot the Python package reads from the same settings. */
+static void check_firmware(const struct robots *rb, const struct json *entry)
+{
+    const struct json *fw = json_get(entry, "firmware");
+    if (!fw || fw->kind != JSON_OBJECT)
+        return;
+    const char *kind = str(field(fw, "kind"));
+    clavel_robot_f64 r;
+    clavel_robot_f32 r32;
+    int s = -1, s32 = -1;
+    if (strcmp(kind, "klipper") == 0) {
+        double up[3], low[3], ang[3];
+        vec(field(fw, "upper_arm"), up, 3);
+        vec(field(fw, "lower_arm"), low, 3);
+        vec(field(fw, "angles"), ang, 3);
+        double sr = num(field(fw, "shoulder_radius"));
+        s = clavel_klipper_robot_f64(sr, up, low, ang, 0.0, &r);
+        s32 = clavel_klipper_robot_f32(sr, up, low, ang, 0.0, &r32);
+    } else if (strcmp(kind, "rrf") == 0) {
+        double U[3], L[3], H[3], A[2], xyz[3];
+        vec(field(fw, "U"), U, 3);
+        vec(field(fw, "L"), L, 3);
+        vec(field(fw, "H"), H, 3);
+        vec(field(fw, "A"), A, 2);
+        xyz[0] = num(field(fw, "X"));
+        xyz[1] = num(field(fw, "Y"));
+        xyz[2] = num(field(fw, "Z"));
+        const struct json *limited = field(fw, "arm_angle_limits");
+        const double *a = limited && limited->kind == JSON_BOOL && limited->number != 0.0 ? A : NULL;
+        double R = num(field(fw, "R"));
+        s = clavel_rrf_robot_f64(R, U, L, H, xyz, a, 0.0, &r);
+        s32 = clavel_rrf_robot_f32(R, U, L, H, xyz, a, 0.0, &r32);
+    } else if (strcmp(kind, "fluidnc") == 0) {
+        double c = num(field(fw, "crank_mm")), f = num(field(fw, "base_triangle_mm"));
+        double l = num(field(fw, "linkage_mm")), e = num(field(fw, "end_effector_triangle_mm"));
+        s = clavel_fluidnc_robot_f64(c, f, l, e, &r);
+        s32 = clavel_fluidnc_robot_f32(c, f, l, e, &r32);
+    } else if (strcmp(kind, "grblhal") == 0) {
+        double settings[4] = {num(field(fw, "$641")), num(field(fw, "$642")), num(field(fw, "$643")),
+                              num(field(fw, "$644"))};
+        const struct json *home = json_get(fw, "$646"), *top = json_get(fw, "$648");
+        double h = home ? num(home) : NAN, m = top ? num(top) : 0.0;
+        s = clavel_grblhal_robot_f64(settings, h, m, &r);
+        s32 = clavel_grblhal_robot_f32(settings, h, m, &r32);
+    } else {
+        check(K_CTOR_F64, 0, "unknown firmware kind %s", kind);
+        return;
+    }
+    if (check(K_CTOR_F64, s == CLAVEL_OK, "clavel_%s_robot_f64: %s", kind, status_text(s)))
+        check(K_CTOR_F64, legs_equal64(&r, &rb->r64), "clavel_%s_robot_f64 is not the Python package's robot", kind);
+    if (check(K_CTOR_F32, s32 == CLAVEL_OK, "clavel_%s_robot_f32: %s", kind, status_text(s32)))
+        check(K_CTOR_F32, legs_close32(&r32, &rb->r64), "clavel_%s_robot_f32 is not the Python package's robot", kind);
+}
+#endif
+
 /* -- inverse kinematics, direct kinematics, one leg ----------------------------------------- */
 static void check_ik(const struct robots *rb, const struct json *vectors)
 {
@@ -1087,6 +1176,9 @@ int main(int argc, char **argv)
         struct robots rb = build(entry);
         if (!rb.ok)
             continue;
+#if CLAVEL_TEST_FIRMWARE
+        check_firmware(&rb, entry);
+#endif
         check_ik(&rb, field(entry, "ik"));
         check_fk(&rb, field(entry, "fk"));
         check_leg_angle(&rb, field(entry, "leg_angle"));

@@ -58,12 +58,14 @@ def library(gcc: str) -> pathlib.Path:
 #: The families of functions the program checks, each with the header declaration it needs.
 FAMILIES = {"CLAVEL_TEST_F32": "int clavel_ik_f32(", "CLAVEL_TEST_JACOBIANS": "int clavel_jacobians_f64(",
             "CLAVEL_TEST_ENVELOPE": "int clavel_envelope_contains_f64(",
-            "CLAVEL_TEST_ENVELOPE_F32": "int clavel_envelope_contains_f32("}
+            "CLAVEL_TEST_ENVELOPE_F32": "int clavel_envelope_contains_f32(",
+            "CLAVEL_TEST_FIRMWARE": "int clavel_klipper_robot_f64("}
 KINDS = {None: ["status_names", "constructors_f64", "ik_f64", "fk_f64", "leg_angle_f64", "bad_input", "arbitrary_bytes"],
          "CLAVEL_TEST_F32": ["constructors_f32", "ik_f32", "fk_f32", "leg_angle_f32", "jacobians_f32",
                              "segment_speed_f32"],
          "CLAVEL_TEST_JACOBIANS": ["jacobians_f64", "segment_speed_f64"],
-         "CLAVEL_TEST_ENVELOPE": ["envelope_f64"], "CLAVEL_TEST_ENVELOPE_F32": ["envelope_f32"]}
+         "CLAVEL_TEST_ENVELOPE": ["envelope_f64"], "CLAVEL_TEST_ENVELOPE_F32": ["envelope_f32"],
+         "CLAVEL_TEST_FIRMWARE": []}
 
 
 def families() -> list[str]:
