@@ -107,6 +107,8 @@ struct clavel_rotary_stepper {
     // (written by the step generation thread, read by the klippy module's timer).
     int failures, last_status;
 };
+_Static_assert(offsetof(struct clavel_rotary_stepper, sk) == 0,
+               "free(sk) must free the whole struct");
 
 // The arm angle at the move's position at move_time. Where the leg cannot reach the position
 // (or the input is not finite) the stepper holds its last commanded angle and the failure is
@@ -132,9 +134,10 @@ clavel_rotary_stepper_calc_position(struct stepper_kinematics *sk, struct move *
 }
 
 // The stepper kinematics of leg `leg` (0, 1, 2: stepper_a, b, c) of the general geometry
-// `legs` (42 doubles, above) with joint limits `limits` (30 doubles, or NULL), Klipper's frame given by shoulder_height (mm) and mm_per_unit
-// (1000 for a robot in metres). NULL when the geometry is not a robot or an argument is bad.
-// Freed with free().
+// `legs` (42 doubles, above) with joint limits `limits` (30 doubles, or NULL), Klipper's frame
+// given by shoulder_height (mm) and mm_per_unit (1000 for a robot in metres). NULL when the
+// geometry is not a robot or an argument is bad. Freed with free() (sk is the first member,
+// as Klipper's stock kinematics do it).
 struct stepper_kinematics * __visible
 clavel_rotary_delta_stepper_alloc(const double legs[42], const double *limits, int leg,
                                   double shoulder_height, double mm_per_unit)
@@ -181,8 +184,8 @@ struct clavel_klipper {
     clavel_envelope_f64 envelope;
 };
 
-// The robot of `legs` and `limits` (NULL: none) in Klipper's frame; NULL (and the library's status in *status) when the
-// geometry is not a robot. Freed with clavel_klipper_free.
+// The robot of `legs` and `limits` (NULL: none) in Klipper's frame; NULL (and the library's
+// status in *status) when the geometry is not a robot. Freed with clavel_klipper_free.
 struct clavel_klipper * __visible
 clavel_klipper_alloc(const double legs[42], const double *limits, double shoulder_height,
                      double mm_per_unit, int *status)
