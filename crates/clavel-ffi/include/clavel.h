@@ -21,15 +21,22 @@
 // measure is below it is near a singularity.
 #define CLAVEL_MEASURE_MIN 0.05
 
-// The default of `clavel_robot_f32.near_singular_measure`: the f32 functions refuse
-// (`CLAVEL_NEAR_SINGULAR`) a pose whose singularity measure (for a leg's inverse kinematics,
-// that leg's |sin theta2 sin theta3|) is below it.
+// The default of `clavel_robot_f32.near_singular_measure`: the f32 direct kinematics,
+// Jacobians and segment speed refuse (`CLAVEL_NEAR_SINGULAR`) a pose whose singularity measure
+// is below it.
 #define CLAVEL_F32_MEASURE_MIN 0.05
 
-// The default of `clavel_robot_f32.near_singular_condition`: the f32 direct kinematics,
-// Jacobians and segment speed refuse (`CLAVEL_NEAR_SINGULAR`) a pose where the condition
-// number of d theta1/dp exceeds it.
-#define CLAVEL_F32_CONDITION_MAX 1000.0
+// The default of `clavel_robot_f32.near_singular_condition`: the same functions refuse a pose
+// where the condition number of d theta1/dp exceeds it. With the measure at 0.05, f32's
+// direct kinematics then stays within 1e-6 of the robot's length unit per metre of robot
+// (measured over the certified envelopes: docs/FFI.md).
+#define CLAVEL_F32_CONDITION_MAX 10.0
+
+// The default of `clavel_robot_f32.near_singular_angle` (radians): the f32 inverse kinematics
+// refuses a leg whose error estimate 2^-24 (|p| + reach) / |J_theta_ii| exceeds it. The
+// measured error is at most 1.6 times the estimate, so the answers kept are within 1 urad
+// (docs/FFI.md).
+#define CLAVEL_F32_ANGLE_MAX 6.25e-7
 
 // The status every function returns. The header names each value.
 typedef enum clavel_status {
@@ -147,15 +154,19 @@ typedef struct clavel_robot_f32 {
   struct clavel_checks_f32 checks;
   // Derived: the largest a_i + b_i.
   float reach;
-  // The refusal threshold of the singularity measure: a function answers
-  // `CLAVEL_NEAR_SINGULAR` where the measure (for the inverse kinematics of a leg, that leg's
-  // |sin theta2 sin theta3|) is below it. Set by the constructors to
-  // `CLAVEL_F32_MEASURE_MIN`; 0 disables it.
+  // The refusal threshold of the singularity measure for the direct kinematics, the
+  // Jacobians and the segment speed: `CLAVEL_NEAR_SINGULAR` where the measure is below it.
+  // Set by the constructors to `CLAVEL_F32_MEASURE_MIN`; 0 disables it.
   float near_singular_measure;
-  // The refusal threshold of the condition number of d theta1/dp (direct kinematics,
-  // Jacobians, segment speed): `CLAVEL_NEAR_SINGULAR` above it. Set by the constructors to
-  // `CLAVEL_F32_CONDITION_MAX`; INFINITY disables it.
+  // The refusal threshold of the condition number of d theta1/dp for the same functions:
+  // `CLAVEL_NEAR_SINGULAR` above it. Set by the constructors to `CLAVEL_F32_CONDITION_MAX`;
+  // INFINITY disables it.
   float near_singular_condition;
+  // The refusal threshold of the inverse kinematics (and the leg angle), radians: leg i is
+  // refused (`CLAVEL_NEAR_SINGULAR`) when its error estimate 2^-24 (|p| + reach) / |J_theta_ii|
+  // (the float resolution of the pose through the leg's inverse Jacobian) exceeds it. Set by
+  // the constructors to `CLAVEL_F32_ANGLE_MAX`; INFINITY disables it.
+  float near_singular_angle;
 } clavel_robot_f32;
 
 // The Jacobians of a pose in `f32` (written by `clavel_jacobians_f32`).
@@ -342,9 +353,9 @@ int clavel_robot_from_legs_f32(const struct clavel_leg_f32 *legs,
 // A non-null `robot` must point to a readable and writable struct.
 int clavel_robot_update_f32(struct clavel_robot_f32 *robot);
 
-// As `clavel_ik_f64`, in f32; also `CLAVEL_NEAR_SINGULAR` when a leg's measure
-// |sin theta2 sin theta3| is below `robot->near_singular_measure` (there f32 cannot give the
-// angle to the documented bound).
+// As `clavel_ik_f64`, in f32; also `CLAVEL_NEAR_SINGULAR` when a leg's error estimate
+// 2^-24 (|p| + reach) / |J_theta_ii| exceeds `robot->near_singular_angle` (there f32 cannot give
+// the angle to the documented bound).
 //
 // # Safety
 // Non-null pointers must point to a readable robot, 3 readable and 3 writable floats.

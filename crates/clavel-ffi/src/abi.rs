@@ -420,6 +420,7 @@ pub(crate) fn c_robot32(g: &Geometry) -> clavel_robot_f32 {
         reach: m.reach,
         near_singular_measure: crate::CLAVEL_F32_MEASURE_MIN,
         near_singular_condition: crate::CLAVEL_F32_CONDITION_MAX,
+        near_singular_angle: crate::CLAVEL_F32_ANGLE_MAX,
     }
 }
 

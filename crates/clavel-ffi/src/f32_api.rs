@@ -111,6 +111,7 @@ pub unsafe extern "C" fn clavel_robot_update_f32(robot: *mut clavel_robot_f32) -
             let mut out = abi::c_robot32(&g);
             out.near_singular_measure = r.near_singular_measure;
             out.near_singular_condition = r.near_singular_condition;
+            out.near_singular_angle = r.near_singular_angle;
             *robot = out;
             code(CLAVEL_OK)
         }
@@ -129,15 +130,27 @@ fn thresholds(r: &clavel_robot_f32) -> Option<(f32, f32)> {
     }
 }
 
-/// Whether a solved leg is too near an inverse singularity for f32.
+/// 2^-24, the unit roundoff of f32.
+const HALF_ULP: f32 = 1.0 / 16_777_216.0;
+
+/// Whether a solved leg's f32 angle could be off by more than `angle_max` (radians): its
+/// estimate 2^-24 (|p| + reach) / |J_theta_ii| exceeds it (or is not a number).
 #[inline(always)]
-fn leg_near_singular(l: &LegSolution<f32>, f: &generic::Frame<f32>, measure_min: f32) -> bool {
-    !(l.measure(f) >= measure_min)
+fn leg_near_singular(
+    l: &LegSolution<f32>,
+    f: &generic::Frame<f32>,
+    p: [f32; 3],
+    reach: f32,
+    angle_max: f32,
+) -> bool {
+    let size = Real::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) + reach;
+    let estimate = HALF_ULP * size / l.inverse_jacobian(f).abs();
+    !(estimate <= angle_max)
 }
 
-/// As `clavel_ik_f64`, in f32; also `CLAVEL_NEAR_SINGULAR` when a leg's measure
-/// |sin theta2 sin theta3| is below `robot->near_singular_measure` (there f32 cannot give the
-/// angle to the documented bound).
+/// As `clavel_ik_f64`, in f32; also `CLAVEL_NEAR_SINGULAR` when a leg's error estimate
+/// 2^-24 (|p| + reach) / |J_theta_ii| exceeds `robot->near_singular_angle` (there f32 cannot give
+/// the angle to the documented bound).
 ///
 /// # Safety
 /// Non-null pointers must point to a readable robot, 3 readable and 3 writable floats.
@@ -151,10 +164,8 @@ pub unsafe extern "C" fn clavel_ik_f32(
     let (Some(r), Some(p)) = (get(robot), read::<f32, 3>(p)) else {
         return code(CLAVEL_BAD_INPUT);
     };
-    let Some((measure_min, _)) = thresholds(r) else {
-        return code(CLAVEL_BAD_INPUT);
-    };
-    if branch > 7 || !writable(theta1) {
+    let angle_max = r.near_singular_angle;
+    if angle_max.is_nan() || branch > 7 || !writable(theta1) {
         return code(CLAVEL_BAD_INPUT);
     }
     let c = abi::checks32(&r.checks);
@@ -162,7 +173,9 @@ pub unsafe extern "C" fn clavel_ik_f32(
     for (leg, t) in out.iter_mut().enumerate() {
         let f = abi::frame32(&r.frames[leg]);
         match generic::leg(&f, &c, leg, p, generic::knee_of(branch, leg)) {
-            Ok(l) if leg_near_singular(&l, &f, measure_min) => return code(CLAVEL_NEAR_SINGULAR),
+            Ok(l) if leg_near_singular(&l, &f, p, r.reach, angle_max) => {
+                return code(CLAVEL_NEAR_SINGULAR)
+            }
             Ok(l) => *t = l.theta1,
             Err(e) => return code(abi::status_of_reason(e)),
         }
@@ -190,17 +203,17 @@ pub unsafe extern "C" fn clavel_leg_angle_f32(
     let Some(r) = get(robot) else {
         return code(CLAVEL_BAD_INPUT);
     };
-    let Some((measure_min, _)) = thresholds(r) else {
-        return code(CLAVEL_BAD_INPUT);
-    };
-    if !(0..3).contains(&leg) || !writable(theta1) {
+    let angle_max = r.near_singular_angle;
+    if angle_max.is_nan() || !(0..3).contains(&leg) || !writable(theta1) {
         return code(CLAVEL_BAD_INPUT);
     }
     let leg = leg as usize;
     let f = abi::frame32(&r.frames[leg]);
     let c = abi::checks32(&r.checks);
     match generic::leg(&f, &c, leg, [x, y, z], clavel_core::Knee::Out) {
-        Ok(l) if leg_near_singular(&l, &f, measure_min) => code(CLAVEL_NEAR_SINGULAR),
+        Ok(l) if leg_near_singular(&l, &f, [x, y, z], r.reach, angle_max) => {
+            code(CLAVEL_NEAR_SINGULAR)
+        }
         Ok(l) if l.theta1.is_finite() => {
             *theta1 = l.theta1;
             code(CLAVEL_OK)

@@ -83,15 +83,22 @@ pub const CLAVEL_MEASURE_MIN: f64 = 0.05;
 
 const _: () = assert!(CLAVEL_MEASURE_MIN == clavel_core::MEASURE_MIN);
 
-/// The default of `clavel_robot_f32.near_singular_measure`: the f32 functions refuse
-/// (`CLAVEL_NEAR_SINGULAR`) a pose whose singularity measure (for a leg's inverse kinematics,
-/// that leg's |sin theta2 sin theta3|) is below it.
+/// The default of `clavel_robot_f32.near_singular_measure`: the f32 direct kinematics,
+/// Jacobians and segment speed refuse (`CLAVEL_NEAR_SINGULAR`) a pose whose singularity measure
+/// is below it.
 pub const CLAVEL_F32_MEASURE_MIN: f32 = 0.05;
 
-/// The default of `clavel_robot_f32.near_singular_condition`: the f32 direct kinematics,
-/// Jacobians and segment speed refuse (`CLAVEL_NEAR_SINGULAR`) a pose where the condition
-/// number of d theta1/dp exceeds it.
-pub const CLAVEL_F32_CONDITION_MAX: f32 = 1000.0;
+/// The default of `clavel_robot_f32.near_singular_condition`: the same functions refuse a pose
+/// where the condition number of d theta1/dp exceeds it. With the measure at 0.05, f32's
+/// direct kinematics then stays within 1e-6 of the robot's length unit per metre of robot
+/// (measured over the certified envelopes: docs/FFI.md).
+pub const CLAVEL_F32_CONDITION_MAX: f32 = 10.0;
+
+/// The default of `clavel_robot_f32.near_singular_angle` (radians): the f32 inverse kinematics
+/// refuses a leg whose error estimate 2^-24 (|p| + reach) / |J_theta_ii| exceeds it. The
+/// measured error is at most 1.6 times the estimate, so the answers kept are within 1 urad
+/// (docs/FFI.md).
+pub const CLAVEL_F32_ANGLE_MAX: f32 = 6.25e-7;
 
 /// A static, NUL-terminated name of a status (`"CLAVEL_OK"`, ...); `"CLAVEL_UNKNOWN_STATUS"`
 /// for a value that is none.

@@ -206,15 +206,19 @@ pub struct clavel_robot_f32 {
     pub checks: clavel_checks_f32,
     /// Derived: the largest a_i + b_i.
     pub reach: f32,
-    /// The refusal threshold of the singularity measure: a function answers
-    /// `CLAVEL_NEAR_SINGULAR` where the measure (for the inverse kinematics of a leg, that leg's
-    /// |sin theta2 sin theta3|) is below it. Set by the constructors to
-    /// `CLAVEL_F32_MEASURE_MIN`; 0 disables it.
+    /// The refusal threshold of the singularity measure for the direct kinematics, the
+    /// Jacobians and the segment speed: `CLAVEL_NEAR_SINGULAR` where the measure is below it.
+    /// Set by the constructors to `CLAVEL_F32_MEASURE_MIN`; 0 disables it.
     pub near_singular_measure: f32,
-    /// The refusal threshold of the condition number of d theta1/dp (direct kinematics,
-    /// Jacobians, segment speed): `CLAVEL_NEAR_SINGULAR` above it. Set by the constructors to
-    /// `CLAVEL_F32_CONDITION_MAX`; INFINITY disables it.
+    /// The refusal threshold of the condition number of d theta1/dp for the same functions:
+    /// `CLAVEL_NEAR_SINGULAR` above it. Set by the constructors to `CLAVEL_F32_CONDITION_MAX`;
+    /// INFINITY disables it.
     pub near_singular_condition: f32,
+    /// The refusal threshold of the inverse kinematics (and the leg angle), radians: leg i is
+    /// refused (`CLAVEL_NEAR_SINGULAR`) when its error estimate 2^-24 (|p| + reach) / |J_theta_ii|
+    /// (the float resolution of the pose through the leg's inverse Jacobian) exceeds it. Set by
+    /// the constructors to `CLAVEL_F32_ANGLE_MAX`; INFINITY disables it.
+    pub near_singular_angle: f32,
 }
 
 /// The Jacobians of a pose (`clavel_pose_jacobians_f64`).

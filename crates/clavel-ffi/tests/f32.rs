@@ -1,4 +1,5 @@
-//! The f32 ABI against the f64 ABI (single-precision error where well conditioned), its
+//! The f32 ABI against the f64 ABI (within the documented bounds, 1 urad and 1e-6 m, wherever
+//! it answers with its default thresholds), its
 //! near-singular refusals, and arbitrary bytes as robots and inputs for every function.
 
 use clavel::*;
@@ -61,7 +62,7 @@ fn f32_agrees_with_f64_where_it_answers() {
                 answered += 1;
                 for i in 0..3 {
                     let e = (f64::from(t32[i]) - t64[i]).abs();
-                    assert!(e < 1e-5, "{p:?}: {e}");
+                    assert!(e <= 1e-6, "{p:?}: {e}");
                 }
                 // FK of the f32 angles in f32 against FK of the same angles in f64.
                 let mut q32 = [0.0f32; 3];
@@ -74,7 +75,7 @@ fn f32_agrees_with_f64_where_it_answers() {
                         OK
                     );
                     for k in 0..3 {
-                        assert!((f64::from(q32[k]) - q[k]).abs() < 1e-5, "{q32:?} {q:?}");
+                        assert!((f64::from(q32[k]) - q[k]).abs() <= 1e-6, "{q32:?} {q:?}");
                     }
                 } else {
                     assert_eq!(s, NEAR);
@@ -96,8 +97,8 @@ fn f32_agrees_with_f64_where_it_answers() {
 #[test]
 fn thresholds_are_data() {
     let (_, mut r32) = robots();
-    // On the axis, every leg nearly stretched: below the measure threshold f32 refuses;
-    // with the threshold at 0 it answers.
+    // On the axis, every leg nearly stretched: the error estimate is over the threshold and
+    // f32 refuses; with the threshold at INFINITY it answers.
     let z = -((1.1f64 * 1.1 - 0.15 * 0.15).sqrt() - 1e-4) as f32;
     let p = [0.0f32, 0.0, z];
     let mut t = [0.0f32; 3];
@@ -105,12 +106,12 @@ fn thresholds_are_data() {
         unsafe { clavel_ik_f32(&r32, p.as_ptr(), 0, t.as_mut_ptr()) },
         NEAR
     );
-    r32.near_singular_measure = 0.0;
+    r32.near_singular_angle = f32::INFINITY;
     assert_eq!(
         unsafe { clavel_ik_f32(&r32, p.as_ptr(), 0, t.as_mut_ptr()) },
         OK
     );
-    r32.near_singular_measure = f32::NAN;
+    r32.near_singular_angle = f32::NAN;
     assert_eq!(
         unsafe { clavel_ik_f32(&r32, p.as_ptr(), 0, t.as_mut_ptr()) },
         BAD
@@ -119,6 +120,7 @@ fn thresholds_are_data() {
     let (_, r) = robots();
     assert_eq!(r.near_singular_measure, CLAVEL_F32_MEASURE_MIN);
     assert_eq!(r.near_singular_condition, CLAVEL_F32_CONDITION_MAX);
+    assert_eq!(r.near_singular_angle, CLAVEL_F32_ANGLE_MAX);
 }
 
 /// Every function on scrambled robots (random bytes, and a valid robot with random fields
