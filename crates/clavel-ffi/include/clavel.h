@@ -562,6 +562,138 @@ int clavel_envelope_clip_f64(const struct clavel_envelope_f64 *env,
                              const double *p1,
                              double *out);
 
+// The robot of Klipper's rotary delta settings, as `clavel.firmware.klipper.from_klipper`:
+// `shoulder_radius` (R - r, mm), per stepper (a, b, c) `upper_arm_length[3]`,
+// `lower_arm_length[3]` (mm) and `angle[3]` (degrees; Klipper's defaults 30, 150, 270), and the
+// platform radius r in metres (0 or less: the default, shoulder_radius / 1000, so R = 2 r).
+// The robot is in clavel's frame, metres (shoulder_height is the frame's z offset, not part of
+// it). `CLAVEL_BAD_INPUT` for settings that are not finite and positive or a robot that cannot
+// be built.
+//
+// # Safety
+// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+int clavel_klipper_robot_f64(double shoulder_radius,
+                             const double *upper_arm_length,
+                             const double *lower_arm_length,
+                             const double *angle,
+                             double platform_radius,
+                             struct clavel_robot_f64 *out);
+
+// The robot of Klipper's rotary delta settings, as `clavel.firmware.klipper.from_klipper`:
+// `shoulder_radius` (R - r, mm), per stepper (a, b, c) `upper_arm_length[3]`,
+// `lower_arm_length[3]` (mm) and `angle[3]` (degrees; Klipper's defaults 30, 150, 270), and the
+// platform radius r in metres (0 or less: the default, shoulder_radius / 1000, so R = 2 r).
+// The robot is in clavel's frame, metres (shoulder_height is the frame's z offset, not part of
+// it). `CLAVEL_BAD_INPUT` for settings that are not finite and positive or a robot that cannot
+// be built.
+//
+// The f32 robot: validated and derived in f64, rounded to f32.
+//
+// # Safety
+// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+int clavel_klipper_robot_f32(double shoulder_radius,
+                             const double *upper_arm_length,
+                             const double *lower_arm_length,
+                             const double *angle,
+                             double platform_radius,
+                             struct clavel_robot_f32 *out);
+
+// The robot of a RepRapFirmware rotary delta (M669 K10), as `clavel.firmware.rrf.from_rrf`:
+// `delta_radius` R (R - r, mm), per tower (A, B, C) `arm_length[3]` U, `rod_length[3]` L and
+// `bearing_height[3]` H (mm; a height other than tower A's moves that shoulder along z),
+// `tower_correction[3]` X, Y, Z (degrees), `arm_angle_limits[2]` A (min, max degrees: every
+// leg's actuator range; NULL: none), and the platform radius r in metres (0 or less: the
+// default, R / 1000). The robot is in clavel's frame, metres (tower A's bearing height is the
+// frame's z offset).
+//
+// # Safety
+// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+int clavel_rrf_robot_f64(double delta_radius,
+                         const double *arm_length,
+                         const double *rod_length,
+                         const double *bearing_height,
+                         const double *tower_correction,
+                         const double *arm_angle_limits,
+                         double platform_radius,
+                         struct clavel_robot_f64 *out);
+
+// The robot of a RepRapFirmware rotary delta (M669 K10), as `clavel.firmware.rrf.from_rrf`:
+// `delta_radius` R (R - r, mm), per tower (A, B, C) `arm_length[3]` U, `rod_length[3]` L and
+// `bearing_height[3]` H (mm; a height other than tower A's moves that shoulder along z),
+// `tower_correction[3]` X, Y, Z (degrees), `arm_angle_limits[2]` A (min, max degrees: every
+// leg's actuator range; NULL: none), and the platform radius r in metres (0 or less: the
+// default, R / 1000). The robot is in clavel's frame, metres (tower A's bearing height is the
+// frame's z offset).
+//
+// The f32 robot: validated and derived in f64, rounded to f32.
+//
+// # Safety
+// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+int clavel_rrf_robot_f32(double delta_radius,
+                         const double *arm_length,
+                         const double *rod_length,
+                         const double *bearing_height,
+                         const double *tower_correction,
+                         const double *arm_angle_limits,
+                         double platform_radius,
+                         struct clavel_robot_f32 *out);
+
+// The robot of FluidNC's parallel_delta settings (mm), as
+// `clavel.firmware.fluidnc.from_fluidnc`: R and r the inradii of the triangles of sides
+// `base_triangle_mm` and `end_effector_triangle_mm`, a = `crank_mm`, b = `linkage_mm`, the legs
+// at 0, 120, 240 degrees; metres.
+//
+// # Safety
+// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+int clavel_fluidnc_robot_f64(double crank_mm,
+                             double base_triangle_mm,
+                             double linkage_mm,
+                             double end_effector_triangle_mm,
+                             struct clavel_robot_f64 *out);
+
+// The robot of FluidNC's parallel_delta settings (mm), as
+// `clavel.firmware.fluidnc.from_fluidnc`: R and r the inradii of the triangles of sides
+// `base_triangle_mm` and `end_effector_triangle_mm`, a = `crank_mm`, b = `linkage_mm`, the legs
+// at 0, 120, 240 degrees; metres.
+//
+// The f32 robot: validated and derived in f64, rounded to f32.
+//
+// # Safety
+// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+int clavel_fluidnc_robot_f32(double crank_mm,
+                             double base_triangle_mm,
+                             double linkage_mm,
+                             double end_effector_triangle_mm,
+                             struct clavel_robot_f32 *out);
+
+// The robot of grblHAL's delta settings, as `clavel.firmware.grblhal.from_grblhal`:
+// `settings[4]` = $641 (forearm), $642 (upper arm), $643 (base triangle side), $644 (effector
+// triangle side), mm; `home_angle` $646 and `max_angle` $648 (degrees, down positive): with a
+// finite home angle every leg's actuator range is [-$648, -$646] in radians ($648 = 0: no
+// lower end); NAN: no range. Metres.
+//
+// # Safety
+// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+int clavel_grblhal_robot_f64(const double *settings,
+                             double home_angle,
+                             double max_angle,
+                             struct clavel_robot_f64 *out);
+
+// The robot of grblHAL's delta settings, as `clavel.firmware.grblhal.from_grblhal`:
+// `settings[4]` = $641 (forearm), $642 (upper arm), $643 (base triangle side), $644 (effector
+// triangle side), mm; `home_angle` $646 and `max_angle` $648 (degrees, down positive): with a
+// finite home angle every leg's actuator range is [-$648, -$646] in radians ($648 = 0: no
+// lower end); NAN: no range. Metres.
+//
+// The f32 robot: validated and derived in f64, rounded to f32.
+//
+// # Safety
+// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+int clavel_grblhal_robot_f32(const double *settings,
+                             double home_angle,
+                             double max_angle,
+                             struct clavel_robot_f32 *out);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

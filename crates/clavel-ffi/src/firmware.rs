@@ -342,73 +342,99 @@ fn grblhal(s: [f64; 4], home_angle: f64, max_angle: f64) -> Result<Geometry, cla
     g.with_limits(limits).map_err(abi::geometry_status)
 }
 
-macro_rules! twins {
-    ($f64name:ident, $f32name:ident, ($($arg:ident : $ty:ty),*), $body:expr, $doc:literal) => {
-        #[doc = $doc]
-        ///
-        /// # Safety
-        /// Non-null pointers must point to readable arrays of the stated lengths and a
-        /// writable robot.
-        #[no_mangle]
-        pub unsafe extern "C" fn $f64name($($arg: $ty,)* out: *mut clavel_robot_f64) -> c_int {
-            if !writable(out) {
-                return code(CLAVEL_BAD_INPUT);
-            }
-            finish($body, out, core::ptr::null_mut())
-        }
-
-        #[doc = $doc]
-        ///
-        /// The f32 robot: validated and derived in f64, rounded.
-        ///
-        /// # Safety
-        /// As the f64 twin.
-        #[no_mangle]
-        pub unsafe extern "C" fn $f32name($($arg: $ty,)* out: *mut clavel_robot_f32) -> c_int {
-            if !writable(out) {
-                return code(CLAVEL_BAD_INPUT);
-            }
-            finish($body, core::ptr::null_mut(), out)
-        }
+/// The robot of Klipper's rotary delta settings, as `clavel.firmware.klipper.from_klipper`:
+/// `shoulder_radius` (R - r, mm), per stepper (a, b, c) `upper_arm_length[3]`,
+/// `lower_arm_length[3]` (mm) and `angle[3]` (degrees; Klipper's defaults 30, 150, 270), and the
+/// platform radius r in metres (0 or less: the default, shoulder_radius / 1000, so R = 2 r).
+/// The robot is in clavel's frame, metres (shoulder_height is the frame's z offset, not part of
+/// it). `CLAVEL_BAD_INPUT` for settings that are not finite and positive or a robot that cannot
+/// be built.
+///
+/// # Safety
+/// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_klipper_robot_f64(
+    shoulder_radius: f64,
+    upper_arm_length: *const f64,
+    lower_arm_length: *const f64,
+    angle: *const f64,
+    platform_radius: f64,
+    out: *mut clavel_robot_f64,
+) -> c_int {
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let g = match (
+        read::<f64, 3>(upper_arm_length),
+        read::<f64, 3>(lower_arm_length),
+        read::<f64, 3>(angle),
+    ) {
+        (Some(u), Some(l), Some(a)) => klipper(shoulder_radius, u, l, a, platform_radius),
+        _ => Err(CLAVEL_BAD_INPUT),
     };
+    finish(g, out, core::ptr::null_mut())
 }
 
-twins!(
-    clavel_klipper_robot_f64,
-    clavel_klipper_robot_f32,
-    (
-        shoulder_radius: f64,
-        upper_arm_length: *const f64,
-        lower_arm_length: *const f64,
-        angle: *const f64,
-        platform_radius: f64
-    ),
-    {
-        match (
-            read::<f64, 3>(upper_arm_length),
-            read::<f64, 3>(lower_arm_length),
-            read::<f64, 3>(angle),
-        ) {
-            (Some(u), Some(l), Some(a)) => klipper(shoulder_radius, u, l, a, platform_radius),
-            _ => Err(CLAVEL_BAD_INPUT),
-        }
-    },
-    "The robot of Klipper's rotary delta settings, as `clavel.firmware.klipper.from_klipper`: `shoulder_radius` (R - r, mm), per stepper (a, b, c) `upper_arm_length[3]`, `lower_arm_length[3]` (mm) and `angle[3]` (degrees; Klipper's defaults 30, 150, 270), and the platform radius r in metres (0 or less: the default, shoulder_radius / 1000, so R = 2 r). The robot is in clavel's frame, metres (shoulder_height is the frame's z offset, not part of it). CLAVEL_BAD_INPUT for settings that are not finite and positive or a robot that cannot be built."
-);
+/// The robot of Klipper's rotary delta settings, as `clavel.firmware.klipper.from_klipper`:
+/// `shoulder_radius` (R - r, mm), per stepper (a, b, c) `upper_arm_length[3]`,
+/// `lower_arm_length[3]` (mm) and `angle[3]` (degrees; Klipper's defaults 30, 150, 270), and the
+/// platform radius r in metres (0 or less: the default, shoulder_radius / 1000, so R = 2 r).
+/// The robot is in clavel's frame, metres (shoulder_height is the frame's z offset, not part of
+/// it). `CLAVEL_BAD_INPUT` for settings that are not finite and positive or a robot that cannot
+/// be built.
+///
+/// The f32 robot: validated and derived in f64, rounded to f32.
+///
+/// # Safety
+/// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_klipper_robot_f32(
+    shoulder_radius: f64,
+    upper_arm_length: *const f64,
+    lower_arm_length: *const f64,
+    angle: *const f64,
+    platform_radius: f64,
+    out: *mut clavel_robot_f32,
+) -> c_int {
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let g = match (
+        read::<f64, 3>(upper_arm_length),
+        read::<f64, 3>(lower_arm_length),
+        read::<f64, 3>(angle),
+    ) {
+        (Some(u), Some(l), Some(a)) => klipper(shoulder_radius, u, l, a, platform_radius),
+        _ => Err(CLAVEL_BAD_INPUT),
+    };
+    finish(g, core::ptr::null_mut(), out)
+}
 
-twins!(
-    clavel_rrf_robot_f64,
-    clavel_rrf_robot_f32,
-    (
-        delta_radius: f64,
-        arm_length: *const f64,
-        rod_length: *const f64,
-        bearing_height: *const f64,
-        tower_correction: *const f64,
-        arm_angle_limits: *const f64,
-        platform_radius: f64
-    ),
-    {
+/// The robot of a RepRapFirmware rotary delta (M669 K10), as `clavel.firmware.rrf.from_rrf`:
+/// `delta_radius` R (R - r, mm), per tower (A, B, C) `arm_length[3]` U, `rod_length[3]` L and
+/// `bearing_height[3]` H (mm; a height other than tower A's moves that shoulder along z),
+/// `tower_correction[3]` X, Y, Z (degrees), `arm_angle_limits[2]` A (min, max degrees: every
+/// leg's actuator range; NULL: none), and the platform radius r in metres (0 or less: the
+/// default, R / 1000). The robot is in clavel's frame, metres (tower A's bearing height is the
+/// frame's z offset).
+///
+/// # Safety
+/// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_rrf_robot_f64(
+    delta_radius: f64,
+    arm_length: *const f64,
+    rod_length: *const f64,
+    bearing_height: *const f64,
+    tower_correction: *const f64,
+    arm_angle_limits: *const f64,
+    platform_radius: f64,
+    out: *mut clavel_robot_f64,
+) -> c_int {
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let g = {
         let limits = if arm_angle_limits.is_null() {
             Some(None)
         } else {
@@ -426,35 +452,165 @@ twins!(
             }
             _ => Err(CLAVEL_BAD_INPUT),
         }
-    },
-    "The robot of a RepRapFirmware rotary delta (M669 K10), as `clavel.firmware.rrf.from_rrf`: `delta_radius` R (R - r, mm), per tower (A, B, C) `arm_length[3]` U, `rod_length[3]` L and `bearing_height[3]` H (mm; a height other than tower A's moves that shoulder along z), `tower_correction[3]` X, Y, Z (degrees), `arm_angle_limits[2]` A (min, max degrees: every leg's actuator range; NULL: none), and the platform radius r in metres (0 or less: the default, R / 1000). The robot is in clavel's frame, metres (tower A's bearing height is the frame's z offset)."
-);
+    };
+    finish(g, out, core::ptr::null_mut())
+}
 
-twins!(
-    clavel_fluidnc_robot_f64,
-    clavel_fluidnc_robot_f32,
-    (
-        crank_mm: f64,
-        base_triangle_mm: f64,
-        linkage_mm: f64,
-        end_effector_triangle_mm: f64
-    ),
-    tutorial(base_triangle_mm, end_effector_triangle_mm, crank_mm, linkage_mm),
-    "The robot of FluidNC's parallel_delta settings (mm), as `clavel.firmware.fluidnc.from_fluidnc`: R and r the inradii of the triangles of sides `base_triangle_mm` and `end_effector_triangle_mm`, a = `crank_mm`, b = `linkage_mm`, the legs at 0, 120, 240 degrees; metres."
-);
-
-twins!(
-    clavel_grblhal_robot_f64,
-    clavel_grblhal_robot_f32,
-    (settings: *const f64, home_angle: f64, max_angle: f64),
-    {
-        match read::<f64, 4>(settings) {
-            Some(s) => grblhal(s, home_angle, max_angle),
-            None => Err(CLAVEL_BAD_INPUT),
+/// The robot of a RepRapFirmware rotary delta (M669 K10), as `clavel.firmware.rrf.from_rrf`:
+/// `delta_radius` R (R - r, mm), per tower (A, B, C) `arm_length[3]` U, `rod_length[3]` L and
+/// `bearing_height[3]` H (mm; a height other than tower A's moves that shoulder along z),
+/// `tower_correction[3]` X, Y, Z (degrees), `arm_angle_limits[2]` A (min, max degrees: every
+/// leg's actuator range; NULL: none), and the platform radius r in metres (0 or less: the
+/// default, R / 1000). The robot is in clavel's frame, metres (tower A's bearing height is the
+/// frame's z offset).
+///
+/// The f32 robot: validated and derived in f64, rounded to f32.
+///
+/// # Safety
+/// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_rrf_robot_f32(
+    delta_radius: f64,
+    arm_length: *const f64,
+    rod_length: *const f64,
+    bearing_height: *const f64,
+    tower_correction: *const f64,
+    arm_angle_limits: *const f64,
+    platform_radius: f64,
+    out: *mut clavel_robot_f32,
+) -> c_int {
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let g = {
+        let limits = if arm_angle_limits.is_null() {
+            Some(None)
+        } else {
+            read::<f64, 2>(arm_angle_limits).map(Some)
+        };
+        match (
+            read::<f64, 3>(arm_length),
+            read::<f64, 3>(rod_length),
+            read::<f64, 3>(bearing_height),
+            read::<f64, 3>(tower_correction),
+            limits,
+        ) {
+            (Some(u), Some(l), Some(h), Some(c), Some(a)) => {
+                rrf(delta_radius, u, l, h, c, a, platform_radius)
+            }
+            _ => Err(CLAVEL_BAD_INPUT),
         }
-    },
-    "The robot of grblHAL's delta settings, as `clavel.firmware.grblhal.from_grblhal`: `settings[4]` = $641 (forearm), $642 (upper arm), $643 (base triangle side), $644 (effector triangle side), mm; `home_angle` $646 and `max_angle` $648 (degrees, down positive): with a finite home angle every leg's actuator range is [-$648, -$646] in radians ($648 = 0: no lower end); NAN: no range. Metres."
-);
+    };
+    finish(g, core::ptr::null_mut(), out)
+}
+
+/// The robot of FluidNC's parallel_delta settings (mm), as
+/// `clavel.firmware.fluidnc.from_fluidnc`: R and r the inradii of the triangles of sides
+/// `base_triangle_mm` and `end_effector_triangle_mm`, a = `crank_mm`, b = `linkage_mm`, the legs
+/// at 0, 120, 240 degrees; metres.
+///
+/// # Safety
+/// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_fluidnc_robot_f64(
+    crank_mm: f64,
+    base_triangle_mm: f64,
+    linkage_mm: f64,
+    end_effector_triangle_mm: f64,
+    out: *mut clavel_robot_f64,
+) -> c_int {
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let g = tutorial(
+        base_triangle_mm,
+        end_effector_triangle_mm,
+        crank_mm,
+        linkage_mm,
+    );
+    finish(g, out, core::ptr::null_mut())
+}
+
+/// The robot of FluidNC's parallel_delta settings (mm), as
+/// `clavel.firmware.fluidnc.from_fluidnc`: R and r the inradii of the triangles of sides
+/// `base_triangle_mm` and `end_effector_triangle_mm`, a = `crank_mm`, b = `linkage_mm`, the legs
+/// at 0, 120, 240 degrees; metres.
+///
+/// The f32 robot: validated and derived in f64, rounded to f32.
+///
+/// # Safety
+/// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_fluidnc_robot_f32(
+    crank_mm: f64,
+    base_triangle_mm: f64,
+    linkage_mm: f64,
+    end_effector_triangle_mm: f64,
+    out: *mut clavel_robot_f32,
+) -> c_int {
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let g = tutorial(
+        base_triangle_mm,
+        end_effector_triangle_mm,
+        crank_mm,
+        linkage_mm,
+    );
+    finish(g, core::ptr::null_mut(), out)
+}
+
+/// The robot of grblHAL's delta settings, as `clavel.firmware.grblhal.from_grblhal`:
+/// `settings[4]` = $641 (forearm), $642 (upper arm), $643 (base triangle side), $644 (effector
+/// triangle side), mm; `home_angle` $646 and `max_angle` $648 (degrees, down positive): with a
+/// finite home angle every leg's actuator range is [-$648, -$646] in radians ($648 = 0: no
+/// lower end); NAN: no range. Metres.
+///
+/// # Safety
+/// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_grblhal_robot_f64(
+    settings: *const f64,
+    home_angle: f64,
+    max_angle: f64,
+    out: *mut clavel_robot_f64,
+) -> c_int {
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let g = match read::<f64, 4>(settings) {
+        Some(s) => grblhal(s, home_angle, max_angle),
+        None => Err(CLAVEL_BAD_INPUT),
+    };
+    finish(g, out, core::ptr::null_mut())
+}
+
+/// The robot of grblHAL's delta settings, as `clavel.firmware.grblhal.from_grblhal`:
+/// `settings[4]` = $641 (forearm), $642 (upper arm), $643 (base triangle side), $644 (effector
+/// triangle side), mm; `home_angle` $646 and `max_angle` $648 (degrees, down positive): with a
+/// finite home angle every leg's actuator range is [-$648, -$646] in radians ($648 = 0: no
+/// lower end); NAN: no range. Metres.
+///
+/// The f32 robot: validated and derived in f64, rounded to f32.
+///
+/// # Safety
+/// Non-null pointers must point to readable arrays of the stated lengths and a writable robot.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_grblhal_robot_f32(
+    settings: *const f64,
+    home_angle: f64,
+    max_angle: f64,
+    out: *mut clavel_robot_f32,
+) -> c_int {
+    if !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let g = match read::<f64, 4>(settings) {
+        Some(s) => grblhal(s, home_angle, max_angle),
+        None => Err(CLAVEL_BAD_INPUT),
+    };
+    finish(g, core::ptr::null_mut(), out)
+}
 
 #[cfg(test)]
 mod tests {

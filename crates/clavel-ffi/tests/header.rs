@@ -64,3 +64,33 @@ fn header_compiles_as_c11() {
     }
     let _ = std::fs::remove_file(&out);
 }
+
+/// Every exported function of the crate is declared in the header (cbindgen does not see
+/// functions a macro writes, for one).
+#[test]
+fn header_declares_every_exported_function() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let header = std::fs::read_to_string(dir.join("include").join("clavel.h")).unwrap();
+    let mut count = 0;
+    for entry in std::fs::read_dir(dir.join("src")).unwrap() {
+        let text = std::fs::read_to_string(entry.unwrap().path()).unwrap();
+        for line in text.lines() {
+            let line = line.trim_start();
+            let Some(rest) = line
+                .strip_prefix("pub unsafe extern \"C\" fn ")
+                .or_else(|| line.strip_prefix("pub extern \"C\" fn "))
+            else {
+                continue;
+            };
+            let name: String = rest
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_')
+                .collect();
+            let declared =
+                header.contains(&format!(" {name}(")) || header.contains(&format!("*{name}("));
+            assert!(declared, "{name} is not in include/clavel.h");
+            count += 1;
+        }
+    }
+    assert!(count >= 29, "{count} exported functions found");
+}
