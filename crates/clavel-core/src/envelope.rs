@@ -656,7 +656,8 @@ impl Table<'_> {
                     axis = true;
                 }
             }
-            let s_end = s_z.min(s_ray).min(1.0);
+            // A slab plane already behind (p0 a rounding outside its slab) is crossed now.
+            let s_end = s_z.max(s).min(s_ray).min(1.0);
             // Inside the piece on [s, s_end]: rin^2 <= A s^2 + 2 B s + C <= rout^2.
             let q = at(s);
             let r2 = q[0] * q[0] + q[1] * q[1];

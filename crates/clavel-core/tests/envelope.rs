@@ -211,3 +211,36 @@ fn clip_of_a_move_too_short_to_measure_ends_inside() {
     let q = t.clip(p0, [-6.83e-229, 2.6e-260, 2.6e-260]).unwrap();
     assert!(t.contains(q), "{q:?}");
 }
+
+/// A start a rounding below slab 0 (contained: (z - z0) / dz rounds to -0.0) moving down: the
+/// slab's bottom is already behind, so the move ends at once, on the segment (it returned a point
+/// 15000 moves before p0; found by fuzzing).
+#[test]
+fn clip_from_a_rounding_below_the_first_slab_stays_on_the_move() {
+    let layout = Layout {
+        z0: 1.3275425e-317,
+        dz: 9.016098337321431e194,
+        slabs: 4,
+        sectors: 24,
+    };
+    let n = layout.slabs * layout.sectors * PIECES;
+    let (mut rin, mut rout) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+    for c in 0..n / PIECES {
+        rin[c * PIECES] = 0.0;
+        rout[c * PIECES] = 0.4137647058823529;
+    }
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    let p0 = [2.77592684067339e-309, -1.2343934211319874e-59, 8.84e-322];
+    let p1 = [0.0, 0.0, 0.0];
+    assert!(t.contains(p0));
+    let q = t.clip(p0, p1).unwrap();
+    assert!(t.contains(q), "{q:?}");
+    for k in 0..3 {
+        let (lo, hi) = (p0[k].min(p1[k]), p0[k].max(p1[k]));
+        assert!(q[k] >= lo && q[k] <= hi, "{q:?} is not on the move");
+    }
+}
