@@ -652,7 +652,8 @@ pub fn in_envelope(t: &Table, p: [f64; 3], tol: f64) -> bool {
 /// * `contains` agrees with [`in_envelope`]: what it contains is in the cells enlarged by 1e-9,
 ///   and what it rejects is outside the cells shrunk by 1e-9;
 /// * `clip(p0, p1)` is `None` exactly when p0 is not contained or p1 is not finite; otherwise its
-///   point is contained, lies on the segment, and every point of the segment up to it (64
+///   point is contained, lies on the segment (in the box of its ends, and on its line where the
+///   move's squared length is not lost to underflow), and every point of the segment up to it (64
 ///   samples) is in the cells enlarged by 1e-9 (clip's promise: the move is in the envelope up to
 ///   the point);
 /// * when the envelope is convex (a cylinder) and both ends are inside it, `clip` returns p1.
@@ -692,11 +693,25 @@ pub fn envelope_properties(td: &TableData, p0: [f64; 3], p1: [f64; 3]) {
     );
     let dp = [p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]];
     let len2 = dot(dp, dp);
-    if len2 > 0.0 && len2.is_finite() {
+    let scale = max_abs(p0).max(max_abs(p1));
+    // On the segment: within the box of its ends (exact under rounding) ...
+    for k in 0..3 {
+        let (lo, hi) = (p0[k].min(p1[k]), p0[k].max(p1[k]));
+        let m = 1e-9 * scale;
+        assert!(
+            q[k] >= lo - m && q[k] <= hi + m,
+            "clip({p0:?}, {p1:?}) = {q:?} is outside the segment's box; layout {:?}, rin {:?}, \
+             rout {:?}",
+            t.layout,
+            t.rin,
+            t.rout
+        );
+    }
+    // ... and on its line, where the squares keep their relative accuracy.
+    if len2 > 1e-200 * scale * scale && len2.is_finite() {
         let dq = [q[0] - p0[0], q[1] - p0[1], q[2] - p0[2]];
         let s = dot(dq, dp) / len2;
         let off = [dq[0] - s * dp[0], dq[1] - s * dp[1], dq[2] - s * dp[2]];
-        let scale = max_abs(p0).max(max_abs(p1));
         assert!(
             (-1e-9..=1.0 + 1e-9).contains(&s) && norm(off) <= 1e-9 * scale,
             "clip's point {q:?} is not on the segment (s {s}, off {off:?})"
