@@ -4,7 +4,8 @@
 # `--sanitizer none`. Each target's corpus grows in fuzz/corpus/TARGET, seeded from
 # fuzz/seeds/TARGET; crashes land in fuzz/artifacts/TARGET. The summary (executions, seconds,
 # exec/s, crashes per target and in total) is printed at the end and kept in
-# fuzz/logs/campaign-STAMP/summary.txt.
+# fuzz/logs/campaign-STAMP/summary.txt (with the commit, and whether crates/ had uncommitted
+# changes; CAMPAIGN_SOURCE=TEXT names the tree instead, for an exported commit).
 #
 #   fuzz/campaign.sh SECONDS [TARGET...]
 set -euo pipefail
@@ -28,7 +29,12 @@ done
     echo "started $(date -u +%FT%TZ), $secs s per target"
     echo "processor: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'), $(nproc) cores"
     echo "rustc: $(rustc --version)"
-    echo "commit: $(git rev-parse --short HEAD)$(git diff --quiet HEAD -- ../crates || echo ' (with uncommitted changes in crates/)')"
+    # CAMPAIGN_SOURCE names the tree when it is not a git work tree (e.g. an exported commit).
+    if [ -n "${CAMPAIGN_SOURCE:-}" ]; then
+        echo "source: $CAMPAIGN_SOURCE"
+    else
+        echo "commit: $(git rev-parse --short HEAD)$(git diff --quiet HEAD -- ../crates || echo ' (with uncommitted changes in crates/)')"
+    fi
 } >"$dir/summary.txt"
 pids=()
 for t in "${targets[@]}"; do
@@ -41,8 +47,9 @@ for p in "${pids[@]}"; do wait "$p" || status=1; done
 total=0
 crashes=0
 for t in "${targets[@]}"; do
-    n=$(grep -m1 'stat::number_of_executed_units' "$dir/$t.log" | awk '{print $2}')
-    s=$(grep -m1 '^Done' "$dir/$t.log" | awk '{print $5}')
+    # A crashed run prints its statistics but no "Done" line: its time is then unknown (0).
+    n=$(grep -m1 'stat::number_of_executed_units' "$dir/$t.log" | awk '{print $2}' || true)
+    s=$(grep -m1 '^Done' "$dir/$t.log" | awk '{print $5}' || true)
     c=$(grep -c -E '^==[0-9]+== ERROR|panicked at|deadly signal' "$dir/$t.log" || true)
     n=${n:-0}
     s=${s:-0}
