@@ -340,6 +340,8 @@ int clavel_paper_robot_f32(float base_radius,
 int clavel_no_limits_f32(struct clavel_limits_f32 *limits);
 
 // As `clavel_robot_from_legs_f64`, for the f32 robot (validated and derived in f64, rounded).
+// A zero direction within 1e-6 (|cos|) of perpendicular to its axis is taken as the f32
+// rounding of a perpendicular one: its component along the axis is removed first.
 //
 // # Safety
 // Non-null pointers must point to readable (`legs`: three) structs and a writable one.
@@ -387,7 +389,9 @@ int clavel_fk_f32(const struct clavel_robot_f32 *robot,
                   float *p);
 
 // As `clavel_jacobians_f64`, in f32; `CLAVEL_NEAR_SINGULAR` (outputs untouched) by the
-// thresholds of `clavel_fk_f32`.
+// thresholds of `clavel_fk_f32`, and where J_theta is singular at f32's resolution (f32 cannot
+// tell an exactly singular pose from a nearly singular one: it never answers `CLAVEL_SINGULAR`
+// for a Jacobian).
 //
 // # Safety
 // Non-null pointers must point to a readable robot, 3 readable floats and a writable struct.

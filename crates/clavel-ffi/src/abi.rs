@@ -346,15 +346,34 @@ fn n3(v: [f64; 3]) -> [f32; 3] {
     v.map(|x| x as f32)
 }
 
-/// The f64 legs of the C struct's (exact).
+/// The largest |cos| between an f32 leg's zero direction and its axis taken as f32 rounding
+/// of perpendicular directions (f32's unit roundoff is 6e-8; the core's own tolerance, 1e-9, is
+/// below it).
+pub(crate) const F32_PERPENDICULAR_TOLERANCE: f64 = 1e-6;
+
+/// The f64 legs of the C struct's: widened exactly, then each zero direction's component along
+/// its axis removed when it is within [`F32_PERPENDICULAR_TOLERANCE`] (the rounding of
+/// perpendicular directions to f32), so that the core accepts them; a larger one is left for the
+/// core to refuse.
 pub(crate) fn legs_widened(legs: &[clavel_leg_f32; 3]) -> [clavel_leg_f64; 3] {
-    legs.each_ref().map(|l| clavel_leg_f64 {
-        shoulder: w3(l.shoulder),
-        axis: w3(l.axis),
-        zero_direction: w3(l.zero_direction),
-        upper_arm: f64::from(l.upper_arm),
-        forearm: f64::from(l.forearm),
-        platform_joint: w3(l.platform_joint),
+    legs.each_ref().map(|l| {
+        let k = w3(l.axis);
+        let mut u = w3(l.zero_direction);
+        let kk = k[0] * k[0] + k[1] * k[1] + k[2] * k[2];
+        let uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        let uk = u[0] * k[0] + u[1] * k[1] + u[2] * k[2];
+        if kk > 0.0 && uu > 0.0 && (uk * uk) <= F32_PERPENDICULAR_TOLERANCE.powi(2) * kk * uu {
+            let c = uk / kk;
+            u = [u[0] - c * k[0], u[1] - c * k[1], u[2] - c * k[2]];
+        }
+        clavel_leg_f64 {
+            shoulder: w3(l.shoulder),
+            axis: k,
+            zero_direction: u,
+            upper_arm: f64::from(l.upper_arm),
+            forearm: f64::from(l.forearm),
+            platform_joint: w3(l.platform_joint),
+        }
     })
 }
 

@@ -64,6 +64,8 @@ pub unsafe extern "C" fn clavel_no_limits_f32(limits: *mut clavel_limits_f32) ->
 }
 
 /// As `clavel_robot_from_legs_f64`, for the f32 robot (validated and derived in f64, rounded).
+/// A zero direction within 1e-6 (|cos|) of perpendicular to its axis is taken as the f32
+/// rounding of a perpendicular one: its component along the axis is removed first.
 ///
 /// # Safety
 /// Non-null pointers must point to readable (`legs`: three) structs and a writable one.
@@ -219,7 +221,16 @@ pub unsafe extern "C" fn clavel_leg_angle_f32(
             code(CLAVEL_OK)
         }
         Ok(_) => code(CLAVEL_BAD_INPUT),
-        Err(e) => code(abi::status_of_reason(e)),
+        Err(e) => code(near_status(e)),
+    }
+}
+
+/// The status of a failure of the f32 Jacobians: a J_theta singular at f32's resolution is near
+/// singular (f32 cannot tell an exactly singular one from a nearly singular one).
+fn near_status(r: Reason) -> clavel_status {
+    match r {
+        Reason::SingularJacobian => CLAVEL_NEAR_SINGULAR,
+        r => abi::status_of_reason(r),
     }
 }
 
@@ -232,7 +243,7 @@ fn checked_pose(
     (measure_min, condition_max): (f32, f32),
 ) -> Result<([LegSolution<f32>; 3], generic::Jacobians<f32>), clavel_status> {
     let legs = generic::ik(m, p, branch).map_err(abi::status_of_reason)?;
-    let j = generic::jacobians(m, &legs).map_err(abi::status_of_reason)?;
+    let j = generic::jacobians(m, &legs).map_err(near_status)?;
     if !(j.measure >= measure_min) || !(j.condition <= condition_max) {
         return Err(CLAVEL_NEAR_SINGULAR);
     }
@@ -299,7 +310,9 @@ pub unsafe extern "C" fn clavel_fk_f32(
 }
 
 /// As `clavel_jacobians_f64`, in f32; `CLAVEL_NEAR_SINGULAR` (outputs untouched) by the
-/// thresholds of `clavel_fk_f32`.
+/// thresholds of `clavel_fk_f32`, and where J_theta is singular at f32's resolution (f32 cannot
+/// tell an exactly singular pose from a nearly singular one: it never answers `CLAVEL_SINGULAR`
+/// for a Jacobian).
 ///
 /// # Safety
 /// Non-null pointers must point to a readable robot, 3 readable floats and a writable struct.
@@ -340,7 +353,7 @@ pub unsafe extern "C" fn clavel_jacobians_f32(
         && result.condition.is_finite()
         && result.measure.is_finite();
     if !all {
-        return code(CLAVEL_SINGULAR);
+        return code(CLAVEL_NEAR_SINGULAR);
     }
     *out = result;
     code(CLAVEL_OK)
@@ -403,6 +416,6 @@ pub unsafe extern "C" fn clavel_segment_speed_f32(
             code(CLAVEL_OK)
         }
         Ok(_) => code(CLAVEL_BAD_INPUT),
-        Err(e) => code(abi::status_of_reason(e)),
+        Err(e) => code(near_status(e)),
     }
 }

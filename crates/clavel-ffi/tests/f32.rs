@@ -250,3 +250,71 @@ fn arbitrary_bytes_give_a_status() {
         }
     }
 }
+
+/// An as-built robot rounded to f32 is accepted (its directions are then perpendicular only to
+/// f32's rounding), and gives the f64 robot's answers to f32 accuracy; a direction far from
+/// perpendicular is still refused.
+#[test]
+fn an_as_built_robot_rounded_to_f32_is_accepted() {
+    let (r64, _) = robots();
+    let mut legs64 = r64.legs;
+    legs64[0].axis = [0.02, -1.0, 0.03];
+    legs64[0].zero_direction = [1.0, 0.02, 0.0];
+    legs64[1].upper_arm = 0.31;
+    let mut a = MaybeUninit::<clavel_robot_f64>::uninit();
+    assert_eq!(
+        unsafe { clavel_robot_from_legs_f64(legs64.as_ptr(), std::ptr::null(), a.as_mut_ptr()) },
+        OK
+    );
+    let a = unsafe { a.assume_init() };
+    let legs32 = legs64.map(|l| clavel_leg_f32 {
+        shoulder: l.shoulder.map(|x| x as f32),
+        axis: l.axis.map(|x| x as f32),
+        zero_direction: l.zero_direction.map(|x| x as f32),
+        upper_arm: l.upper_arm as f32,
+        forearm: l.forearm as f32,
+        platform_joint: l.platform_joint.map(|x| x as f32),
+    });
+    let mut b = MaybeUninit::<clavel_robot_f32>::uninit();
+    assert_eq!(
+        unsafe { clavel_robot_from_legs_f32(legs32.as_ptr(), std::ptr::null(), b.as_mut_ptr()) },
+        OK
+    );
+    let b = unsafe { b.assume_init() };
+    let p = [0.05f32, -0.02, -0.7];
+    let (mut t32, mut t64) = ([0.0f32; 3], [0.0; 3]);
+    assert_eq!(
+        unsafe { clavel_ik_f32(&b, p.as_ptr(), 0, t32.as_mut_ptr()) },
+        OK
+    );
+    let pw = p.map(f64::from);
+    assert_eq!(
+        unsafe { clavel_ik_f64(&a, pw.as_ptr(), 0, t64.as_mut_ptr()) },
+        OK
+    );
+    for i in 0..3 {
+        // The f32 robot is the f64 one rounded (lengths off by up to 3e-8 m): 1e-6 rad.
+        assert!((f64::from(t32[i]) - t64[i]).abs() < 1e-6, "{t32:?} {t64:?}");
+    }
+    let mut bad = legs32;
+    let mut out = b;
+    // 1e-2 of the axis in the zero direction: far from perpendicular.
+    let (u, k) = (bad[2].zero_direction, bad[2].axis);
+    bad[2].zero_direction = [0, 1, 2].map(|c| u[c] + 0.01 * k[c]);
+    assert_eq!(
+        unsafe { clavel_robot_from_legs_f32(bad.as_ptr(), std::ptr::null(), &mut out) },
+        BAD
+    );
+}
+
+/// At a pose where J_theta is singular to f32's resolution the f32 Jacobians answer
+/// near-singular, never singular (f64 decides singularity).
+#[test]
+fn f32_jacobians_are_near_singular_at_a_stretched_pose() {
+    let (_, r32) = robots();
+    let z = -((1.1f64 * 1.1 - 0.15 * 0.15).sqrt() + 1e-13) as f32;
+    let p = [0.0f32, 0.0, z];
+    let mut j = MaybeUninit::<clavel_pose_jacobians_f32>::uninit();
+    let s = unsafe { clavel_jacobians_f32(&r32, p.as_ptr(), 0, j.as_mut_ptr()) };
+    assert_eq!(s, NEAR);
+}
