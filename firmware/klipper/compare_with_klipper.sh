@@ -102,7 +102,9 @@ $shaper" >"$work/clavel-shaper.cfg"
 printer_cfg clavel_rotary_delta "max_joint_velocity: 0.2
 max_joint_accel: 20" >"$work/clavel-joints.cfg"
 
-# Moves inside the certified envelope (home, down the axis, then about the workspace).
+# Moves inside the certified envelope (home, down the axis, then about the workspace). Each job
+# ends with M400 and a dwell, so that its last steps are written before klippy exits (without
+# them one batch run in a few was seen to end its output file early, under load).
 cat >"$work/inside.gcode" <<'EOF'
 G28
 G1 Z150 F3000
@@ -114,7 +116,8 @@ G1 X120 Y80 Z60
 G1 X-150 Y0 Z40 F9000
 G1 X0 Y-170 Z90
 G1 X0 Y0 Z150
-G4 P100
+M400
+G4 P1000
 EOF
 # A move stock accepts (within its radius 203.9 mm, above minimum_z_position 0) that leaves the
 # certified envelope (125 mm wide at the bed), and the same job without it. Klipper reports the
@@ -128,7 +131,8 @@ G1 X50 Y20 F6000
 M400
 G1 X180 Y0 Z5
 G1 X-40 Y-30 Z60
-G4 P100
+M400
+G4 P1000
 EOF
 grep -v '^G1 X180' "$work/outside.gcode" >"$work/outside-skipped.gcode"
 
