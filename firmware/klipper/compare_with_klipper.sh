@@ -104,7 +104,7 @@ max_joint_accel: 20" >"$work/clavel-joints.cfg"
 
 # Moves inside the certified envelope (home, down the axis, then about the workspace). Each job
 # ends with M400 and a dwell, so that its last steps are written before klippy exits (without
-# them one batch run in a few was seen to end its output file early, under load).
+# them a batch run under load once ended its output file early).
 cat >"$work/inside.gcode" <<'EOF'
 G28
 G1 Z150 F3000
