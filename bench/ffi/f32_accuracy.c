@@ -4,7 +4,8 @@
  *   f32_accuracy ROBOT_AND_POSES.json [ungated] > RESULTS.txt
  *
  * With "ungated" the f32 robot's refusal thresholds are disabled (near_singular_measure 0,
- * near_singular_condition INFINITY), to measure the errors the refusal guards against.
+ * near_singular_condition and near_singular_angle INFINITY), to measure the errors the refusal
+ * guards against.
  * Each pose p is a float (the f32 input) and read as that double by the f64 functions, so both
  * see the same pose; the f32 robot is the f64 one rounded to float, as a firmware would store it.
  * Per pose, the columns:
@@ -122,6 +123,7 @@ int main(int argc, char **argv)
     if (argc == 3) {
         r32.near_singular_measure = 0.0f;
         r32.near_singular_condition = INFINITY;
+        r32.near_singular_angle = INFINITY;
     }
     unsigned branch = (unsigned)num(json_get(root, "branch"));
     const struct json *poses = json_get(root, "poses");
