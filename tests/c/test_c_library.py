@@ -55,22 +55,18 @@ def library(gcc: str) -> pathlib.Path:
     return lib
 
 
-#: The families of functions the program checks, each with the header declaration it needs.
-FAMILIES = {"CLAVEL_TEST_F32": "int clavel_ik_f32(", "CLAVEL_TEST_JACOBIANS": "int clavel_jacobians_f64(",
-            "CLAVEL_TEST_ENVELOPE": "int clavel_envelope_contains_f64(",
-            "CLAVEL_TEST_ENVELOPE_F32": "int clavel_envelope_contains_f32(",
-            "CLAVEL_TEST_FIRMWARE": "int clavel_klipper_robot_f64("}
-KINDS = {None: ["status_names", "constructors_f64", "ik_f64", "fk_f64", "leg_angle_f64", "bad_input", "arbitrary_bytes"],
-         "CLAVEL_TEST_F32": ["constructors_f32", "ik_f32", "fk_f32", "leg_angle_f32", "jacobians_f32",
-                             "segment_speed_f32"],
-         "CLAVEL_TEST_JACOBIANS": ["jacobians_f64", "segment_speed_f64"],
-         "CLAVEL_TEST_ENVELOPE": ["envelope_f64"], "CLAVEL_TEST_ENVELOPE_F32": ["envelope_f32"],
-         "CLAVEL_TEST_FIRMWARE": []}
+#: The kinds of checks the program must run (its summary lines), and the f32 envelope queries,
+#: checked where the header declares them (tests/c/conformance.c: every other family of the
+#: header is checked unconditionally, a missing function being a compile error).
+KINDS = ["status_names", "constructors_f64", "constructors_f32", "ik_f64", "ik_f32", "fk_f64", "fk_f32",
+         "leg_angle_f64", "leg_angle_f32", "jacobians_f64", "jacobians_f32", "segment_speed_f64",
+         "segment_speed_f32", "envelope_f64", "bad_input", "arbitrary_bytes"]
+ENVELOPE_F32 = "int clavel_envelope_contains_f32("
 
 
 def families() -> list[str]:
     header = (INCLUDE / "clavel.h").read_text(encoding="utf-8")
-    return [name for name, decl in FAMILIES.items() if decl in header]
+    return ["CLAVEL_TEST_ENVELOPE_F32"] if ENVELOPE_F32 in header else []
 
 
 @pytest.fixture(scope="module")
@@ -97,9 +93,8 @@ def test_c_program_matches_the_vectors(program: pathlib.Path, vectors: dict[str,
     assert done.returncode == 0, f"tests/c failed (exit {done.returncode}):\n{done.stdout}\n{done.stderr}"
     summary = dict(re.findall(r"^(\w+): (\d+) checks", done.stdout, re.M))
     assert summary.get("total") and "total: " in done.stdout and ", 0 failed" in done.stdout.splitlines()[-1]
-    for family in [None, *families()]:
-        for kind in KINDS[family]:
-            assert int(summary.get(kind, 0)) > 0, f"no {kind} checks ran:\n{done.stdout}"
+    for kind in KINDS + (["envelope_f32"] if families() else []):
+        assert int(summary.get(kind, 0)) > 0, f"no {kind} checks ran:\n{done.stdout}"
 
 
 @pytest.mark.parametrize("change", ["ik angle", "fk position", "status"])
