@@ -115,7 +115,7 @@ def main() -> int:
     ns = res["ns_per_leg"]
     base = ns["klipper_formula"]
     res["ratio_to_klipper_formula"] = {name: v / base for name, v in ns.items()}
-    res.update(processor=processor(), printer="examples/klipper-printer.cfg", cc=cc,
+    res.update(processor=processor(), printer="examples/klipper-printer.cfg", cc=pathlib.Path(cc).name,
                poses_from="its certified envelope (clavel.analysis.envelope, default table)",
                clavel=clavel.__version__)
     pathlib.Path(args.json).write_text(json.dumps(res, indent=1) + "\n", encoding="utf-8")

@@ -18,7 +18,9 @@ docs/CONVENTIONS.md):
 * per robot, ``ik`` (each pose on all 8 branches), ``fk`` (each assembly), ``leg_angle`` (one leg,
   knee out), ``jacobians`` (J_p, the diagonal of J_theta, the inverse-kinematics Jacobian
   d theta1/dp = J_theta^-1 J_p, its 2-norm condition number and the singularity measure),
-  ``envelope`` (a certified table, small enough to ship, with ``contains`` and ``clip`` queries).
+  ``segment_speed`` (the largest feed rate along moves, from :func:`segment_speed`, with the
+  statuses a failing move may give), ``envelope`` (a certified table, small enough to ship, with
+  ``contains`` and ``clip`` queries).
 * ``bad_input``: inputs that every function must refuse with CLAVEL_BAD_INPUT.
 
 Each expected answer has ``status``, the name of the C status code (:data:`STATUS_OF_REASON` maps
