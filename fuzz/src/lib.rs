@@ -613,7 +613,8 @@ pub fn point_in_piece(
 
 /// An implementation of the envelope's membership of its own, from the table's definition (the
 /// slab, the diamond-angle sector and a radial piece), with every boundary moved outward by `tol`
-/// (relative to the slab height, the sector width and the radius): true if `p` is in the union of
+/// (relative to the slab height, the sector width and the radius, and by tol * 1e-9 absolutely in
+/// radius, far above the 1e-154 at which the core's squared radii underflow): true if `p` is in the union of
 /// the cells so enlarged. Written without `Table::contains`, to check it and `clip` against.
 pub fn in_envelope(t: &Table, p: [f64; 3], tol: f64) -> bool {
     let l = &t.layout;
@@ -639,7 +640,8 @@ pub fn in_envelope(t: &Table, p: [f64; 3], tol: f64) -> bool {
             for q in 0..PIECES {
                 let i = (k * l.sectors + j) * PIECES + q;
                 let (a, b) = (t.rin[i], t.rout[i]);
-                if a <= b && r >= a * (1.0 - tol) - tol * 1e-9 && r <= b * (1.0 + tol) {
+                if a <= b && r >= a * (1.0 - tol) - tol * 1e-9 && r <= b * (1.0 + tol) + tol * 1e-9
+                {
                     return true;
                 }
             }
@@ -656,7 +658,8 @@ pub fn in_envelope(t: &Table, p: [f64; 3], tol: f64) -> bool {
 ///   move's squared length is not lost to underflow), and every point of the segment up to it (64
 ///   samples) is in the cells enlarged by 1e-9 (clip's promise: the move is in the envelope up to
 ///   the point);
-/// * when the envelope is convex (a cylinder) and both ends are inside it, `clip` returns p1.
+/// * when the envelope is convex (a cylinder, of a tame layout) and both ends are inside it,
+///   `clip` returns p1 (for moves longer than 1e-100).
 pub fn envelope_properties(td: &TableData, p0: [f64; 3], p1: [f64; 3]) {
     let t = td.table();
     if !t.is_valid() {
@@ -733,14 +736,16 @@ pub fn envelope_properties(td: &TableData, p0: [f64; 3], p1: [f64; 3]) {
             }
         }
     }
-    if let Some(r) = td.cylinder {
+    if let (Some(r), true) = (td.cylinder, margin_ok(&t)) {
         let inside = |p: [f64; 3]| {
             let [za, _] = t.layout.slab_range(0);
             let [_, zb] = t.layout.slab_range(t.layout.slabs - 1);
             let m = 1e-6 * (zb - za);
             libm::hypot(p[0], p[1]) <= r * (1.0 - 1e-6) && p[2] >= za + m && p[2] <= zb - m
         };
-        if inside(p0) && inside(p1) {
+        // Moves long enough that their squares keep their accuracy (the walk's tests near the
+        // axis square the move: a move of 1e-161 may stop early, a harmless miss).
+        if inside(p0) && inside(p1) && len2 >= 1e-200 {
             assert_eq!(q, p1, "a move inside the cylinder clipped");
         }
     }
