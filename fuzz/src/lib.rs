@@ -743,9 +743,12 @@ pub fn envelope_properties(td: &TableData, p0: [f64; 3], p1: [f64; 3]) {
             let m = 1e-6 * (zb - za);
             libm::hypot(p[0], p[1]) <= r * (1.0 - 1e-6) && p[2] >= za + m && p[2] <= zb - m
         };
-        // Moves long enough that their squares keep their accuracy (the walk's tests near the
-        // axis square the move: a move of 1e-161 may stop early, a harmless miss).
-        if inside(p0) && inside(p1) && len2 >= 1e-200 {
+        // Moves whose squares (whole, horizontal, and the start's distance to the axis) keep their
+        // accuracy: the walk's tests near the axis square them, and a move 1e-162 from the axis
+        // may stop early (a conservative miss, finding 10).
+        let h2 = |v: [f64; 3]| v[0] * v[0] + v[1] * v[1];
+        let tame = |x: f64| x == 0.0 || x >= 1e-200;
+        if inside(p0) && inside(p1) && len2 >= 1e-200 && tame(h2(dp)) && tame(h2(p0)) {
             assert_eq!(q, p1, "a move inside the cylinder clipped");
         }
     }
