@@ -503,7 +503,13 @@ pub const QUERY_MARGIN: f64 = 1e-12;
 impl Table<'_> {
     /// Whether the table's arrays fit its layout.
     pub fn is_valid(&self) -> bool {
-        let n = self.layout.slabs * self.layout.sectors * PIECES;
+        // Checked: a caller's layout may be any sizes (a product that overflows is invalid).
+        let Some(n) = (self.layout.slabs)
+            .checked_mul(self.layout.sectors)
+            .and_then(|n| n.checked_mul(PIECES))
+        else {
+            return false;
+        };
         self.layout.is_valid() && self.rin.len() == n && self.rout.len() == n
     }
 
@@ -590,7 +596,8 @@ impl Table<'_> {
         );
         let length = sqrt(a2 + dp[2] * dp[2]);
         if length == 0.0 {
-            return Some(p1);
+            // A move too short for its length to be represented: p1 only if it is inside.
+            return Some(if self.contains(p1) { p1 } else { p0 });
         }
         // Events closer than this (in s) are one event.
         let eps = 1e-12 * (1.0 + 1.0 / length);
@@ -649,7 +656,8 @@ impl Table<'_> {
                     axis = true;
                 }
             }
-            let s_end = s_z.min(s_ray).min(1.0);
+            // A slab plane already behind (p0 a rounding outside its slab) is crossed now.
+            let s_end = s_z.max(s).min(s_ray).min(1.0);
             // Inside the piece on [s, s_end]: rin^2 <= A s^2 + 2 B s + C <= rout^2.
             let q = at(s);
             let r2 = q[0] * q[0] + q[1] * q[1];
@@ -690,7 +698,12 @@ impl Table<'_> {
                 return Some(self.back_off(at, exit, length));
             }
             if s_end >= 1.0 {
-                return Some(p1);
+                // An exit just before s = 1 can round to it: p1 only if it is in the envelope.
+                return Some(if self.contains(p1) {
+                    p1
+                } else {
+                    self.back_off(at, 1.0, length)
+                });
             }
             // Into the next cell, if the boundary point is in it.
             let mut nk = k;

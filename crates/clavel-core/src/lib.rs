@@ -16,7 +16,8 @@
 //! [`math`] and [`consts`] (elementary functions, shared bounds) import nothing; then [`error`],
 //! [`linalg`] and [`interval`]; [`frame`] (a leg's derived frame), [`spheres`] and [`limits`];
 //! the model, [`geometry`]; a leg's chain, [`chain`]; the algorithms [`ik`], [`fk`], [`tripod`],
-//! [`jacobian`], [`singularity`]; the batch kernels and maps, [`batch`] and [`map`]; and the
+//! [`jacobian`], [`singularity`], [`segment`]; the firmware subset written once for `f32` and
+//! `f64` over [`real::Real`], [`generic`]; the batch kernels and maps, [`batch`] and [`map`]; and the
 //! certified regions, [`certify`] and [`envelope`].
 //!
 //! ```
@@ -39,6 +40,7 @@ pub mod envelope;
 pub mod error;
 pub mod fk;
 pub mod frame;
+pub mod generic;
 pub mod geometry;
 pub mod ik;
 pub mod interval;
@@ -47,6 +49,8 @@ pub mod limits;
 pub mod linalg;
 pub mod map;
 pub mod math;
+pub mod real;
+pub mod segment;
 pub mod singularity;
 pub mod spheres;
 pub mod tripod;
@@ -55,7 +59,7 @@ pub use chain::{Branch, Chain, Knee, LegChain};
 pub use consts::REACH_TOLERANCE;
 pub use error::{GeometryError, GeometryField, PoseError, Reason};
 pub use fk::Assembly;
-pub use geometry::{Geometry, Ideal, Leg};
+pub use geometry::{Geometry, Ideal, Leg, Model};
 pub use jacobian::Jacobians;
 pub use limits::Limits;
 pub use singularity::{Classification, Kind, DEFAULT_TOLERANCE, MEASURE_MIN};

@@ -127,3 +127,120 @@ fn a_box_around_a_singular_pose_is_never_certified() {
         assert!(!matches!(v, Verdict::Certified(_)), "{h}: {v:?}");
     }
 }
+
+/// A move whose exit from the last slab rounds to s = 1 ends at a contained point, never at an
+/// end just outside (found by fuzzing: p1.z = -1e-17 below a table starting at z = 0, and a
+/// table of tiny cells).
+#[test]
+fn clip_never_returns_an_end_outside() {
+    let cells = |layout: Layout| vec![0.0; layout.slabs * layout.sectors * PIECES];
+    let layout = Layout {
+        z0: 0.0,
+        dz: 0.25,
+        slabs: 4,
+        sectors: 8,
+    };
+    let rin = cells(layout);
+    let rout = vec![0.5; rin.len()];
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    let (p0, p1) = ([0.0, 0.0, 0.5], [0.0, 0.0, -1e-17]);
+    assert!(t.contains(p0) && !t.contains(p1));
+    let q = t.clip(p0, p1).unwrap();
+    assert!(t.contains(q), "{q:?}");
+    assert!(q[2] >= 0.0 && q[2] < 1e-9);
+    let layout = Layout {
+        z0: 1.49e-314,
+        dz: 2.52e-29,
+        slabs: 4,
+        sectors: 24,
+    };
+    let rin = cells(layout);
+    let rout = vec![0.01; rin.len()];
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    let p0 = [6.2e-7, 8.3e-8, 2.52e-29];
+    if t.contains(p0) {
+        let q = t.clip(p0, [0.0; 3]).unwrap();
+        assert!(t.contains(q), "{q:?}");
+    }
+}
+
+/// A layout whose cell count overflows is invalid, not a panic or a wrapped product (found by
+/// fuzzing).
+#[test]
+fn a_layout_that_overflows_is_invalid() {
+    let layout = Layout {
+        z0: 0.0,
+        dz: 1.0,
+        slabs: usize::MAX / 2 + 1,
+        sectors: 4,
+    };
+    let t = Table {
+        layout,
+        rin: &[],
+        rout: &[],
+    };
+    assert!(!t.is_valid());
+}
+
+/// A move whose squared length underflows ends inside (found by fuzzing).
+#[test]
+fn clip_of_a_move_too_short_to_measure_ends_inside() {
+    let layout = Layout {
+        z0: -0.109,
+        dz: 0.319,
+        slabs: 1,
+        sectors: 4,
+    };
+    let inf = f64::INFINITY;
+    let rin = [0.0, 0.166, 0.0, inf, inf, 0.494, 0.148, inf];
+    let rout = [0.0215, 0.413, 1.7e-8, -inf, -inf, 0.741, 0.395, -inf];
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    let p0 = [0.0, 0.0, 0.0];
+    let q = t.clip(p0, [-6.83e-229, 2.6e-260, 2.6e-260]).unwrap();
+    assert!(t.contains(q), "{q:?}");
+}
+
+/// A start a rounding below slab 0 (contained: (z - z0) / dz rounds to -0.0) moving down: the
+/// slab's bottom is already behind, so the move ends at once, on the segment (it returned a point
+/// 15000 moves before p0; found by fuzzing).
+#[test]
+fn clip_from_a_rounding_below_the_first_slab_stays_on_the_move() {
+    let layout = Layout {
+        z0: 1.3275425e-317,
+        dz: 9.016098337321431e194,
+        slabs: 4,
+        sectors: 24,
+    };
+    let n = layout.slabs * layout.sectors * PIECES;
+    let (mut rin, mut rout) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+    for c in 0..n / PIECES {
+        rin[c * PIECES] = 0.0;
+        rout[c * PIECES] = 0.4137647058823529;
+    }
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    let p0 = [2.77592684067339e-309, -1.2343934211319874e-59, 8.84e-322];
+    let p1 = [0.0, 0.0, 0.0];
+    assert!(t.contains(p0));
+    let q = t.clip(p0, p1).unwrap();
+    assert!(t.contains(q), "{q:?}");
+    for k in 0..3 {
+        let (lo, hi) = (p0[k].min(p1[k]), p0[k].max(p1[k]));
+        assert!(q[k] >= lo && q[k] <= hi, "{q:?} is not on the move");
+    }
+}
