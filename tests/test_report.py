@@ -317,3 +317,230 @@ def test_the_report_carries_the_motion_section_where_the_dynamics_are_known(tmp_
     out3 = tmp_path / "given.html"
     assert cli.main(["report", "--quick", "--robot", str(bare), "--dynamics", str(dyn), "--output", str(out3)]) == 0
     assert body in out3.read_text(encoding="utf-8")
+
+
+def test_maths_is_written_in_one_notation():
+    # Against hand-written HTML: subscripts, superscripts and Greek letters; tags untouched.
+    from clavel.report._html import maths
+
+    assert maths("J = J_theta^-1 J_p") == "J = J<sub>\u03b8</sub><sup>\u22121</sup> J<sub>p</sub>"
+    assert maths("theta1_dot, |sin theta2 sin theta3|") == \
+        "\u03b8\u0307<sub>1</sub>, |sin \u03b8<sub>2</sub> sin \u03b8<sub>3</sub>|"
+    assert maths("3 +- 0.2 m^3, k &lt;= 5") == "3 \u00b1 0.2 m<sup>3</sup>, k \u2264 5"
+    assert maths('<img alt="J_p^-1" src="data:x">J_p') == '<img alt="J_p^-1" src="data:x">J<sub>p</sub>'
+    assert maths("profile_1, x_i") == "profile_1, x<sub>i</sub>"
+
+
+_PLAIN_MATHS = re.compile(r"\bJ_(theta|p)\b|\btheta\d?\b|\btheta\d_dot\b|\^-?\w| \+- |\bphi_?\w?\b|\bsigma_min\b|"
+                          r"\bJ_theta_ii\b")
+
+
+def test_the_page_opens_with_its_key_numbers_in_its_units(built):
+    name, robot, r = built
+    text = _visible_text(r.html)
+    found = _PLAIN_MATHS.findall(text)
+    assert not found, found
+    # The summary comes first, before the glossary (folded) and the sections.
+    top = r.html.index('id="summary"')
+    assert top < r.html.index('<details class="glossary">') < r.html.index("<section")
+    assert "<details open" not in r.html
+    summary = r.html[top:r.html.index("</div>", top)]
+    # Its numbers are the workspace table's (to its 3 digits).
+    workspace = r.html[r.html.index('<section id="where-the-platform-can-go-workspace">'):]
+    full = re.search(r"reachable volume \(every knee out, below the base\)</td><td>([0-9.]+) ", workspace)
+    short = re.search(r"reachable volume \(every knee out\)</td><td><span[^>]*>([0-9.]+) m<sup>3</sup>", summary)
+    assert full and short and float(short.group(1)) == float(f"{float(full.group(1)):.3g}")
+    assert "inscribed cylinder" in summary and "inscribed box" in summary
+    assert "worst condition number in the inscribed cylinder" in summary
+    if robot.is_ideal:
+        assert "the paper&#x27;s claims for this robot" in summary or "the paper's claims for this robot" in summary
+    # The robot line in mm and degrees, not the Python repr in m and rad.
+    assert "Delta(" not in r.html and "base_radius=" not in r.html
+    nominal = robot if robot.is_ideal else robot.nominal
+    assert f"R = {nominal.base_radius * 1e3:.6g} mm" in r.html and "legs at 0, 120, 240 deg" in r.html
+    # J_p as a matrix between brackets, named.
+    assert re.search(r'<span class="matrix-name">J<sub>p</sub> =</span><span class="matrix"><table class="matrix">',
+                     r.html) or not robot.is_ideal and "J<sub>p</sub>" in r.html
+
+
+def test_the_report_with_dynamics_sums_up_its_cycle():
+    from clavel.motion.params import preset_dynamics
+    from clavel.motion.report import report_section
+    from clavel.motion.sizing import cycle_sizing
+
+    robot = clavel.preset("desktop")
+    params = preset_dynamics("default")
+    b = report.ReportBuilder(robot, "desktop", quick=True)
+    report_section(params, grid=21)(b)
+    (cycle,) = [v for w, v, _ in b.summary if w.startswith("pick-and-place cycle")]
+    # Against the sizing computed here, on the same cycle.
+    from clavel.motion.paths import pick_and_place
+    from clavel.motion.report import default_cycle_centre
+    from clavel.motion.timelaw import JerkLimited, timed
+
+    tr = timed(pick_and_place(default_cycle_centre(robot)), JerkLimited(2.0, 30.0, 1500.0), 1e-3)
+    size = cycle_sizing(robot, params, tr)
+    assert f"cycle time {size.cycle_time:.3f} s" in cycle
+    assert f"peak torque at the arm {float(np.max(size.peak_torque)):.3g} N m" in cycle
+
+
+def test_in_chromium_a_result_is_above_the_fold(chromium, tmp_path):  # noqa: F811
+    _, _, r = _report("default")
+    path = r.write(tmp_path / "report.html")
+    page, log = new_page(chromium, 1400, 900)
+    page.goto(path.as_uri())
+    summary = page.locator("#summary table")
+    box = summary.bounding_box()
+    assert box is not None and box["y"] + box["height"] <= 900, box
+    assert page.locator("details.glossary").evaluate("e => !e.open")
+    # The matrix has its brackets: the bracket span is as tall as the table and wider.
+    m = page.locator("span.matrix").first.bounding_box()
+    t = page.locator("table.matrix").first.bounding_box()
+    assert m and t and m["height"] >= t["height"] and m["width"] > t["width"]
+    page.screenshot(path=str(tmp_path / "report-top.png"))
+    page.close()
+
+
+def _rows(html: str, section_id: str) -> list[list[str]]:
+    """The body rows of the first table of a section, as lists of cell HTML."""
+    start = html.index(f'<section id="{section_id}">')
+    body = html[html.index("<tbody>", start):html.index("</tbody>", start)]
+    return [re.findall(r"<td>(.*?)</td>", row) for row in re.findall(r"<tr>(.*?)</tr>", body)]
+
+
+def test_every_row_of_the_postures_table_agrees_with_itself(built):
+    _, robot, r = built
+    if not robot.is_ideal:
+        return
+    rows = _rows(r.html, "postures-where-the-robot-loses-control-singular-postures")
+    assert len(rows) >= 3
+    for row in rows:
+        reachable = re.sub(r"<[^>]+>", "", row[1])
+        if reachable == "yes":
+            assert "no solution" not in row[-1] and "out of reach" not in row[-1], row
+            assert row[3] != "-", row
+        else:
+            assert row[3] == "-" or "no solution" not in row[-1], row
+    # The default robot: Fig. 5 as in the paper out of reach, another pose of (20) in reach.
+    fig5 = [row for row in rows if "platform" in row[0]]
+    assert [re.sub(r"<[^>]+>", "", row[1]) for row in fig5] == ["no", "yes"]
+
+
+def test_a_claim_not_confirmed_says_why(built):
+    _, robot, r = built
+    if not robot.is_ideal:
+        return
+    claims = clavel.analysis.paper_claims(robot)
+    rows = _rows(r.html, "the-paper-s-claims-for-this-robot")
+    assert len(rows) == len(claims)
+    failed = [(c, row) for c, row in zip(claims, rows) if c.holds is False]
+    assert failed
+    for c, row in failed:
+        assert row[-1].startswith("<b>Not confirmed: "), row[-1]
+    # The numbers given are the measurements'.
+    by = {c.condition: row[-1] for c, row in failed}
+    n26 = [c for c, _ in failed if c.condition == "(26)"][0].numbers
+    assert f"|a - b| = {n26['c_at_contracted'] * 1e3:.4g} mm" in by["(26)"]
+    # Occurs is a fact (neutral); confirmed is good or bad.
+    for c, row in zip(claims, rows):
+        assert row[2].startswith('<span class="neutral">'), row[2]
+        assert row[3].startswith({True: '<span class="yes">', False: '<span class="no">',
+                                  None: '<span class="neutral">'}[c.holds]), row[3]
+
+
+def test_coinciding_curves_are_found_and_said():
+    from clavel.motion.report import coinciding, cycle_figure
+
+    t = np.linspace(0, 1, 50)
+    a, b = np.sin(t), np.cos(t)
+    assert coinciding(np.column_stack([a, b, b])) == {2: 1}
+    assert coinciding(np.column_stack([a, b, b + 1e-6])) == {}
+    assert coinciding(np.column_stack([a, a, a])) == {1: 0, 2: 0}
+    # The cycle of the report, along x: legs 2 and 3 mirror each other, their curves coincide.
+    from clavel.motion.params import preset_dynamics
+    from clavel.motion.paths import pick_and_place
+    from clavel.motion.report import default_cycle_centre
+    from clavel.motion.sizing import cycle_sizing
+    from clavel.motion.timelaw import JerkLimited, timed
+
+    robot = clavel.preset("default")
+    tr = timed(pick_and_place(default_cycle_centre(robot)), JerkLimited(2.0, 30.0, 1500.0), 2e-3)
+    motion = cycle_sizing(robot, preset_dynamics("default"), tr).motion
+    fig = cycle_figure(tr, motion)
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()] + list(fig.legends)
+    labels = [t.get_text() for leg in legends for t in leg.get_texts()]
+    assert "leg 3 (the same curve as leg 2)" in labels
+    assert not np.allclose(motion.torque[:, 0], motion.torque[:, 1])
+    assert "leg 2 (the same curve as leg 1)" not in labels
+
+
+def test_in_chromium_claim_colours_encode_good_neutral_bad(chromium, tmp_path):  # noqa: F811
+    _, _, r = _report("default")
+    path = r.write(tmp_path / "report.html")
+    page, _ = new_page(chromium, 1400, 900)
+    page.goto(path.as_uri())
+    colours = page.evaluate("""() => [...document.querySelectorAll('table.claims tbody tr')].map(tr =>
+        [...tr.children].slice(2, 4).map(td => [td.textContent.trim(), getComputedStyle(td.firstElementChild).color]))""")
+    page.close()
+
+    def rgb(css):
+        return tuple(int(x) for x in re.findall(r"\d+", css)[:3])
+
+    def red(c):
+        return c[0] > 150 and c[1] < 80 and c[2] < 80
+
+    def green(c):
+        return c[1] > 100 and c[0] < 60 and c[2] < 60
+    for (occurs, oc), (confirmed, cc) in colours:
+        oc, cc = rgb(oc), rgb(cc)
+        assert not red(oc) and not green(oc), (occurs, oc)  # a fact: neutral either way
+        assert {"yes": green, "no": red}.get(confirmed, lambda c: not red(c) and not green(c))(cc), (confirmed, cc)
+
+
+def test_the_sizing_maps_scale_is_robust_and_their_colour_bar_fits_the_map():
+    from clavel.motion.report import CLIP_PERCENTILE, map_figure
+
+    x = np.linspace(-500, 500, 81)
+    z = np.linspace(-500, 0, 41)
+    X, Z = np.meshgrid(x, z)
+    values = np.where(np.hypot(X, Z + 250) < 240, 10 + 0.02 * np.abs(X), np.nan)
+    edge = np.argwhere(np.isfinite(values))[:5]
+    values[tuple(edge.T)] = 1e4  # a few edge cells where the torque soars
+    fig = map_figure(x, z, values, label="N m")
+    ax, cax = fig.axes
+    (mesh,) = [c for c in ax.collections if type(c).__name__ == "QuadMesh"]
+    finite = values[np.isfinite(values)]
+    assert mesh.norm.vmax == pytest.approx(np.percentile(finite, CLIP_PERCENTILE)) and mesh.norm.vmax < 30
+    assert mesh.norm.vmin == pytest.approx(finite.min())
+    # The colours spread over the map (not one colour because of the five cells).
+    colours = mesh.cmap(mesh.norm(finite[finite < 1e4]))
+    assert len(np.unique(np.round(colours * 64), axis=0)) > 15
+    fig.canvas.draw()
+    a, c = ax.get_position(), cax.get_position()
+    assert c.y0 == pytest.approx(a.y0, abs=1e-3) and c.y1 == pytest.approx(a.y1, abs=1e-3)
+    assert c.x0 > a.x1
+
+
+def test_in_chromium_no_figure_is_blank_or_upscaled(chromium, tmp_path):  # noqa: F811
+    # The report with its motion section, as the command line writes it.
+    from clavel.motion.params import preset_dynamics
+    from clavel.motion.report import report_section
+
+    r = report.build_report(clavel.preset("desktop"), "desktop", quick=True,
+                            extra_sections=[report_section(preset_dynamics("default"), grid=41)])
+    path = r.write(tmp_path / "report.html")
+    page, log = new_page(chromium, 1400, 900)
+    page.goto(path.as_uri())
+    imgs = page.locator("figure img").all()
+    keys = [img.get_attribute("data-figure") for img in imgs]
+    assert {"motion-cycle", "motion-worst-torque", "slices_z"} <= set(keys), keys
+    for img, key in zip(imgs, keys):
+        img.scroll_into_view_if_needed()
+        info = img.evaluate("e => ({complete: e.complete, nw: e.naturalWidth, w: e.clientWidth, "
+                            "dpr: window.devicePixelRatio, svg: e.src.startsWith('data:image/svg+xml')})")
+        assert info["complete"] and info["w"] > 300, (key, info)
+        assert info["svg"] or info["nw"] >= info["w"] * info["dpr"], (key, info)  # never stretched
+        stats = image_stats(pixels(img.screenshot()))
+        assert stats["drawn"] > 0.05 and stats["colours"] > 20, (key, stats)
+    assert log.errors == []
+    page.close()

@@ -110,10 +110,39 @@ def _plain_branches(text: str) -> str:
     return re.sub(r"\bbranch (\d)\b", words, text)
 
 
-def _yes_no(x: Optional[bool]) -> str:
+def _yes_no(x: Optional[bool], neutral: bool = False) -> str:
+    """yes / no / n/a, coloured good (green), bad (red) or neutral (grey; always when ``neutral``:
+    a fact, neither good nor bad)."""
     if x is None:
-        return '<span class="note">n/a</span>'
+        return '<span class="neutral">n/a</span>'
+    if neutral:
+        return f'<span class="neutral">{"yes" if x else "no"}</span>'
     return '<span class="yes">yes</span>' if x else '<span class="no">no</span>'
+
+
+def _pct(x: object) -> str:
+    return f"{100 * float(x):.2g} %" if isinstance(x, (int, float)) else esc(x)
+
+
+def _why_not(c: an.ClaimRow) -> str:
+    """Why a claim is not confirmed for this robot, from its measurements (plain text)."""
+    n = c.numbers
+    try:
+        if c.condition == "(26)":
+            return (f"a folded leg's c_i is |a - b| = {num(float(n['c_at_contracted']) * MM, 4)} mm, never 0 (the "
+                    f"smallest over regular samples: {num(float(n['c_min_regular_samples']) * MM, 4)} mm), so "
+                    f"(26) flags {_pct(n['folded_points_flagged'])} of the folded boundary points")
+        if c.condition == "(27)":
+            return (f"on the slice p_z = 0, {_pct(n['type2_fraction'])} of its {n['reachable_nodes']} reachable "
+                    f"nodes are singular for the robot (smallest |det J_p| = {num(float(n['min_abs_det_direct']), 3)})")
+        if c.condition == "intermediate = conventional":
+            return (f"(26) flags {_pct(n['type1_flagged_by_26'])} of the {n['type1_poses']} type-1 poses and "
+                    f"(26)-(28) together {_pct(n['type1_flagged_by_any'])}; (27)-(28) flag "
+                    f"{_pct(n['type2_flagged_by_27_28'])} of the {n['type2_poses']} type-2 poses")
+    except (KeyError, TypeError, ValueError):
+        pass
+    return "measured: " + "; ".join(f"{k.replace('_', ' ')} = {v if isinstance(v, str) else num(float(v), 4)}"
+                                    for k, v in n.items())
 
 
 def _swatches(items: Sequence[tuple[str, str]]) -> str:
@@ -156,6 +185,18 @@ class ReportBuilder:
         self.cylinder: Optional[an.Cylinder] = None
         self.envelope: Optional[an.Envelope] = None
         self.box: Optional[an.InscribedBox] = None
+        #: The key numbers the page opens with: (what, value, verdict) with HTML text and verdict
+        #: "good", "neutral" or "bad" (or "" for a plain number); a section from elsewhere may add
+        #: its own (:meth:`key_number`).
+        self.summary: list[tuple[str, str, str]] = []
+        self.home_condition: Optional[float] = None
+
+    def key_number(self, what: str, value: str, verdict: str = "") -> None:
+        """Adds a line to the summary at the top of the page (``what`` and ``value`` are HTML;
+        ``verdict``: "good", "neutral", "bad" or "")."""
+        if verdict not in ("", "good", "neutral", "bad"):
+            raise ValueError(f"verdict must be 'good', 'neutral', 'bad' or '', got {verdict!r}")
+        self.summary.append((what, value, verdict))
 
     def section(self, title: str, body: str) -> None:
         """Adds a section (``body`` is HTML)."""
@@ -253,8 +294,8 @@ class ReportBuilder:
         body = (f"<p>The home pose: p = {vec(p, 3, MM)} mm, on the z axis halfway down the stretch of it the "
                 "robot reaches with every knee out (the live view's home pose too).</p>")
         body += table(["leg", "motor theta1 (deg)", "elbow theta2 (deg)", "theta3 (deg)", "J_theta_ii (mm)"], rows)
-        body += "<p>J<sub>p</sub> (dimensionless, base frame; row i is forearm i's unit vector):</p>"
-        body += matrix(j.direct)
+        body += "<p>The direct Jacobian (dimensionless, base frame; row i is forearm i's unit vector):</p>"
+        body += matrix(j.direct, name="J<sub>p</sub>")
         body += table(["quantity", "value"], [
             ["det J_p (zero: the motors lose control, type 2)", num(float(s.det_direct))],
             ["det J_theta (zero: a leg stretched or folded, type 1)", f"{num(float(s.det_inverse))} m^3"],
@@ -265,6 +306,7 @@ class ReportBuilder:
              f"{num(float(s.measure))} ({esc(str(s.measure_term))})"],
             ["classification", esc(s.summary())],
         ])
+        self.home_condition = float(s.platform_to_joint_condition)
         v = np.array([0.1, 0.0, 0.0])
         rates = r.joint_rates(pose, v)
         load = 1.0 * GRAVITY
@@ -282,17 +324,20 @@ class ReportBuilder:
         panels: list[tuple[str, Pose, set[int]]] = []
         rows: list[list[str]] = []
         for key, ps in postures.items():
-            shown, note = ps, ps.note
-            if not ps.reachable and key == "forearms_in_platform_plane":
-                # The paper's Fig 5 uses equal actuated angles; unequal ones may reach (20).
-                others = an.condition20_postures(r)
-                if others:
-                    shown = others[0]
-                    note = (f"{ps.note} A pose of condition (20) with unequal motor angles is shown instead "
-                            "(from the complete search).")
             label = PLAIN_POSTURE_NAMES.get(key, ps.name)
-            rows.append([esc(label), _yes_no(shown.reachable), esc(shown.kind or "-"),
-                         "-" if shown.p is None else vec(shown.p, 2, MM)[1:-1], esc(_plain_branches(note))])
+            found = [(ps, label, ps.note)]
+            if not ps.reachable and key == "forearms_in_platform_plane":
+                # The paper's Fig 5 uses equal actuated angles; unequal ones may reach (20): a row
+                # of its own, so that no row says both "reachable" and "no solution".
+                others = an.condition20_postures(r)
+                found = [(ps, f"{label}, as in the paper (equal motor angles)", ps.note)]
+                if others:
+                    found.append((others[0], f"{label}, with unequal motor angles",
+                                  f"from the complete search of condition (20) ({len(others)} poses found)"))
+            for shown, text, note in found:
+                rows.append([esc(text), _yes_no(shown.reachable), esc(shown.kind or "-"),
+                             "-" if shown.p is None else vec(shown.p, 2, MM)[1:-1], esc(_plain_branches(note))])
+            shown = found[-1][0]
             if shown.reachable and shown.p is not None:
                 pose = r.chain(shown.p, branch=int(shown.branch or 0))
                 panels.append((f"{ps.name} ({ps.figure}, {ps.condition})", pose, set(range(3))))
@@ -332,6 +377,17 @@ class ReportBuilder:
              f"{fixed(box.z_min * MM, 2)} to {fixed(box.z_max * MM, 2)} mm, {num(box.volume, 4)} m^3"],
         ]
         body = table(["quantity", "value"], rows)
+        self.key_number("reachable volume (every knee out)", f"{num(w.volume, 3)} m^3")
+        self.key_number(f"usable volume (condition number at most {condition_max:g})",
+                        f"{num(w.usable_volume, 3)} m^3 ({fixed(100 * w.usable_volume / w.volume, 0)} % of it)"
+                        if w.volume > 0 else "none")
+        self.key_number("inscribed cylinder (certified, for firmware limits)",
+                        f"diameter {fixed(2 * cyl.radius * MM, 0)} mm, z from {fixed(cyl.z_min * MM, 0)} to "
+                        f"{fixed(cyl.z_max * MM, 0)} mm" if cyl.radius > 0 else "none", "" if cyl.radius > 0 else "bad")
+        self.key_number("inscribed box (certified)",
+                        f"{fixed(2 * box.half_widths[0] * MM, 0)} x {fixed(2 * box.half_widths[1] * MM, 0)} x "
+                        f"{fixed((box.z_max - box.z_min) * MM, 0)} mm, z from {fixed(box.z_min * MM, 0)} to "
+                        f"{fixed(box.z_max * MM, 0)} mm" if box.volume > 0 else "none", "" if box.volume > 0 else "bad")
         body += ("<p class=\"note\">The volume is a mean over randomly shifted grids of "
                  f"{w.cells[0]} x {w.cells[1]} x {w.cells[2]} cells with its standard error. The cylinder and the "
                  "box are what firmware limits can use: every point inside them, as in the whole certified "
@@ -377,9 +433,13 @@ class ReportBuilder:
         mid = 0.5 * (cyl.z_min + cyl.z_max) if cyl is not None and cyl.radius > 0 else float(quarters[2])
         zs = sorted({round(float(quarters[3]), 6), round(float(mid), 6), round(float(quarters[1]), 6)}, reverse=True)
         panels: list[SlicePanel] = []
+        in_cylinder: list[NDArray[np.float64]] = []  # the condition numbers at the slices' nodes in it
         for z in zs:
             self.progress(f"slice z = {z * MM:.0f} mm")
             sl = an.horizontal_slice(r, float(z), n=n)
+            if cyl is not None and cyl.radius > 0 and cyl.z_min <= z <= cyl.z_max:
+                uu, vv = np.meshgrid(sl.u, sl.v)
+                in_cylinder.append(sl.condition[np.hypot(uu, vv) <= cyl.radius])
             shapes: list[Shape] = []
             if cyl is not None and cyl.z_min <= z <= cyl.z_max:
                 shapes.append(("circle", "inscribed cylinder", (0.0, 0.0, cyl.radius * MM)))
@@ -397,6 +457,16 @@ class ReportBuilder:
                            "whatever the colour.")
         self.progress("vertical slice")
         sl = an.vertical_slice(r, 0.0, n=n)
+        if cyl is not None and cyl.radius > 0:
+            uu, vv = np.meshgrid(sl.u, sl.v)
+            in_cylinder.append(sl.condition[(np.abs(uu) <= cyl.radius) & (vv >= cyl.z_min) & (vv <= cyl.z_max)])
+        if self.home_condition is not None:
+            self.key_number("condition number of J = J_theta^-1 J_p at the home pose (1 is isotropic)",
+                            num(self.home_condition, 3))
+        if in_cylinder and np.concatenate(in_cylinder).size:
+            worst = float(np.max(np.concatenate(in_cylinder)))
+            self.key_number("worst condition number in the inscribed cylinder (at the slices' nodes in it)",
+                            f"{num(worst, 3)} (bound {condition_max:g})", "good" if worst <= condition_max else "bad")
         shapes = []
         if cyl is not None and cyl.radius > 0:
             shapes.append(("rect", "inscribed cylinder", (-cyl.radius * MM, cyl.z_min * MM, 2 * cyl.radius * MM,
@@ -434,21 +504,55 @@ class ReportBuilder:
         def cond(c: an.ClaimRow) -> str:
             return c.condition if c.condition.startswith("(") else f"({c.condition})"
 
+        def reading(c: an.ClaimRow) -> str:
+            text = esc(_plain_branches(c.note))
+            if c.holds is False:
+                text = f"<b>Not confirmed: {esc(_why_not(c))}.</b> {text}"
+            return text
+
         body_rows = [[esc(_PLAIN_CLAIMS.get(c.condition, "")), f"{esc(c.statement)} <span class=\"note\">"
-                      f"{esc(cond(c))}</span>", _yes_no(c.occurs), _yes_no(c.holds),
-                      esc(_plain_branches(c.where_text)), esc(_plain_branches(c.note))] for c in rows]
+                      f"{esc(cond(c))}</span>", _yes_no(c.occurs, neutral=True), _yes_no(c.holds),
+                      esc(_plain_branches(c.where_text)), reading(c)] for c in rows]
         body = ("<p>Each of the paper's conditions and claims, checked on this robot by measurement "
                 "(slices and their loci, complete searches of conditions (18)-(20), random regular poses; "
-                "docs/ANALYSIS.md). \"occurs\": the condition is met somewhere in reach; \"confirmed\": the "
-                "paper's statement holds for this robot (n/a: nothing to test).</p>")
+                "docs/ANALYSIS.md). \"occurs\" (grey: a fact, neither good nor bad): the condition is met somewhere in "
+                "reach; \"confirmed\": the paper's statement holds for this robot (green), does not (red, with why) "
+                "or has nothing to test (n/a, grey).</p>")
         body += table(["in plain words", "the paper's statement (condition)", "occurs", "confirmed", "where",
                        "reading"], body_rows, cls="claims")
+        confirmed = sum(c.holds is True for c in rows)
+        failed = [c.condition for c in rows if c.holds is False]
+        self.key_number("the paper's claims for this robot",
+                        f"{confirmed} confirmed, {len(failed)} not confirmed"
+                        + (f" ({esc('; '.join(failed))})" if failed else "")
+                        + f", {len(rows) - confirmed - len(failed)} with nothing to test",
+                        "bad" if failed else "good")
         self.section(SECTIONS[6], body)
+
+
+def _robot_line(robot: Delta) -> str:
+    """The robot in the report's units: R, r, a, b in mm and the leg angles in degrees."""
+    legs = ", ".join(num(math.degrees(x), 4) for x in robot.leg_angles)
+    return (f"R = {num(robot.base_radius * MM, 6)} mm, r = {num(robot.platform_radius * MM, 6)} mm, "
+            f"a = {num(robot.upper_arm * MM, 6)} mm, b = {num(robot.forearm * MM, 6)} mm, legs at {legs} deg")
+
+
+_VERDICT = {"good": "yes", "neutral": "neutral", "bad": "no", "": ""}
+
+
+def _summary(b: ReportBuilder) -> str:
+    """The key numbers, first on the page (what each section found, in its own words)."""
+    if not b.summary:
+        return ""
+    rows = "".join(f'<tr><td>{what}</td><td><span class="{_VERDICT[verdict]}">{value}</span></td></tr>'
+                   for what, value, verdict in b.summary)
+    return (f'<div class="summary" id="summary"><h2>In short</h2><table><tbody>{rows}</tbody></table>'
+            '<p class="note">Each number is explained in its section below.</p></div>')
 
 
 def _glossary() -> str:
     items = "".join(f"<dt>{esc(t)}</dt><dd>{esc(d)}</dd>" for t, d in _GLOSSARY)
-    return (f"<details open><summary><b>How to read this report</b>: the words it uses, the paper's terms in "
+    return (f"<details class=\"glossary\"><summary><b>How to read this report</b>: the words it uses, the paper's terms in "
             f"brackets</summary><dl class=\"glossary\">{items}</dl></details>")
 
 
@@ -485,7 +589,7 @@ def build_report(robot: Delta, name: str = "robot", *, quick: bool = False,
         made = render(b)
         if made is not None:
             b.section(*made)
-    note = (f"clavel {__version__}; {robot!r}" if robot.is_ideal
-            else f"clavel {__version__}; a robot as built, nominally {robot.nominal!r}")
-    return Report(html=page(f"clavel report: {name}", b.sections, _glossary(), note), figures=b.figures,
+    note = (f"clavel {__version__}; {_robot_line(robot)}" if robot.is_ideal
+            else f"clavel {__version__}; a robot as built, nominally {_robot_line(robot.nominal)}")
+    return Report(html=page(f"clavel report: {name}", b.sections, _summary(b) + _glossary(), note), figures=b.figures,
                   drawn=b.drawn, scene_html=b.scene_html)
