@@ -515,9 +515,11 @@ def test_the_sizing_maps_scale_is_robust_and_their_colour_bar_fits_the_map():
     # The colours spread over the map (not one colour because of the five cells).
     colours = mesh.cmap(mesh.norm(finite[finite < 1e4]))
     assert len(np.unique(np.round(colours * 64), axis=0)) > 15
+    # The colour bar (its arrow included) spans the map's height, beside it.
     fig.canvas.draw()
-    a, c = ax.get_position(), cax.get_position()
-    assert c.y0 == pytest.approx(a.y0, abs=1e-3) and c.y1 == pytest.approx(a.y1, abs=1e-3)
+    renderer = fig.canvas.get_renderer()
+    a, c = ax.get_window_extent(renderer), mesh.colorbar.outline.get_window_extent(renderer)
+    assert c.y0 == pytest.approx(a.y0, abs=0.5) and c.y1 == pytest.approx(a.y1, abs=0.5)
     assert c.x0 > a.x1
 
 
@@ -541,6 +543,7 @@ def test_in_chromium_no_figure_is_blank_or_upscaled(chromium, tmp_path):  # noqa
         assert info["complete"] and info["w"] > 300, (key, info)
         assert info["svg"] or info["nw"] >= info["w"] * info["dpr"], (key, info)  # never stretched
         stats = image_stats(pixels(img.screenshot()))
-        assert stats["drawn"] > 0.05 and stats["colours"] > 20, (key, stats)
+        # Not blank: marks beyond the frame and text (coloured pixels, many shades).
+        assert stats["drawn"] > 0.02 and stats["coloured"] > 0.005 and stats["colours"] > 20, (key, stats)
     assert log.errors == []
     page.close()

@@ -47,7 +47,7 @@ RASTER_DPI = 200
 PAGE_WIDTH_IN = 10.5
 
 __all__ = ["svg_bytes", "png_bytes", "drawn", "posture_figure", "slices_figure", "draw_robot", "leg_legend_handles",
-           "LEG_COLOURS", "RASTER_DPI", "PAGE_WIDTH_IN"]
+           "new_figure", "style", "robust_range", "shape_style", "LEG_COLOURS", "RASTER_DPI", "PAGE_WIDTH_IN"]
 
 _STYLE: dict[RcKeyType, Any] = {"font.size": 10, "axes.titlesize": 10.5, "axes.labelsize": 10, "legend.fontsize": 9,
           "xtick.labelsize": 9, "ytick.labelsize": 9, "svg.hashsalt": "clavel", "axes.formatter.use_mathtext": False}
@@ -246,6 +246,34 @@ def _condition_norm() -> LogNorm:
     return LogNorm(vmin=CONDITION_RANGE[0], vmax=CONDITION_RANGE[1], clip=True)
 
 
+def shape_style(label: str) -> Any:
+    """The line style of an inscribed shape in every figure and legend: the cylinder dashed, the
+    box dash-dotted (whatever the section: a circle or a rectangle)."""
+    return "--" if "cylinder" in label else (0, (5, 2, 1, 2))
+
+
+def new_figure(width: float = PAGE_WIDTH_IN, height: float = 4.0) -> Figure:
+    """An empty figure in the report's style (its font scale), ``width`` x ``height`` inches: at
+    :data:`PAGE_WIDTH_IN` its text is the page's size when shown at the page's width."""
+    return _figure(width, height)
+
+
+def style() -> Any:
+    """The report's matplotlib style, as a context manager (``with style(): ...``)."""
+    return plt.rc_context(_STYLE)
+
+
+def robust_range(values: NDArray[np.float64], percentile: float = 99.0) -> tuple[float, float, int]:
+    """A colour range robust to a few extreme cells: (smallest finite value, the ``percentile``
+    of the finite values, how many lie above it). (nan, nan, 0) without finite values."""
+    v = np.asarray(values, dtype=float)
+    finite = v[np.isfinite(v)]
+    if not finite.size:
+        return (float("nan"), float("nan"), 0)
+    hi = float(np.percentile(finite, percentile))
+    return (float(finite.min()), hi, int(np.count_nonzero(finite > hi)))
+
+
 def _shape_patches(ax: Axes, shapes: Sequence[Shape], handles: dict[str, Any]) -> None:
     """Draws the inscribed shapes' sections: ("circle" | "rect", label, (x0, y0, w, h) or (cx, cy, r)) in mm."""
     for kind, label, geom in shapes:
@@ -253,10 +281,10 @@ def _shape_patches(ax: Axes, shapes: Sequence[Shape], handles: dict[str, Any]) -
         patch: Patch
         if kind == "circle":
             cx, cy, r = geom
-            patch = Circle((cx, cy), r, fill=False, lw=1.6, ls="--", ec=colour)
+            patch = Circle((cx, cy), r, fill=False, lw=1.6, ls=shape_style(label), ec=colour)
         else:
             x0, y0, w, h = geom
-            patch = Rectangle((x0, y0), w, h, fill=False, lw=1.6, ls=(0, (5, 2, 1, 2)), ec=colour)
+            patch = Rectangle((x0, y0), w, h, fill=False, lw=1.6, ls=shape_style(label), ec=colour)
         ax.add_patch(patch)
         handles.setdefault(label, Line2D([], [], color=colour, lw=1.6, ls=patch.get_linestyle(), label=label))
 
@@ -352,11 +380,11 @@ def envelope_figure(env: Any, cylinder: Any, box: Any) -> Figure:
     ax.plot(steps(disc) * mm, zz, color="#08519c", lw=1.2, label="largest certified disc about z")
     if cylinder.radius > 0:
         ax.add_patch(Rectangle((0, cylinder.z_min * mm), cylinder.radius * mm, (cylinder.z_max - cylinder.z_min) * mm,
-                               fill=False, ec=CYLINDER_COLOUR, lw=1.4, label="cylinder"))
+                               fill=False, ec=CYLINDER_COLOUR, lw=1.6, ls=shape_style("cylinder"), label="cylinder"))
     if box.volume > 0:
         hx = float(np.hypot(*box.half_widths))
         ax.add_patch(Rectangle((0, box.z_min * mm), hx * mm, (box.z_max - box.z_min) * mm, fill=False,
-                               ec=BOX_COLOUR, lw=1.2, ls="--", label="box (to its corner)"))
+                               ec=BOX_COLOUR, lw=1.6, ls=shape_style("box"), label="box (to its corner)"))
     ax.set_xlabel("polar radius (mm)")
     ax.set_ylabel("z (mm)")
     ax.set_xlim(left=0)
