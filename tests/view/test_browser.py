@@ -6,6 +6,7 @@ the picture."""
 from __future__ import annotations
 
 import json
+import re
 import time
 
 import numpy as np
@@ -32,7 +33,7 @@ def served():
 def view(chromium, served):  # noqa: F811
     page, log = new_page(chromium, WIDTH, HEIGHT)
     page.goto(served.url)
-    page.wait_for_selector("#clavel-readout", timeout=30000)
+    page.wait_for_selector("#clavel-readout", timeout=90000)  # a wait (a loaded machine), not a speed check
     _wait_for_picture(page)
     yield page, log, served
     page.close()
@@ -180,4 +181,60 @@ def test_switching_a_layer_off_changes_the_picture(view):
     after = _changed(page, before)
     assert difference(before, after) > 0.01
     page.get_by_label("workspace boundary").check()
+    assert log.errors == []
+
+
+def _slider_degrees(page) -> list[float]:
+    return [float(_number_input(page, f"theta1, leg {i + 1} (deg)").input_value()) for i in range(3)]
+
+
+def test_a_typed_target_is_solved_once_and_the_sliders_stay_the_drawn_pose(view):
+    # Typing 900 in target x, key by key: the view solves 900 (not 9, then 90), and after the
+    # unreachable target the motor sliders and the readout are the pose still drawn.
+    page, log, served = view
+    served.move_to(clavel.view.home_pose(ROBOT))
+    page.wait_for_function("JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
+    drawn = served.last_pose
+    solved: list = []
+    original = served.move_to
+
+    def counting(p, *args, **kwargs):
+        solved.append(np.asarray(p, float).copy())
+        return original(p, *args, **kwargs)
+
+    served.move_to = counting
+    try:
+        box = _number_input(page, "target x (mm)")
+        box.click()
+        box.press("Control+a")
+        box.press_sequentially("900", delay=120)
+        box.press("Enter")
+        page.wait_for_function("!JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable",
+                               timeout=10000)
+        page.wait_for_timeout(1500)
+    finally:
+        served.move_to = original
+    assert [round(float(p[0]) * 1e3, 3) for p in solved] == [900.0], solved
+    r = _readout(page)
+    assert not r["reachable"] and served.last_pose is drawn
+    expected = [round(float(np.degrees(t)), 1) for t in drawn.theta1]
+    page.wait_for_timeout(500)
+    assert _slider_degrees(page) == pytest.approx(expected, abs=0.051)
+    assert log.errors == []
+
+
+def test_the_readout_rounds_to_what_is_meaningful(view):
+    # At the fully stretched posture det J_theta is zero up to rounding: the page says 0, not
+    # 1e-17; and no cell of the readout wraps (leg 1 on one line).
+    page, log, served = view
+    old = page.get_attribute("#clavel-readout", "data-readout")
+    page.get_by_role("button", name="every leg stretched (fully extended, Fig. 3, condition 17)").click()
+    r = _wait_readout(page, old)
+    assert abs(r["det_inverse"]) < 1e-12  # the API's value: zero up to rounding
+    text = page.locator("#clavel-readout").inner_text()
+    assert not re.search(r"\de-\d", text), text
+    # Each cell of the angles table on one line: no taller than 1.5 lines of its text.
+    lines = page.locator("#clavel-readout table").first.locator("td").evaluate_all(
+        "cells => cells.map(c => c.getBoundingClientRect().height / parseFloat(getComputedStyle(c).lineHeight))")
+    assert max(lines) < 1.5, lines
     assert log.errors == []

@@ -4,7 +4,7 @@ table, and the worst-case maps over the usable workspace, as HTML with embedded 
 :func:`motion_section` returns ``(html, figures)``; ``clavel.report`` can place the HTML in its
 page (it is one ``<section>``) and keep the PNG bytes of ``figures`` beside its own. The figures
 are drawn in the report's style (:func:`clavel.report.figures.new_figure`: its font scale, at the
-page's width) at :data:`FIGURE_DPI`, twice the page's pixels, so a browser never stretches them.
+page's width) at :data:`FIGURE_DPI`, 1.6 times the page's pixels, so a browser never stretches them.
 Speeds in one palette (:data:`SPEED_CMAP`), torques in another (:data:`TORQUE_CMAP`); the maps'
 log scale is clipped at the :data:`CLIP_PERCENTILE` percentile (stated in each caption), since
 a few nodes next to the usable limit, where the torques soar, would take the whole scale; their
@@ -70,8 +70,8 @@ TORQUE_CMAP = "YlOrRd"
 #: The percentile at which the maps' colour scale is clipped: a few edge cells next to the
 #: usable limit, where the torques soar, would otherwise take the whole scale.
 CLIP_PERCENTILE = 99.0
-#: The resolution of the motion figures (PNG): 2 pixels per pixel of the page at its width.
-FIGURE_DPI = 200
+#: The resolution of the motion figures (PNG): 1.6 pixels per pixel of the page at its width.
+FIGURE_DPI = 160
 
 
 def _legend_label(i: int, same: Optional[int]) -> str:
@@ -168,7 +168,7 @@ def motion_section(robot: Delta, params: DynamicParams, *, speed: float = 2.0, a
                    jerk: float = 1500.0, corner_radius: float = 0.0, condition_max: Optional[float] = 5.0,
                    grid: int = 161, dt: float = 1e-3) -> tuple[str, dict[str, bytes]]:
     """The HTML ``<section>`` on motion and sizing, and its figures (name -> PNG bytes, drawn
-    at :data:`FIGURE_DPI`: twice the page's pixels at its width).
+    at :data:`FIGURE_DPI`: 1.6 times the page's pixels at its width).
 
     The cycle: the 25 / 305 / 25 mm pick-and-place cycle centred at
     :func:`default_cycle_centre`, corners rounded at ``corner_radius`` (m; 0: sharp, the motion

@@ -154,10 +154,13 @@ class Viewer:
                      f"angles.<div>{legend}</div><div>{layers}</div></div>")
         with gui.add_folder("Readout"):
             self.readout_html = gui.add_html(readout_html(self.readout, LEG_COLOURS))
-        with gui.add_folder("Move the platform (inverse kinematics)"):
+        # A form: the typed target is solved when it is committed (Enter in a box, or the button),
+        # not at each keystroke (typing 900 would solve 9, then 90, then 900).
+        with gui.add_form("Move the platform (inverse kinematics)") as self.target_form:
             p = self.readout.p * 1e3
             self.target = [gui.add_number(f"target {axis} (mm)", float(round(v, 3)), step=1.0)
                            for axis, v in zip("xyz", p)]
+            self.target_button = gui.add_button("move to the target (or Enter)")
             self.knees = [gui.add_dropdown(f"knee, leg {i + 1}", ("out", "in"), initial_value="out") for i in range(3)]
         with gui.add_folder("Set the motors (direct kinematics)"):
             self.motors = [gui.add_slider(f"theta1, leg {i + 1} (deg)", -180.0, 180.0, 0.1,
@@ -188,8 +191,8 @@ class Viewer:
             self.slice_z.on_update(self._on_slice)
             gui.add_html(_colour_bar_html())
             self.layer_status = gui.add_markdown("Inscribed cylinder and box: computing...")
-        for number in self.target:
-            number.on_update(self._on_target)
+        self.target_form.on_submit(self._on_target)
+        self.target_button.on_click(lambda _event: self.target_form.submit())
         for knee in self.knees:
             knee.on_update(self._on_knee)
         for motor in self.motors:
@@ -249,15 +252,24 @@ class Viewer:
                 for number, v in zip(self.target, r.p * 1e3):
                     number.value = float(round(v, 3))  # type: ignore[misc]  # viser's value setter
             if source != "motors":
-                for motor, v in zip(self.motors, r.theta1):
-                    degrees = float(np.clip(round(math.degrees(math.remainder(v, 2 * math.pi)), 1), -180.0, 180.0))
-                    motor.value = degrees  # type: ignore[misc]  # viser's value setter
-                self.assembly.value = r.assembly or "below"  # type: ignore[misc]  # viser's value setter
+                self._sync_motors(r)
             for knee, k in zip(self.knees, r.knees):
                 knee.value = k  # type: ignore[misc]  # viser's value setter
         elif r.mode == "ik":
             self.drawing.show_target(r.target)
+            # The sliders are the pose still drawn, whatever was solved in between.
+            self._sync_motors(self.last_pose)
         self.readout_html.content = readout_html(r, LEG_COLOURS)
+
+    def _sync_motors(self, r: Readout) -> None:
+        """The motor sliders and the assembly mode to the pose of ``r`` (a reachable readout)."""
+        assert r.theta1 is not None
+        for motor, v in zip(self.motors, r.theta1):
+            degrees = float(np.clip(round(math.degrees(math.remainder(v, 2 * math.pi)), 1), -180.0, 180.0))
+            if motor.value != degrees:
+                motor.value = degrees  # type: ignore[misc]  # viser's value setter
+        if self.assembly.value != (r.assembly or "below"):
+            self.assembly.value = r.assembly or "below"  # type: ignore[misc]  # viser's value setter
 
     def move_to(self, p: ArrayLike, knees: Optional[BranchLike] = None, source: Optional[str] = None) -> Readout:
         """Solves the platform at ``p`` (3,) m on ``knees`` (default: the panel's), shows it, and
@@ -297,9 +309,8 @@ class Viewer:
             return
         self.move_to(np.asarray(event.target.position, float), source="drag")
 
-    def _on_target(self, event: viser.GuiEvent[viser.GuiNumberHandle[float]]) -> None:
-        if event.client is None:
-            return
+    def _on_target(self, event: viser.GuiEvent[viser.GuiFormHandle]) -> None:
+        # The form's commit: Enter in a box (the client's) or the button (form.submit(), no client).
         self.move_to(np.array([h.value for h in self.target], float) * 1e-3, source="target")
 
     def _on_knee(self, event: viser.GuiEvent[viser.GuiDropdownHandle[str]]) -> None:

@@ -324,12 +324,25 @@ def _swatch(colour: str) -> str:
             'border-radius:2px;margin-right:.3em;vertical-align:middle"></span>')
 
 
+#: Below this magnitude a determinant, singular value or measure (dimensionless, or m^3 for
+#: det J_theta, whose scale is a^3 ~ 1e-2) is zero up to the rounding of its computation.
+ROUNDING_ZERO = 1e-12
+
+
+def _fmt0(x: Optional[float], digits: int = 4) -> str:
+    """:func:`fmt`, with a value below :data:`ROUNDING_ZERO` in magnitude read as 0 (never
+    "3.47e-17" for a determinant that is zero)."""
+    if x is not None and math.isfinite(float(x)) and abs(float(x)) < ROUNDING_ZERO:
+        return "0"
+    return fmt(x, digits)
+
+
 def readout_html(r: Readout, leg_colours: Sequence[str]) -> str:
     """The readout as an HTML fragment for the view's panel (mm and degrees; the full-precision SI
     values in the ``data-readout`` attribute of the outer element, ``id="clavel-readout"``)."""
     data = html.escape(json.dumps(r.as_dict()), quote=True)
     style = "font-size:0.85em;line-height:1.35;padding:0 0.6em"
-    td = 'style="padding:0 .35em;text-align:right;font-family:monospace"'
+    td = 'style="padding:0 .2em;text-align:right;font-family:monospace;white-space:nowrap"'
     if r.marks:
         colour = "#b00020" if (r.unreachable or r.at_limit or "singular:" in r.marks[0]) else "#a05a00"
         marks = "".join(f'<div class="clavel-mark" style="color:{colour};font-weight:600">{html.escape(m)}</div>'
@@ -346,24 +359,25 @@ def readout_html(r: Readout, leg_colours: Sequence[str]) -> str:
             and r.knees is not None and r.torques is not None and r.leg_measure is not None)
     deg = np.degrees
     rows = "".join(
-        f"<tr><td>{_swatch(leg_colours[i])}leg {i + 1}</td><td {td}>{fixed(deg(r.theta1[i]), 2)}</td>"
+        f'<tr><td style="white-space:nowrap">{_swatch(leg_colours[i])}leg {i + 1}</td>'
+        f"<td {td}>{fixed(deg(r.theta1[i]), 2)}</td>"
         f"<td {td}>{fixed(deg(r.theta2[i]), 2)}</td><td {td}>{fixed(deg(r.theta3[i]), 2)}</td>"
         f"<td>{r.knees[i]}</td><td {td}>{fixed(r.torques[i], 3)}</td></tr>" for i in range(3))
-    angles = ('<table style="border-collapse:collapse;margin:.3em 0"><tr><th></th><th>theta1</th><th>theta2</th>'
+    angles = ('<table style="border-collapse:collapse;margin:.3em 0;font-size:.92em"><tr><th></th><th>theta1</th><th>theta2</th>'
               f"<th>theta3</th><th>knee</th><th>torque</th></tr>{rows}</table>"
               '<div style="color:#666">angles in degrees; torques in N m to hold '
               f"{fmt(r.payload_kg)} kg against gravity</div>")
     quantities = [
         ("platform p (mm)", ", ".join(fixed(v * 1e3, 1) for v in r.p)),
         ("assembly (direct kinematics)", r.assembly),
-        ("det J_p", fmt(r.det_direct)),
-        ("det J_theta (m^3)", fmt(r.det_inverse)),
+        ("det J_p", _fmt0(r.det_direct)),
+        ("det J_theta (m^3)", _fmt0(r.det_inverse)),
         ("condition number of J", fmt(r.condition)),
         ("condition number of J_p", fmt(r.direct_condition)),
-        ("smallest singular value of J_p", fmt(r.direct_sigma_min)),
-        ("leg measures |sin theta2 sin theta3|", ", ".join(fmt(v, 3) for v in r.leg_measure)),
+        ("smallest singular value of J_p", _fmt0(r.direct_sigma_min)),
+        ("leg measures |sin theta2 sin theta3|", ", ".join(_fmt0(v, 3) for v in r.leg_measure)),
         (f"singularity measure (near below {MEASURE_MIN:g})",
-         f"{fmt(r.measure, 3)} ({html.escape(_TERM_NAMES.get(r.measure_term, r.measure_term))})"),
+         f"{_fmt0(r.measure, 3)} ({html.escape(_TERM_NAMES.get(r.measure_term, r.measure_term))})"),
         ("class", html.escape(_PLAIN_KIND.get(r.kind, r.kind))),
     ]
     if r.margins is not None:
