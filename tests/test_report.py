@@ -259,7 +259,10 @@ def test_the_command_line_writes_it(tmp_path, capsys):
     captured = capsys.readouterr()
     assert code == 0
     assert captured.out == ""
-    assert captured.err.strip() == f"clavel: wrote {path.resolve()}"
+    # The desktop preset has no dynamic parameters: a note says so, then the file written.
+    lines = captured.err.strip().splitlines()
+    assert lines[-1] == f"clavel: wrote {path.resolve()}"
+    assert lines[:-1] == [] or lines[:-1][0].startswith("clavel: note: this robot has no dynamic parameters")
     assert "<h2>Where the platform can go (workspace)</h2>" in path.read_text()
 
 
@@ -300,9 +303,14 @@ def test_the_report_carries_the_motion_section_where_the_dynamics_are_known(tmp_
     from clavel.motion.params import dumps_dynamics, preset_dynamics
     from clavel.motion.report import motion_section
 
+    from clavel.report._html import maths
+
     robot, params = clavel.preset("default"), preset_dynamics("default")
     section, _ = motion_section(robot, params)
-    body = section.split("</h2>", 1)[1].rsplit("</section>", 1)[0]
+    # The report's copy is in the page's notation and its maps carry the inscribed shapes and
+    # the envelope (their figures and captions differ): its sizing table and its cycle are these.
+    full = maths(section.split("</h2>", 1)[1].rsplit("</section>", 1)[0])
+    body = full[full.index("<p>Pick-and-place cycle"):full.index("</table>") + len("</table>")]
     out = tmp_path / "with.html"
     assert cli.main(["report", "--quick", "--output", str(out)]) == 0
     html = out.read_text(encoding="utf-8")
@@ -311,7 +319,8 @@ def test_the_report_carries_the_motion_section_where_the_dynamics_are_known(tmp_
     bare.write_text(clavel.dumps_robot(robot), encoding="utf-8")
     out2 = tmp_path / "without.html"
     assert cli.main(["report", "--quick", "--robot", str(bare), "--output", str(out2)]) == 0
-    assert "Motion and motor sizing" not in out2.read_text(encoding="utf-8")
+    without = out2.read_text(encoding="utf-8")
+    assert "Not shown: this robot has no dynamic parameters" in without and "motor peak torque" not in without
     dyn = tmp_path / "dyn.toml"
     dyn.write_text(dumps_dynamics(params), encoding="utf-8")
     out3 = tmp_path / "given.html"
