@@ -385,8 +385,8 @@ def test_each_error_names_the_file_the_line_and_the_field(text, line, field, mes
 DEEP_ARRAY = _with(9, "leg_angles = " + "[" * 33 + "0" + "]" * 33)
 DEEP = [
     # (id, text, line, column of the first bracket too deep)
-    ("arrays", "x = " + "[" * 100000, 1, 4 + 33),
-    ("inline-tables", "x = " + "{a = " * 100000, 1, 4 + 5 * 32 + 1),
+    ("arrays", "x = " + "[" * 10000, 1, 4 + 33),
+    ("inline-tables", "x = " + "{a = " * 10000, 1, 4 + 5 * 32 + 1),
     ("in-a-robot", DEEP_ARRAY, 9, 13 + 33),
     ("across-lines", _with(9, "leg_angles = [\n" + "[\n" * 40 + "0"), 9 + 32, 1),
     ("after-strings-and-comments", _with(9, 'leg_angles = ["[[", \'{\', """\n[{\n""", # [[[\n'
@@ -396,9 +396,12 @@ DEEP = [
 
 @pytest.mark.parametrize("text, line, column", [d[1:] for d in DEEP], ids=[d[0] for d in DEEP])
 def test_nesting_deeper_than_the_limit_is_an_error_at_its_line(text, line, column):
-    with pytest.raises(RobotFileError) as info:
+    # Each inline table's key is a part more of the keys in it: the limit of a key's parts is
+    # raised here, so that the nesting's is the one reached.
+    with pytest.raises(RobotFileError) as info, clavel.limits.override(key_parts=10**6):
         rf.loads_robot(text, "robot.toml")
-    message = f"arrays or inline tables nested more than {rf.MAX_NESTING} deep (column {column})"
+    message = (f"arrays or inline tables nested more than {rf.MAX_NESTING} deep (column {column}) "
+               f"(limit nesting = {rf.MAX_NESTING}; docs/LIMITS.md)")
     assert str(info.value) == f"robot.toml:{line}: {message}"
     assert (info.value.line, info.value.field, info.value.detail) == (line, None, message)
 
@@ -418,7 +421,7 @@ def test_nesting_up_to_the_limit_reads_and_brackets_in_strings_and_headers_do_no
 
 def test_a_deeply_nested_robot_file_on_the_command_line_is_an_input_error(tmp_path):
     path = tmp_path / "deep.toml"
-    path.write_text("x = " + "[" * 100000 + "\n", encoding="utf-8")
+    path.write_text("x = " + "[" * 10000 + "\n", encoding="utf-8")
     done = subprocess.run([sys.executable, "-m", "clavel", "ik", "--robot", str(path), "0", "0", "-0.7"],
                           capture_output=True, text=True)
     assert done.returncode == 2, done.stderr
@@ -493,8 +496,8 @@ def test_the_messages_in_docs_robot_files_md_are_the_real_ones():
         rf.loads_robot(_with(9, "leg_angles = [0, 0, 240]"), "robot.toml")
     real.add(str(info.value))
     real.add("robot.toml:2: not UTF-8 text (byte 0xe9)")
-    real.update(f"robot.toml:{line}: arrays or inline tables nested more than {rf.MAX_NESTING} deep (column {column})"
-                for _, _, line, column in DEEP)
+    real.update(f"robot.toml:{line}: arrays or inline tables nested more than {rf.MAX_NESTING} deep (column {column}) "
+                f"(limit nesting = {rf.MAX_NESTING}; docs/LIMITS.md)" for _, _, line, column in DEEP)
     model = _assembly_messages() + [_model_error(text) for _, text, _, _ in MODEL_ERRORS]
     real.update(model)
     for message in shown:

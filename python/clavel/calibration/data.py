@@ -195,7 +195,7 @@ def read_csv(path: PathLike, kind: str, frame: str = "robot") -> Data:
     if kind not in COLUMNS:
         raise InputError(f"unknown data kind {kind!r}: use {', '.join(KINDS)}")
     name = os.fspath(path)
-    text = read_text(path)
+    text = read_text(path, kind="data")  # held to clavel.limits: the size before it is read, the lines
     factors: list[float] | None = None
     values, rows = [], []
     for number, line in enumerate(text.splitlines(), start=1):
@@ -219,7 +219,12 @@ def read_csv(path: PathLike, kind: str, frame: str = "robot") -> Data:
         for cell, (col, _), factor in zip(cells, COLUMNS[kind], factors):
             if not _NUMBER.fullmatch(cell):
                 raise InputError(f"{where}: {col}: {cell!r} is not a finite number")
-            row.append(float(cell) * factor)
+            value = float(cell) * factor
+            if not math.isfinite(value):  # 1e999: a finite text beyond the floats
+                raise InputError(f"{where}: {col}: {cell!r} is not a finite number (beyond the floats)")
+            row.append(value)
+        if kind == "distances" and not row[6] > 0:
+            raise InputError(f"{where}: distance: {cells[6]!r}: a measured distance must be positive")
         values.append(row)
         rows.append(where)
     if factors is None:

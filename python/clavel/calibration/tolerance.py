@@ -202,12 +202,15 @@ def loads_tolerances(text: str, path: str = "<string>") -> tuple[dict[str, Toler
     file, the line and the key."""
     from decimal import Decimal
 
-    from ..robotfile import key_lines
+    from ..limits import check_text
+    from ..robotfile import check_toml, key_lines
 
     try:  # Python >= 3.11
         import tomllib as toml
     except ModuleNotFoundError:  # pragma: no cover - Python 3.10
         import tomli as toml  # type: ignore[no-redef]
+    check_text(text, path)  # the size, the lines, the digits,
+    check_toml(text, path)  # and nesting and keys before the parser (docs/LIMITS.md)
     try:
         doc = toml.loads(text, parse_float=Decimal)
     except toml.TOMLDecodeError as e:

@@ -14,14 +14,13 @@ import json
 import math
 import os
 import re
-import sys
 from decimal import Decimal
 from typing import Any, Callable, Sequence, TextIO, Union
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .._files import decode_text
+from .._files import read_text
 from .. import firmware as _firmware  # noqa: F401 - the firmwares' conventions, in CONVENTIONS from then on
 from ..conventions import CONVENTIONS, Convention
 from ..errors import InputError
@@ -434,12 +433,7 @@ def _read_file(path: str, fields: Sequence[str], kind: str = "length") -> _Input
     if path.lower().endswith(".npy"):
         return _read_npy(path, fields, kind)
     name = "<stdin>" if path == "-" else path
-    if path == "-":
-        raw = sys.stdin.buffer.read() if hasattr(sys.stdin, "buffer") else sys.stdin.read().encode()
-    else:
-        with open(path, "rb") as f:
-            raw = f.read()
-    text = decode_text(raw, name)
+    text = read_text(path, kind="data")  # held to clavel.limits: the size before it is read, the lines
     values, rows, texts = [], [], []
     first = True
     unit = conv = None

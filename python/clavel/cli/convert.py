@@ -121,7 +121,8 @@ def _run_convert(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     elif kind in _FILE_KINDS:
         if args.source is None:
             raise UsageError(f"--from {kind} needs {_FILE_KINDS[kind]}: clavel convert --from {kind} FILE --to ...")
-        f = load_robot_file(args.source)
+        # A firmware named by --from is read as that firmware's file, whatever its content says.
+        f = load_robot_file(args.source, None if kind == "toml" else kind)
         if kind != "toml" and f.format != kind:
             raise UsageError(f"{args.source} is not a {_FILE_TITLES[kind]} (it reads as {f.format}); "
                              f"use --from {f.format}")

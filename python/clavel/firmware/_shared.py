@@ -22,8 +22,9 @@ __all__ = ["Source", "FirmwareConfigError", "FirmwareRangeWarning", "DECIMAL", "
 
 #: A firmware config given by its text or its path.
 Source = Union[str, "os.PathLike[str]"]
-#: A plain decimal number as firmware settings write one (no inf, nan or underscores).
-DECIMAL = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+#: A plain decimal number as firmware settings write one (no inf, nan or underscores; ASCII digits
+#: only: Python's float and Decimal would read other scripts' digits too).
+DECIMAL = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
 
 
 class FirmwareConfigError(InputError):

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 from decimal import Decimal
 from typing import Any, Union
 
+from .. import limits
 from .._convert import mm_text, require_default_legs, warn_dropped
 from .._files import source_text
 from ..conventions import Convention
@@ -90,6 +91,32 @@ class FluidNCConfig:
     name: str = "config.yaml"
 
 
+def _check_yaml(text: str, shown: str) -> None:
+    """The YAML text's collections nested at most ``nesting`` deep and its nodes at most ``keys``
+    (:mod:`clavel.limits`), from the parser's events (which do not recurse), before the composer
+    (which recurses once per level) sees them; a :class:`FirmwareConfigError` naming the line."""
+    import yaml
+
+    lim = limits.current()
+    depth = nodes = 0
+
+    def line(event: yaml.Event) -> int | None:
+        return None if event.start_mark is None else event.start_mark.line + 1
+
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            if depth > lim.nesting:
+                raise FirmwareConfigError(limits.said(f"collections nested more than {lim.nesting} deep", "nesting"),
+                                          shown, line(event))
+        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
+        if isinstance(event, (yaml.NodeEvent, yaml.CollectionStartEvent)):
+            nodes += 1
+            if nodes > lim.keys:
+                raise FirmwareConfigError(limits.said(f"more than {lim.keys:,} nodes", "keys"), shown, line(event))
+
+
 def read_fluidnc(source: Source, name: str | None = None) -> FluidNCConfig:
     """The ``kinematics: parallel_delta:`` settings of a FluidNC config.yaml (its text, or a path to
     it). Keys match without regard to case, as FluidNC's parser does. Raises
@@ -101,11 +128,13 @@ def read_fluidnc(source: Source, name: str | None = None) -> FluidNCConfig:
 
     text, shown = source_text(source, name, "config.yaml", "kinematics")
     try:
+        _check_yaml(text, shown)  # nesting and nodes bounded before the composer, which recurses
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         line = None if mark is None else mark.line + 1
-        raise FirmwareConfigError(f"not YAML: {getattr(e, 'problem', None) or e}", shown, line) from None
+        what = getattr(e, "problem", None) or getattr(e, "context", None) or str(e)
+        raise FirmwareConfigError(f"not YAML: {' '.join(str(what).split())}", shown, line) from None
 
     def mapping(node: object, where: str) -> dict[str, tuple[yaml.Node, yaml.Node]]:
         if not isinstance(node, yaml.MappingNode):
@@ -234,9 +263,12 @@ def workspace_settings(cylinder: Any) -> str:
 #: A config.yaml as a robot file (:mod:`clavel.robotfile.formats`): a top-level ``kinematics:``
 #: mapping of indented keys (Klipper's ``kinematics:`` option has a value on its line), and no
 #: ``[section]`` line.
-_FLUIDNC_LINE = re.compile(r"^kinematics\s*:\s*(#.*)?\n(\s*(#.*)?\n)*[ \t]+[A-Za-z_]\w*\s*:"
-                           r"|^kinematics\s*:\s*\{\s*parallel_delta\s*:", re.M | re.I)
-_CFG_SECTION = re.compile(r"^\s*\[[A-Za-z_][\w ]*\]\s*(#.*)?$", re.M)
+#: Linear: each repetition matches one line one way only (blanks or a comment, then its newline;
+#: nothing but ``\n`` crosses a line), so a failed match backtracks over each line once.
+_FLUIDNC_LINE = re.compile(r"^kinematics[ \t]*:[ \t]*(?:#[^\r\n]*)?\r?\n(?:[ \t]*(?:#[^\r\n]*)?\r?\n)*"
+                           r"[ \t]+[A-Za-z_]\w*[ \t]*:"
+                           r"|^kinematics[ \t]*:[ \t]*\{[ \t]*parallel_delta[ \t]*:", re.M | re.I)
+_CFG_SECTION = re.compile(r"^[ \t]*\[[A-Za-z_][\w ]*\][ \t]*(#.*)?$", re.M)
 
 
 def _robot_file(text: str, path: str) -> tuple[Delta, tuple[str, str], float | None]:

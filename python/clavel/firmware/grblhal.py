@@ -53,7 +53,9 @@ GRBLHAL_SETTINGS: dict[int, tuple[str, str]] = {
 }
 _GRBLHAL_NEEDED = (641, 642, 643, 644)
 _GRBLHAL_RANGES: dict[int, tuple[float, float]] = {646: (-90.0, 90.0), 648: (-90.0, 135.0)}
-_SETTING = re.compile(r"^\s*\$(\d+)\s*=\s*([^;(]*?)\s*(?:[;(].*)?$")
+# $N=value, then a ; or ( ) comment: the value is stripped after the match (no lazy quantifier
+# before \s*, which is quadratic in a line of spaces); ASCII digits only ($641, not $٦٤١).
+_SETTING = re.compile(r"[ \t]*\$([0-9]+)[ \t]*=([^;(]*)")
 _KINEMATICS = re.compile(r"\[KINEMATICS:\s*([A-Za-z]+)")
 
 
@@ -87,7 +89,7 @@ def read_grblhal(source: Source, name: str | None = None) -> GrblHALConfig:
         m = _SETTING.match(raw)
         if not m or int(m.group(1)) not in GRBLHAL_SETTINGS:
             continue
-        setting, value = int(m.group(1)), m.group(2)
+        setting, value = int(m.group(1)), m.group(2).strip()
         label, unit = GRBLHAL_SETTINGS[setting]
         d = decimal_setting(value)
         where = f"${setting}"
@@ -211,7 +213,7 @@ def workspace_settings(box: Any, base_to_floor_mm: float | None = None) -> str:
 
 #: A grblHAL settings list as a robot file (:mod:`clavel.robotfile.formats`): a line of the
 #: delta's geometry (``$641=300.000``).
-_GRBLHAL_LINE = re.compile(r"^\s*\$64[1-4]\s*=", re.M)
+_GRBLHAL_LINE = re.compile(r"^[ \t]*\$64[1-4][ \t]*=", re.M)
 
 
 def _robot_file(text: str, path: str) -> tuple[Delta, tuple[str, str], float | None]:

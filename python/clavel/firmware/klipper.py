@@ -167,7 +167,7 @@ def _cfg_float(parser: configparser.RawConfigParser, section: str, option: str, 
     def fail(detail: str) -> FirmwareConfigError:
         return FirmwareConfigError(f"[{section}] {option}: {detail}", name, line, f"{section}.{option}")
 
-    if not re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(inf|infinity|nan)", text, re.I):
+    if not re.fullmatch(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?|[+-]?(inf|infinity|nan)", text, re.I):
         raise fail(f"{text!r} is not a number")
     v = float(text)
     if not math.isfinite(v):
@@ -382,11 +382,18 @@ def workspace_settings(cylinder: Any, shoulder_height_mm: float | None, robot: D
 #: A printer.cfg as a robot file (:mod:`clavel.robotfile.formats`): ``[printer]`` or a
 #: ``kinematics:`` option. A line of a Klipper config (``option: value``, which TOML does not
 #: have, or its ``[printer]`` section) in a text TOML cannot read: the error says what clavel reads.
-_KLIPPER_LINE = re.compile(r"^\s*(\[printer\]|kinematics\s*[:=]\s*\w+|[A-Za-z_][\w]*\s*:\s*\S)", re.M)
+#: The patterns are anchored at a line's start and never cross a line ([ \t], not \s, which would
+#: take every newline after it and make a failed search quadratic).
+_KLIPPER_LINE = re.compile(r"^[ \t]*(\[printer\]|kinematics[ \t]*[:=][ \t]*\w|[A-Za-z_]\w*[ \t]*:[ \t]*\S)", re.M)
+_PRINTER = re.compile(r"^[ \t]*(\[printer\]|kinematics[ \t]*[:=])", re.M)
+# A config's section and a Klipper option (name: value, which TOML does not have): a truncated
+# printer.cfg (no [printer] yet) is still Klipper's, and its reader says what is missing.
+_SECTION = re.compile(r"^[ \t]*\[[A-Za-z_][\w ]*\][ \t]*([#;].*)?$", re.M)
+_OPTION = re.compile(r"^[A-Za-z_]\w*[ \t]*:", re.M)
 
 
 def _is_printer_cfg(text: str) -> bool:
-    return bool(re.search(r"^\s*\[printer\]", text, re.M) or re.search(r"^\s*kinematics\s*[:=]", text, re.M))
+    return bool(_PRINTER.search(text) or (_SECTION.search(text) and _OPTION.search(text)))
 
 
 def _robot_file(text: str, path: str) -> tuple[Delta, tuple[str, str], float | None]:

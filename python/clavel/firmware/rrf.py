@@ -83,7 +83,7 @@ def read_rrf(source: Union[str, "os.PathLike[str]"], name: str | None = None) ->
     rotary = False
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.split(";", 1)[0].strip()
-        m = re.match(r"^([GM])(\d+)\b(.*)$", line, re.I)
+        m = re.match(r"^([GM])([0-9]+)\b(.*)$", line, re.I)
         if not m:
             continue
         code, rest = m.group(1).upper() + m.group(2), m.group(3)
@@ -124,7 +124,7 @@ def read_rrf(source: Union[str, "os.PathLike[str]"], name: str | None = None) ->
                 given.add(letter)
         elif code == "M208":
             zs = [v for k, v in words if k == "Z"]
-            if zs and re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)", zs[-1].split(":")[0]):
+            if zs and re.fullmatch(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)", zs[-1].split(":")[0]):
                 parts = zs[-1].split(":")
                 low = any(k == "S" and v == "1" for k, v in words)
                 if len(parts) == 2:
@@ -272,8 +272,9 @@ def workspace_settings(cylinder: Any, shoulder_height_mm: float | None) -> str:
 
 #: A config.g as a robot file (:mod:`clavel.robotfile.formats`): a line configuring a rotary delta,
 #: ``M669 ... K10``. A G-code line in a text TOML cannot read: the error says what clavel reads.
-_RRF_LINE = re.compile(r"^\s*M669\b[^;\n]*\bK10\b", re.M | re.I)
-_GCODE_LINE = re.compile(r"^\s*[GM]\d+\b", re.M | re.I)
+#: Anchored at a line's start, never crossing a line ([ \t], not \s: a failed search stays linear).
+_RRF_LINE = re.compile(r"^[ \t]*M669\b[^;\n]*\bK10\b", re.M | re.I)
+_GCODE_LINE = re.compile(r"^[ \t]*[GM][0-9]+\b", re.M | re.I)
 
 
 def _robot_file(text: str, path: str) -> tuple[Delta, tuple[str, str], float | None]:

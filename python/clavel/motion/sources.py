@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._files import read_text
+from ..limits import check_text
 from ..errors import InputError
 from .paths import Arc, Line, Path, Segment
 
@@ -43,6 +44,7 @@ _SPEED = {"mm_s": 1e-3, "m_s": 1.0, "mm_min": 1e-3 / 60, "in_min": 0.0254 / 60}
 
 def parse_waypoints(text: str, name: str = "<string>") -> Path:
     """A polyline :class:`~clavel.motion.paths.Path` from CSV waypoints (see the module docs)."""
+    check_text(text, name, "data")
     header: Optional[list[str]] = None
     points, speeds, lines = [], [], []
     scale: Optional[float] = None
@@ -109,11 +111,27 @@ def _is_float(c: str) -> bool:
 
 
 def read_waypoints(path: str) -> Path:
-    """:func:`parse_waypoints` of a file."""
-    return parse_waypoints(read_text(path), path)
+    """:func:`parse_waypoints` of a file (held to :mod:`clavel.limits`, a data file's)."""
+    return parse_waypoints(read_text(path, kind="data"), path)
 
 
-_WORD = re.compile(r"([A-Za-z])\s*([-+]?(?:\d+\.?\d*|\.\d+))")
+_WORD = re.compile(r"([A-Za-z])[ \t]*([-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+))")
+
+
+def _strip_comments(line: str) -> str:
+    """``line`` with each ``( )`` comment a space, as the pattern ``\\([^)]*\\)`` would make it, in
+    one pass (the pattern is quadratic in a line of unclosed ``(``): a ``(`` without a ``)`` after
+    it, and what follows it, are left for the reader to report."""
+    out, pos = [], 0
+    while True:
+        start = line.find("(", pos)
+        end = -1 if start < 0 else line.find(")", start + 1)
+        if end < 0:
+            out.append(line[pos:])
+            return "".join(out)
+        out.append(line[pos:start])
+        out.append(" ")
+        pos = end + 1
 
 
 def parse_gcode(text: str, name: str = "<string>", *, origin: Sequence[float] = (0.0, 0.0, 0.0),
@@ -124,6 +142,7 @@ def parse_gcode(text: str, name: str = "<string>", *, origin: Sequence[float] = 
     ``feed``: the G1-G3 speed (m/s) until the program sets F; ``start``: the position before the
     first move in program coordinates and millimetres (default the program's zero).
     """
+    check_text(text, name, "data")  # clavel.limits: the lines, the digits
     o = np.asarray(origin, dtype=float)
     if o.shape != (3,) or not np.isfinite(o).all():
         raise InputError(f"origin must be three finite numbers (m), got {origin!r}")
@@ -135,7 +154,7 @@ def parse_gcode(text: str, name: str = "<string>", *, origin: Sequence[float] = 
     dwell: dict[int, float] = {}
     motion = None
     for number, raw in enumerate(text.splitlines(), start=1):
-        line = re.sub(r"\([^)]*\)", " ", raw.split(";", 1)[0]).strip()
+        line = _strip_comments(raw.split(";", 1)[0]).strip()
         if not line:
             continue
         words = _WORD.findall(line)
@@ -251,5 +270,5 @@ def _centre_from_radius(p0: NDArray[np.float64], p1: NDArray[np.float64], r: flo
 
 
 def read_gcode(path: str, **kwargs: Any) -> Path:
-    """:func:`parse_gcode` of a file."""
-    return parse_gcode(read_text(path), path, **kwargs)
+    """:func:`parse_gcode` of a file (held to :mod:`clavel.limits`, a data file's)."""
+    return parse_gcode(read_text(path, kind="data"), path, **kwargs)

@@ -57,7 +57,7 @@ from .differences import (DIFFERENCE_TOLERANCE, LegDifference, exact_leg_angle, 
 from .formats import FileFormat, file_format, register_format, registered_formats
 from .numbers import ANGLE_UNITS, LENGTH_UNITS, deg_to_rad, decimal_text, rad_to_deg_text, shortest_decimal_text
 from .read import PathLike, RobotFile, load_robot, load_robot_file, loads_robot, loads_robot_file
-from .scan import MAX_NESTING, key_lines
+from .scan import MAX_NESTING, check_toml, key_lines
 from .schema import FIRMWARE_FIELDS, GEOMETRY_FIELDS, LEG_FIELDS, LIMIT_FIELDS
 from .write import UnitsLike, dump_robot, dumps_robot, robot_kwargs
 
@@ -65,5 +65,5 @@ __all__ = ["LENGTH_UNITS", "ANGLE_UNITS", "GEOMETRY_FIELDS", "LEG_FIELDS", "LIMI
            "DIFFERENCE_TOLERANCE", "FIRMWARE_FIELDS", "RobotFile", "LegDifference", "load_robot", "loads_robot",
            "load_robot_file", "loads_robot_file", "file_format", "dump_robot",
            "dumps_robot", "deg_to_rad", "rad_to_deg_text", "leg_deviations", "leg_differences", "exact_leg_angle",
-           "key_lines", "robot_kwargs", "shortest_decimal_text", "decimal_text", "quantity_text", "PathLike",
+           "key_lines", "check_toml", "robot_kwargs", "shortest_decimal_text", "decimal_text", "quantity_text", "PathLike",
            "UnitsLike", "FileFormat", "register_format", "registered_formats"]

@@ -46,7 +46,8 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 
 from ..errors import InputError, RobotFileError
 from ..robot import ArrayLike
-from .scan import key_lines
+from ..limits import check_text
+from .scan import check_toml, key_lines
 
 __all__ = ["DynamicParams", "STANDARD_GRAVITY", "PER_LEG_FIELDS", "ROBOT_FIELDS", "dynamics_from_table",
            "loads_dynamics", "dynamics_table_text"]
@@ -263,9 +264,14 @@ def dynamics_from_table(table: Mapping[str, Any], path: str = "<string>",
     def number(v: Any, *keys: str) -> float:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise fail(f"must be a number (got {_describe(v)})", *keys)
-        if not math.isfinite(float(v)):
-            raise fail(f"must be finite (got {v})", *keys)
-        return float(v)
+        try:
+            x = float(v)
+        except OverflowError:  # an integer beyond the floats (with the digits limit raised)
+            x = math.inf
+        if not math.isfinite(x):
+            shown = v if isinstance(v, float) else f"an integer of {v.bit_length()} bits"
+            raise fail(f"must be finite (got {shown})", *keys)
+        return x
 
     kwargs: dict[str, Any] = {}
     for key, (kind, _meaning) in {**PER_LEG_FIELDS, **ROBOT_FIELDS}.items():
@@ -292,7 +298,13 @@ def dynamics_from_table(table: Mapping[str, Any], path: str = "<string>",
         raise (fail(message, named) if named else fail(message)) from None
 
 
+def _error(detail: str, path: str, line: int | None) -> RobotFileError:
+    return RobotFileError(detail, path, line, None)
+
+
 def _parse(text: str, path: str) -> dict[str, Any]:
+    check_text(text, path, "config", _error)
+    check_toml(text, path, _error)  # nesting, keys and values bounded before the parser
     try:
         return _toml.loads(text)
     except _toml.TOMLDecodeError as e:

@@ -21,7 +21,8 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 
 from ..errors import GeometryError, InputError, RobotFileError
 from ..robot import Delta
-from .scan import _too_deep
+from ..limits import LimitError
+from .scan import check_toml
 
 __all__ = ["FileFormat", "register_format", "registered_formats", "file_format", "read_firmware"]
 
@@ -84,12 +85,11 @@ def file_format(text: str) -> str:
     for fmt in ordered:
         if fmt.precedence < 0 and fmt.detect(text):
             return fmt.name
-    if _too_deep(text) is not None:
-        return "toml"  # reported as such by the TOML reader
     try:
+        check_toml(text, "")  # over a limit: not read as TOML (a firmware's, else the limit's error)
         _toml.loads(text)
         return "toml"
-    except (_toml.TOMLDecodeError, RecursionError):
+    except (_toml.TOMLDecodeError, LimitError):
         pass
     for fmt in ordered:
         if fmt.precedence > 0 and fmt.detect(text):

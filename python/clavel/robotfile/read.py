@@ -26,7 +26,8 @@ from ..robot import Delta
 from . import formats
 from .dynamics import loads_dynamics
 from .numbers import ANGLE_UNITS, LENGTH_UNITS, deg_to_rad
-from .scan import MAX_NESTING, _too_deep, key_lines
+from ..limits import check_text
+from .scan import check_toml, key_lines
 from .schema import (_BUILD_ERRORS, _GEOMETRY_KEYS, _LEGS, _TOP_KEYS, _UNIT_KEYS, _UNITS_EXAMPLE, _VECTORS,
                      FIRMWARE_FIELDS, GEOMETRY_FIELDS, LEG_FIELDS, LIMIT_FIELDS, _Field)
 
@@ -236,19 +237,22 @@ def _named(f: RobotFile) -> Delta:
     return robot
 
 
-def loads_robot_file(text: str, path: str = "<string>") -> RobotFile:
+def loads_robot_file(text: str, path: str = "<string>", format: str | None = None) -> RobotFile:
     """:class:`RobotFile` (the robot, its name, units, format and shoulder height) of the text of a
     robot file, a Klipper printer.cfg or a RepRapFirmware config.g, told apart by their content
-    (:func:`file_format`); ``path`` is the name used in error messages."""
-    kind = formats.file_format(text)
+    (:func:`file_format`); ``path`` is the name used in error messages. ``format`` (``"toml"``,
+    ``"klipper"``, ...: a registered format's name) reads the text as that format, whatever its
+    content. The text is held to :mod:`clavel.limits` first."""
+    names = ("toml",) + tuple(f.name for f in formats.registered_formats())
+    if format is not None and format not in names:
+        raise RobotFileError(f"unknown format {format!r}; the formats are {', '.join(names)}", path, None, None)
+    check_text(text, path, "config", _robot_file_error)  # the size, the lines, the digits: every format's
+    kind = formats.file_format(text) if format is None else format
     if kind != "toml":
         firmware_robot, firmware_units, height = formats.read_firmware(kind, text, path)
         return RobotFile(firmware_robot, None, firmware_units, kind, height)
     reader = _Reader(text, path)
-    deep = _too_deep(text)
-    if deep is not None:
-        raise RobotFileError(f"arrays or inline tables nested more than {MAX_NESTING} deep (column {deep[1]})",
-                             path, deep[0], None)
+    check_toml(text, path, _robot_file_error)  # nesting, keys and values bounded before the parser
     try:
         doc = _toml.loads(text, parse_float=Decimal)
     except _toml.TOMLDecodeError as e:
@@ -431,6 +435,10 @@ def _limit_error(reader: _Reader, e: GeometryError, table: dict[str, Any]) -> Ro
     return reader.fail(str(e), "limits", leg, key)
 
 
+def _robot_file_error(detail: str, path: str, line: int | None) -> RobotFileError:
+    return RobotFileError(detail, path, line, None)
+
+
 def _syntax_error(e: Exception, text: str, path: str) -> RobotFileError:
     error = _toml_syntax_error(e, text, path)
     if formats.resembles_firmware(text):
@@ -463,9 +471,9 @@ def load_robot(path: PathLike) -> Delta:
     return _named(load_robot_file(path))
 
 
-def load_robot_file(path: PathLike) -> RobotFile:
+def load_robot_file(path: PathLike, format: str | None = None) -> RobotFile:
     """Reads a robot file (TOML, a Klipper printer.cfg or an RRF config.g):
     ``robot, name, units, format, shoulder_height = load_robot_file(path)``
-    (:class:`RobotFile`). Raises as :func:`load_robot`."""
-    text = read_text(path, lambda detail, name, line: RobotFileError(detail, name, line, None))
-    return loads_robot_file(text, os.fspath(path))
+    (:class:`RobotFile`); ``format`` as :func:`loads_robot_file`'s. Raises as :func:`load_robot`."""
+    text = read_text(path, _robot_file_error)
+    return loads_robot_file(text, os.fspath(path), format)

@@ -4,13 +4,19 @@ and how deep the text nests before the TOML parser sees it."""
 from __future__ import annotations
 
 import re
+from typing import TYPE_CHECKING
+
+from .. import limits
+
+if TYPE_CHECKING:
+    from ..limits import ErrorMaker
 
 try:  # Python >= 3.11
     import tomllib as _toml
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as _toml  # type: ignore[no-redef]  # tomllib's backport, the same API
 
-__all__ = ["key_lines", "MAX_NESTING"]
+__all__ = ["key_lines", "check_toml", "MAX_NESTING"]
 
 
 # -- where each key is: tomllib reports no line numbers for keys -----------------------------------
@@ -188,48 +194,181 @@ def key_lines(text: str) -> dict[tuple[str, ...], int]:
     return out
 
 
-# -- nesting: bounded before the TOML parser, which recurses once per level -----------------------
-#: The deepest nesting of arrays and inline tables a robot file may have (it needs three at most:
-#: ``legs = { 2 = { shoulder = [...] } }``). Deeper text is an error before it is parsed, so that the
-#: parser's recursion stays small.
+# -- the limits: checked before the TOML parser, which recurses once per level of nesting and is
+# quadratic in the parts of a key -----------------------------------------------------------------
+#: The deepest nesting of arrays and inline tables a robot file may have by default (it needs three
+#: at most: ``legs = { 2 = { shoulder = [...] } }``): :attr:`clavel.limits.Limits.nesting`.
 MAX_NESTING = 32
-_NEST_TOKEN = re.compile(r"""\"\"\"|'''|["'#\[\]{}\n]""")
-_STRING_END = {  # from after an opening quote to after its closing quote
-    '"""': re.compile(r'(?:[^"\\]|\\.|"(?!""))*"""(?:""?)?', re.S),  # """a"""" holds a"
-    "'''": re.compile(r"(?:[^']|'(?!''))*'''(?:''?)?"),
-    '"': re.compile(r'(?:[^"\\\n]|\\.)*"'),
-    "'": re.compile(r"[^'\n]*'"),
-}
+_TOKEN = re.compile(r'"""' + r"|'''" + r"""|["'#\[\]{}=,.\n]|[A-Za-z0-9_+:-]+|[^"'#\[\]{}=,.\nA-Za-z0-9_+:-]+""")
+_BASIC_STOP = re.compile(r'[\\"\n]')
+_MULTI_BASIC_STOP = re.compile(r'\\|"""')
 
 
-def _too_deep(text: str) -> tuple[int, int] | None:
-    """The (line, column), 1-based, of the first ``[`` or ``{`` nested deeper than MAX_NESTING.
+class _Limit(Exception):
+    """A limit of the scan exceeded: (detail, line, the limit's name)."""
 
-    Strings, comments and table headers are skipped; None when nothing is too deep (text that is
-    not TOML is left to the parser to report).
-    """
-    depth, line, line_start, pos = 0, 1, 0, 0
-    while True:
-        m = _NEST_TOKEN.search(text, pos)
-        if m is None:
-            return None
-        token, pos = m.group(), m.end()
-        if token == "\n":
+
+def check_toml(text: str, path: str, error: "ErrorMaker | None" = None) -> None:
+    """Checks a TOML text against :mod:`clavel.limits` before it is parsed: arrays and inline
+    tables nested at most ``nesting`` deep, keys of at most ``key_parts`` parts with their
+    tables' (``[legs.2]`` then ``forearm``: 3), at most ``keys`` keys and tables, and bare values
+    (numbers, dates) of at most ``digits`` characters. One pass, linear in the text; text that is
+    not TOML is left to the parser to report. Raises ``error(detail, path, line)``, by default a
+    :class:`~clavel.limits.LimitError`."""
+    try:
+        _scan(text, limits.current())
+    except _Limit as e:
+        detail, line, name = e.args
+        if error is None:
+            raise limits.LimitError(detail, path, line, name) from None
+        raise error(detail, path, line) from None
+
+
+def _scan(text: str, lim: limits.Limits) -> None:  # noqa: C901 - one state machine
+    n = len(text)
+    pos, line, line_start = 0, 1, 0
+    stack: list[tuple[str, int]] = []   # open brackets, each with the key parts of what it fills
+    table_parts = 0                       # the parts of the current [table] header
+    keys = 0
+    # "key": a key may start; "in_key": after a part of a key; "dot": after its dot; "value"
+    state = "key"
+    parts = 0         # the parts of the key being read, with its table's
+    header = False    # within [table] or [[table]]
+
+    def fail(detail: str, name: str) -> None:
+        raise _Limit(limits.said(detail, name), line, name)
+
+    def key_part() -> None:
+        nonlocal parts, state
+        parts += 1
+        state = "in_key"
+        if parts > lim.key_parts:
+            fail(f"a key of more than {lim.key_parts} parts, with its tables'", "key_parts")
+
+    def key_done() -> None:
+        nonlocal keys
+        keys += 1
+        if keys > lim.keys:
+            fail(f"more than {lim.keys:,} keys and tables", "keys")
+
+    while pos < n:
+        m = _TOKEN.match(text, pos)
+        if m is None:  # pragma: no cover - the pattern matches every character
+            return
+        tok, pos = m.group(), m.end()
+        c = tok[0]
+        if tok == "\n":
             line, line_start = line + 1, pos
-        elif token in _STRING_END:
-            end = _STRING_END[token].match(text, pos)
-            if end is None:  # unterminated: the parser says so
-                return None
-            newlines = text.count("\n", pos, end.end())
+            if not stack or stack[-1][0] == "{":  # a newline ends a key/value (not within an array)
+                stack.clear()
+                state, parts, header = "key", table_parts, False
+            continue
+        if c in " \t\r" and not tok.strip(" \t\r"):
+            continue
+        if c == "#":
+            end = text.find("\n", pos)
+            pos = n if end < 0 else end
+            continue
+        if c in "\"'":
+            if tok in ('"""', "'''"):
+                end = _skip_multiline(text, pos, tok)
+            elif c == '"':
+                end = _skip_basic(text, pos)
+            else:
+                end = text.find("'", pos)
+                newline = text.find("\n", pos)
+                end = -1 if end < 0 or 0 <= newline < end else end + 1
+            if end < 0:
+                return  # unterminated: the parser says so
+            newlines = text.count("\n", pos, end)
             if newlines:
-                line, line_start = line + newlines, text.rfind("\n", pos, end.end()) + 1
-            pos = end.end()
-        elif token == "#" or (token == "[" and depth == 0 and not text[line_start:m.start()].strip(" \t")):
-            newline = text.find("\n", pos)  # a comment, or a table header: the rest of the line
-            pos = len(text) if newline < 0 else newline
-        elif token in "[{":
-            depth += 1
-            if depth > MAX_NESTING:
-                return line, m.start() - line_start + 1
-        else:
-            depth = max(depth - 1, 0)
+                line, line_start = line + newlines, text.rfind("\n", pos, end) + 1
+            pos = end
+            if state in ("key", "dot"):
+                key_part()
+            elif state == "in_key":
+                state = "value"
+            continue
+        if state == "key" and c == "[" and not stack and not header:  # a table header [a.b] or [[a.b]]
+            if text.startswith("[", pos):
+                pos += 1
+            header, parts = True, 0
+            continue
+        if state in ("key", "dot") and (c.isalnum() or c in "_-"):
+            key_part()
+            continue
+        if state == "in_key" and tok == ".":
+            state = "dot"
+            continue
+        if header and c == "]":
+            key_done()
+            table_parts, header = parts, False
+            if text.startswith("]", pos):
+                pos += 1
+            state, parts = "value", 0  # the rest of the line: a comment, or the parser's error
+            continue
+        if header:  # not a header TOML reads: the rest of the line is the parser's to report
+            end = text.find("\n", pos)
+            pos, header, state = (n if end < 0 else end), False, "value"
+            continue
+        if state == "in_key" and tok == "=":
+            key_done()
+            state = "value"
+            continue
+        if state == "value":
+            if c in "[{":
+                stack.append((c, parts))
+                if len(stack) > lim.nesting:
+                    fail(f"arrays or inline tables nested more than {lim.nesting} deep (column {pos - line_start})",
+                         "nesting")
+                if c == "{":
+                    state = "key"
+                continue
+            if c in "]}":
+                if stack:
+                    parts = stack.pop()[1]  # what follows belongs to the key the bracket filled
+                continue
+            if c == "," and stack and stack[-1][0] == "{":
+                state, parts = "key", stack[-1][1]
+                continue
+            if len(tok) > lim.digits and (c.isalnum() or c in "_+-:."):
+                fail(f"a value of {len(tok):,} characters (a number, a date)", "digits")
+            continue
+        if state == "key" and c == "}" and stack:  # an empty inline table
+            parts = stack.pop()[1]
+            state = "value"
+            continue
+        state = "value"  # anything else is not TOML's: the parser says where
+
+
+def _skip_basic(text: str, pos: int) -> int:
+    """The end (after the closing quote) of a basic string whose text starts at ``pos``; -1."""
+    while True:
+        m = _BASIC_STOP.search(text, pos)
+        if m is None or m.group() == "\n":
+            return -1
+        if m.group() == '"':
+            return m.end()
+        pos = m.end() + 1
+
+
+def _skip_multiline(text: str, pos: int, quote: str) -> int:
+    """The end (after the closing quotes, and up to two more) of a multi-line string; -1."""
+    if quote == "'''":
+        end = text.find(quote, pos)
+    else:
+        while True:
+            m = _MULTI_BASIC_STOP.search(text, pos)
+            if m is None:
+                return -1
+            if m.group() == '"""':
+                end = m.start()
+                break
+            pos = m.end() + 1
+    if end < 0:
+        return -1
+    end += 3
+    for _ in range(2):
+        if text.startswith(quote[0], end):
+            end += 1
+    return end
