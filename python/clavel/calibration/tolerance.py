@@ -256,9 +256,9 @@ def loads_tolerances(text: str, path: str = "<string>") -> tuple[dict[str, Toler
         vals = value if isinstance(value, list) else [value]
         if not vals or not all(isinstance(v, (int, Decimal)) and not isinstance(v, bool) for v in vals):
             raise InputError(f"{where(*prefix, key)}: must be a number or an array of numbers (in {unit})")
-        if any(not Decimal(v).is_finite() or v < 0 for v in vals):
+        si = [float(Decimal(v)) * f for v in vals]  # float(Decimal): inf beyond the floats, not OverflowError
+        if any(not math.isfinite(x) or x < 0 for x in si):
             raise InputError(f"{where(*prefix, key)}: tolerances are finite numbers >= 0 (in {unit})")
-        si = [float(v) * f for v in vals]
         out[name] = si if isinstance(value, list) else si[0]
         try:
             tolerance_columns({name: out[name]})

@@ -102,6 +102,9 @@ def read_firmware(kind: str, text: str, path: str) -> tuple[Delta, tuple[str, st
     ``kind``, its errors as :class:`~clavel.errors.RobotFileError` naming the file (and the line
     and the setting, when the firmware's reader does)."""
     fmt = next(f for f in _FORMATS if f.name == kind)
+    # The readers take a text or a path, and a string without a line break is a path: the text is
+    # given one at its end (the formats are read line by line, so it changes nothing else).
+    text = text if text.endswith(("\n", "\r")) else text + "\n"
     try:
         robot, units, height_mm = fmt.read(text, path)
     except InputError as e:

@@ -1,0 +1,3 @@
+kinematics:
+  parallel_delta: [
+    crank_mm: 70

@@ -1,0 +1,27 @@
+# A FluidNC config.yaml of a small servo-driven rotary delta (FluidNC's parallel_delta
+# kinematics, its default geometry). clavel reads the kinematics section; the rest is FluidNC's.
+name: "Desk delta"
+board: "ESP32 Dev Controller V4"
+
+kinematics:
+  parallel_delta:
+    crank_mm: 70.0
+    base_triangle_mm: 179.437
+    linkage_mm: 133.5
+    end_effector_triangle_mm: 86.603
+    kinematic_segment_len_mm: 1.0
+    homing_mpos_radians: 0.0
+    soft_limits: true
+    max_z_mm: -110.0
+    use_servos: true
+
+axes:
+  x:
+    steps_per_mm: 800
+    max_rate_mm_per_min: 2000
+  y:
+    steps_per_mm: 800
+    max_rate_mm_per_min: 2000
+  z:
+    steps_per_mm: 800
+    max_rate_mm_per_min: 2000
