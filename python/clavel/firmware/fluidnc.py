@@ -134,6 +134,10 @@ def read_fluidnc(source: Source, name: str | None = None) -> FluidNCConfig:
         mark = getattr(e, "problem_mark", None)
         line = None if mark is None else mark.line + 1
         what = getattr(e, "problem", None) or getattr(e, "context", None) or str(e)
+        if isinstance(e, yaml.reader.ReaderError):  # a character YAML refuses: its message has two lines
+            line = text.count("\n", 0, e.position) + 1
+            what = f"the character #x{e.character:04x} is not allowed in YAML" if isinstance(e.character, int) \
+                else f"the character {e.character!r} is not allowed in YAML"
         raise FirmwareConfigError(f"not YAML: {' '.join(str(what).split())}", shown, line) from None
 
     def mapping(node: object, where: str) -> dict[str, tuple[yaml.Node, yaml.Node]]:
