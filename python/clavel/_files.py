@@ -30,12 +30,13 @@ def decode_text(data: bytes, name: str, error: ErrorMaker = _input_error) -> str
         raise error(f"not UTF-8 text (byte 0x{data[e.start]:02x})", name, line) from None
 
 
-def read_text(path: PathLike, error: ErrorMaker = _input_error, kind: str = "config") -> str:
+def read_text(path: PathLike, error: ErrorMaker | None = None, kind: str = "config") -> str:
     """The text of the file at ``path`` (:func:`decode_text`; ``"-"``: the standard input),
     held to the limits of ``kind`` (``"config"`` or ``"data"``, :func:`clavel.limits.read_capped`
-    and :func:`~clavel.limits.check_text`); OSError as open raises it."""
+    and :func:`~clavel.limits.check_text`); OSError as open raises it. ``error`` makes the
+    errors (default: an InputError, a :class:`~clavel.limits.LimitError` for a limit)."""
     name = "<stdin>" if path == "-" else os.fspath(path)
-    text = decode_text(read_capped(path, kind, error), name, error)
+    text = decode_text(read_capped(path, kind, error), name, error or _input_error)
     check_text(text, name, kind, error)
     return text
 

@@ -204,6 +204,7 @@ def loads_tolerances(text: str, path: str = "<string>") -> tuple[dict[str, Toler
 
     from ..limits import check_text
     from ..robotfile import check_toml, key_lines
+    from ..robotfile.numbers import parse_decimal
 
     try:  # Python >= 3.11
         import tomllib as toml
@@ -212,7 +213,7 @@ def loads_tolerances(text: str, path: str = "<string>") -> tuple[dict[str, Toler
     check_text(text, path)  # the size, the lines, the digits,
     check_toml(text, path)  # and nesting and keys before the parser (docs/LIMITS.md)
     try:
-        doc = toml.loads(text, parse_float=Decimal)
+        doc = toml.loads(text, parse_float=parse_decimal)
     except toml.TOMLDecodeError as e:
         raise InputError(f"{path}: TOML syntax error: {e}") from None
     try:

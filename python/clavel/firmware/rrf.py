@@ -33,6 +33,7 @@ from ..conventions import Convention
 from ..legs import JointLimits, Leg
 from ..robot import Delta
 from ..robotfile import FileFormat, LegDifference, decimal_text, deg_to_rad, exact_leg_angle, rad_to_deg_text
+from ..robotfile.numbers import parse_decimal
 from ._shared import (promise, DECIMAL, FirmwareConfigError, bed_cylinder, check_shape, firmware_leg_angles,
                       radius_difference)
 from .klipper import KlipperRobot
@@ -114,7 +115,9 @@ def read_rrf(source: Union[str, "os.PathLike[str]"], name: str | None = None) ->
                     takes = ("one or three values" if count == 3 else "two values, min:max" if count == 2
                              else "one value")
                     raise fail(f"takes {takes} (got {len(parts)})")
-                numbers = [Exact(float(p), "decimal", Decimal(p)) for p in parts]
+                numbers = [Exact(float(p), "decimal", parse_decimal(p)) for p in parts]
+                if not all(math.isfinite(v) for v in numbers):
+                    raise fail(f"must be finite (got {text_value})")
                 if letter in "ULHRB" and any(v <= 0 for v in numbers):
                     raise fail(f"must be positive (got {text_value} mm)")
                 if letter == "A" and not numbers[0] < numbers[1]:

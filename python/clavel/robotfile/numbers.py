@@ -10,10 +10,11 @@ back to the same radians (:func:`rad_to_deg_text`).
 from __future__ import annotations
 
 import math
-from decimal import Context, Decimal, localcontext
+from decimal import Context, Decimal, InvalidOperation, localcontext
 from typing import Callable
 
-__all__ = ["LENGTH_UNITS", "ANGLE_UNITS", "deg_to_rad", "rad_to_deg_text", "shortest_decimal_text", "decimal_text"]
+__all__ = ["LENGTH_UNITS", "ANGLE_UNITS", "deg_to_rad", "rad_to_deg_text", "shortest_decimal_text", "decimal_text",
+           "parse_decimal"]
 
 #: Length units a robot file may use, and the power of ten that takes each to metres.
 LENGTH_UNITS: dict[str, int] = {"mm": -3, "m": 0}
@@ -22,6 +23,22 @@ ANGLE_UNITS: tuple[str, ...] = ("deg", "rad")
 
 # pi to 50 digits: degrees are converted in decimal arithmetic and rounded once.
 _PI = Decimal("3.14159265358979323846264338327950288419716939937510")
+
+
+def parse_decimal(text: str) -> Decimal:
+    """The Decimal of a number's text (a TOML float, a setting), exactly; an exponent beyond
+    Decimal's range (``1e18446744073709551614``), where ``Decimal`` raises, is the infinity or
+    the zero of its sign: the reader then says the number is not finite, or not positive."""
+    try:
+        return Decimal(text)
+    except InvalidOperation:
+        mantissa, _, exponent = text.replace("_", "").lower().partition("e")
+        if not exponent:
+            raise
+        negative = mantissa.strip().startswith("-")
+        if exponent.strip().startswith("-"):
+            return Decimal("-0") if negative else Decimal(0)
+        return Decimal("-inf") if negative else Decimal("inf")
 
 
 def deg_to_rad(degrees: Decimal | int | float | str) -> float:

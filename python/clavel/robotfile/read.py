@@ -25,7 +25,7 @@ from ..legs import JointLimits, Leg
 from ..robot import Delta
 from . import formats
 from .dynamics import loads_dynamics
-from .numbers import ANGLE_UNITS, LENGTH_UNITS, deg_to_rad
+from .numbers import ANGLE_UNITS, LENGTH_UNITS, deg_to_rad, parse_decimal
 from ..limits import check_text
 from .scan import check_toml, key_lines
 from .schema import (_BUILD_ERRORS, _GEOMETRY_KEYS, _LEGS, _TOP_KEYS, _UNIT_KEYS, _UNITS_EXAMPLE, _VECTORS,
@@ -254,7 +254,7 @@ def loads_robot_file(text: str, path: str = "<string>", format: str | None = Non
     reader = _Reader(text, path)
     check_toml(text, path, _robot_file_error)  # nesting, keys and values bounded before the parser
     try:
-        doc = _toml.loads(text, parse_float=Decimal)
+        doc = _toml.loads(text, parse_float=parse_decimal)
     except _toml.TOMLDecodeError as e:
         raise _syntax_error(e, text, path) from None
 
