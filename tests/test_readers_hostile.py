@@ -350,3 +350,13 @@ def test_an_exponent_beyond_decimal_s_range_is_not_finite_not_an_invalid_operati
     config = re.sub(r" R[0-9.]+", f" R{huge}", rrf.to_rrf(clavel.preset("default"), 250.0))
     with pytest.raises(FirmwareConfigError, match=f"config.g:3: M669 R: must be finite \\(got {huge}\\)"):
         rrf.read_rrf(config, name="config.g")
+
+
+def test_docs_limits_md_lists_every_limit_with_its_default():
+    doc = (ROOT / "docs" / "LIMITS.md").read_text(encoding="utf-8")
+    rows = dict(re.findall(r"^\| `(\w+)` \| (\d+) \|", doc, flags=re.M))
+    defaults = limits.Limits()
+    assert rows == {f: str(getattr(defaults, f)) for f in defaults.__dataclass_fields__}
+    module = limits.__doc__ or ""
+    for name in rows:
+        assert f"``{name}``" in module
