@@ -1,6 +1,8 @@
 """Type stubs of the compiled extension ``clavel._core`` (crates/clavel-python).
 
-Batch functions take flat, C-contiguous float64 arrays of 3 N values and return flat arrays
+Batch functions take flat float64 arrays of 3 N values (another length, dtype or dimension is a
+ValueError or TypeError naming the argument; arrays that go together must hold the same N) and
+return flat arrays
 (row-major), a uint8 ``status`` per pose (0 = ok; reason in the low nibble, leg + 1 in the
 high nibble) and, where a constraint can be missed, ``miss`` (metres). Failed poses are NaN.
 The GIL is released while the core computes.
@@ -133,6 +135,12 @@ SIN_COS_POLY_LIMIT: float
 direct kinematics hands such poses to the scalar path."""
 
 MAX_THREADS: int
+#: The most nodes :func:`map_grid` takes (10^10); a larger grid, or one whose node count does not
+#: fit in 64 bits, is a ValueError before any work.
+MAX_GRID_NODES: int
+#: The most cells (slabs x sectors) of an envelope table (2^20); a larger layout is a ValueError
+#: before anything is allocated.
+MAX_ENVELOPE_CELLS: int
 
 def set_num_threads(n: Optional[int] = None) -> None:
     """Threads the batch calls use: 1..MAX_THREADS, None or 0 for all cores; else ValueError."""

@@ -4,11 +4,12 @@
 use clavel_core as core;
 use core::batch::Analysis;
 use core::map::{Grid, MapSettings, Summary};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 
-use crate::arrays::{branch_of, filled, slice, Floats};
+use crate::arrays::{branch_of, filled, records, slice, Floats};
 use crate::geometry::Geometry;
 use crate::kernels;
 use crate::pool::{pool, run_tasks, TASK};
@@ -25,7 +26,7 @@ pub(crate) fn analyse<'py>(
     tol: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (g, p, branch) = (g.inner, slice(&p)?, branch_of(branch)?);
-    let n = p.len() / 3;
+    let n = records("p", p, 3)?;
     let names = [
         "theta1",
         "theta2",
@@ -73,6 +74,36 @@ pub(crate) fn analyse<'py>(
     Ok(d)
 }
 
+/// The most nodes [`map_grid`] takes: 10^10, a cube of 2154 nodes a side (the map streams in
+/// constant memory, so this bounds its time: about ten minutes on two cores). A larger grid,
+/// and one whose node count does not fit in 64 bits (which wrapped before), is a ValueError.
+pub(crate) const MAX_GRID_NODES: u64 = 10_000_000_000;
+
+/// The grid's node count, checked against [`MAX_GRID_NODES`] (in 128 bits: no shape wraps), and
+/// its origin and step checked finite.
+fn checked_grid(origin: [f64; 3], step: [f64; 3], shape: [usize; 3]) -> PyResult<Grid> {
+    let nodes = shape.iter().map(|&n| n as u128).product::<u128>();
+    if nodes > u128::from(MAX_GRID_NODES) {
+        return Err(PyValueError::new_err(format!(
+            "a grid of {} x {} x {} = {nodes} nodes: at most {MAX_GRID_NODES} nodes \
+             (MAX_GRID_NODES)",
+            shape[0], shape[1], shape[2]
+        )));
+    }
+    for (name, v) in [("origin", origin), ("step", step)] {
+        if !v.iter().all(|x| x.is_finite()) {
+            return Err(PyValueError::new_err(format!(
+                "grid {name} must be finite, got {v:?}"
+            )));
+        }
+    }
+    Ok(Grid {
+        origin,
+        step,
+        shape,
+    })
+}
+
 /// The streamed map of a grid: origin, step (m) and shape (nodes along x, y, z), x fastest.
 /// Evaluates `4 TASK threads` nodes per wave, then calls `progress(done, total)` (with the
 /// GIL) and checks for KeyboardInterrupt. Returns the summary as a dict.
@@ -91,11 +122,7 @@ pub(crate) fn map_grid<'py>(
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (g, branch) = (g.inner, branch_of(branch)?);
-    let grid = Grid {
-        origin,
-        step,
-        shape,
-    };
+    let grid = checked_grid(origin, step, shape)?;
     let settings = MapSettings {
         branch,
         tol,

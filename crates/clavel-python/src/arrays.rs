@@ -3,7 +3,7 @@
 
 use clavel_core::{Assembly, Branch, PoseError};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 pub(crate) type Out<'py> = Bound<'py, PyArray1<f64>>;
@@ -20,7 +20,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Floats<'py> {
     type Error = PyErr;
 
     fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        let given: PyReadonlyArray1<'py, f64> = obj.extract()?;
+        let given: PyReadonlyArray1<'py, f64> = obj.extract().map_err(|_| not_floats(&obj))?;
         if given.as_slice().is_ok() {
             return Ok(Floats(given));
         }
@@ -28,6 +28,50 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Floats<'py> {
         given.copy_to(&copy)?;
         Ok(Floats(copy.readonly()))
     }
+}
+
+/// The TypeError for an argument that is not a 1-D float64 array: what it is instead (pyo3 adds
+/// the argument's name).
+fn not_floats(obj: &Borrowed<'_, '_, PyAny>) -> PyErr {
+    let what = match (obj.getattr("ndim"), obj.getattr("dtype")) {
+        (Ok(ndim), Ok(dtype)) => format!("a {ndim}-D array of {dtype}"),
+        _ => obj
+            .get_type()
+            .name()
+            .map_or_else(|_| "another type".to_owned(), |n| n.to_string()),
+    };
+    PyTypeError::new_err(format!("expected a 1-D float64 array, got {what}"))
+}
+
+/// The number of records of `width` values in the flat array `name`: a ValueError naming it
+/// when its length is not a whole number of records.
+pub(crate) fn records(name: &str, s: &[f64], width: usize) -> PyResult<usize> {
+    if !s.len().is_multiple_of(width) {
+        return Err(PyValueError::new_err(format!(
+            "{name}: {} values, not a multiple of {width} (N records of {width} values, flat)",
+            s.len()
+        )));
+    }
+    Ok(s.len() / width)
+}
+
+/// Checks that the flat array `name` holds `n` records of `width` values, as the array it goes
+/// with (`of`) does: a ValueError naming both otherwise.
+pub(crate) fn same_records(
+    name: &str,
+    s: &[f64],
+    width: usize,
+    n: usize,
+    of: &str,
+) -> PyResult<()> {
+    let m = records(name, s, width)?;
+    if m != n {
+        return Err(PyValueError::new_err(format!(
+            "{name}: {m} record{} of {width} values where {of} has {n}: they must match",
+            if m == 1 { "" } else { "s" }
+        )));
+    }
+    Ok(())
 }
 
 pub(crate) fn slice<'a>(a: &'a Floats<'_>) -> PyResult<&'a [f64]> {
@@ -52,6 +96,18 @@ pub(crate) fn assembly_of(above: bool) -> Assembly {
         Assembly::Above
     } else {
         Assembly::Below
+    }
+}
+
+/// `v` when every component is finite; otherwise the pose fails with
+/// [`Reason::NonFiniteInput`](clavel_core::Reason): an input so large that the result
+/// overflows (a length of 1e160 squared, a velocity of 1e308 m/s mapped) is no more usable than
+/// an infinite one, and a result marked ok never holds NaN or infinity.
+pub(crate) fn finite(v: [f64; 3]) -> Result<[f64; 3], PoseError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(v)
+    } else {
+        Err(PoseError::pose(clavel_core::Reason::NonFiniteInput))
     }
 }
 

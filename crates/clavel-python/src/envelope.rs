@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 
-use crate::arrays::{branch_of, slice, triple, Floats};
+use crate::arrays::{branch_of, records, same_records, slice, triple, Floats};
 use crate::geometry::Geometry;
 use crate::pool::pool;
 
@@ -25,7 +25,19 @@ impl Sink for Leaves {
     }
 }
 
+/// The most cells (slabs x sectors) an envelope table may have: 2^20, a table of 1024 x 1024
+/// (its radii take 32 MiB; the default is 48 x 48). A larger layout, or one whose cell count
+/// does not fit in 64 bits, is a ValueError before anything is allocated.
+pub(crate) const MAX_ENVELOPE_CELLS: usize = 1 << 20;
+
 fn layout_of(z0: f64, dz: f64, slabs: usize, sectors: usize) -> PyResult<Layout> {
+    let cells = slabs as u128 * sectors as u128;
+    if cells > MAX_ENVELOPE_CELLS as u128 {
+        return Err(PyValueError::new_err(format!(
+            "envelope layout: {slabs} slabs x {sectors} sectors = {cells} cells: at most \
+             {MAX_ENVELOPE_CELLS} cells (MAX_ENVELOPE_CELLS)"
+        )));
+    }
     let layout = Layout {
         z0,
         dz,
@@ -188,11 +200,8 @@ pub(crate) fn envelope_contains<'py>(
 ) -> PyResult<Bound<'py, PyArray1<u8>>> {
     let t = table((z0, dz, slabs, sectors), &rin, &rout)?;
     let p = slice(&p)?;
-    let out: Vec<u8> = py.detach(|| {
-        (0..p.len() / 3)
-            .map(|i| t.contains(triple(p, i)) as u8)
-            .collect()
-    });
+    let n = records("p", p, 3)?;
+    let out: Vec<u8> = py.detach(|| (0..n).map(|i| t.contains(triple(p, i)) as u8).collect());
     Ok(PyArray1::from_vec(py, out))
 }
 
@@ -213,7 +222,8 @@ pub(crate) fn envelope_clip<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let t = table((z0, dz, slabs, sectors), &rin, &rout)?;
     let (p0, p1) = (slice(&p0)?, slice(&p1)?);
-    let n = p0.len().min(p1.len()) / 3;
+    let n = records("p0", p0, 3)?;
+    same_records("p1", p1, 3, n, "p0")?;
     let out: Vec<f64> = py.detach(|| {
         (0..n)
             .flat_map(|i| {

@@ -8,7 +8,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{branch_of, nan, put, slice, triple, Flags, Floats, Out, Status};
+use crate::arrays::{
+    branch_of, finite, nan, put, records, same_records, slice, triple, Flags, Floats, Out, Status,
+};
 use crate::geometry::Geometry;
 
 /// A pose is given by its platform position and either a branch (inverse kinematics) or its
@@ -26,6 +28,15 @@ fn resolve(
     }
 }
 
+/// The number of poses of `p` (3 N values), with `theta1` (when given) checked to match.
+fn poses(p: &[f64], theta1: Option<&[f64]>) -> PyResult<usize> {
+    let n = records("p", p, 3)?;
+    if let Some(t) = theta1 {
+        same_records("theta1", t, 3, n, "p")?;
+    }
+    Ok(n)
+}
+
 /// J_p and the diagonal of J_theta: (direct[9N] row-major, inverse[3N], status).
 #[pyfunction]
 #[pyo3(signature = (g, p, branch, theta1=None))]
@@ -38,7 +49,7 @@ pub(crate) fn jacobians<'py>(
 ) -> PyResult<(Out<'py>, Out<'py>, Status<'py>)> {
     let (g, p, branch) = (g.inner, slice(&p)?, branch_of(branch)?);
     let t = theta1.as_ref().map(slice).transpose()?;
-    let n = p.len() / 3;
+    let n = poses(p, t)?;
     let (direct, inverse, flags) = py.detach(|| {
         let (mut direct, mut inverse) = (nan(9 * n), nan(3 * n));
         let mut flags = Flags::new(n);
@@ -85,13 +96,15 @@ pub(crate) fn apply_map<'py>(
         "platform_force" => Jacobians::platform_force,
         other => return Err(PyValueError::new_err(format!("unknown map {other:?}"))),
     };
-    let n = p.len() / 3;
+    let n = poses(p, t)?;
+    same_records("x", x, 3, n, "p")?;
     let (y, flags) = py.detach(|| {
         let mut y = nan(3 * n);
         let mut flags = Flags::new(n);
         for i in 0..n {
             let result = resolve(&g, p, i, branch, t)
-                .and_then(|c| map(&Jacobians::of(&g, &c), triple(x, i)));
+                .and_then(|c| map(&Jacobians::of(&g, &c), triple(x, i)))
+                .and_then(finite);
             match result {
                 Ok(v) => put(&mut y, i, v),
                 Err(e) => flags.record(i, &e),
@@ -114,7 +127,7 @@ pub(crate) fn intermediate<'py>(
     p: Floats<'py>,
 ) -> PyResult<(Out<'py>, Out<'py>, Out<'py>, Out<'py>, Out<'py>)> {
     let (g, p) = (g.inner, slice(&p)?);
-    let n = p.len() / 3;
+    let n = records("p", p, 3)?;
     if g.ideal().is_none() {
         return Err(PyValueError::new_err(core::Reason::NotIdealLegs.describe()));
     }
@@ -157,7 +170,7 @@ pub(crate) fn classify<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (g, p, branch) = (g.inner, slice(&p)?, branch_of(branch)?);
     let t = theta1.as_ref().map(slice).transpose()?;
-    let n = p.len() / 3;
+    let n = poses(p, t)?;
     let columns = py.detach(|| {
         let mut c = Columns::new(n);
         for i in 0..n {

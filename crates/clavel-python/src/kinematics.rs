@@ -7,8 +7,8 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use crate::arrays::{
-    assembly_of, branch_of, filled, nan, put, slice, triple, write_misses, Flags, Floats, Out,
-    Status,
+    assembly_of, branch_of, filled, finite, nan, put, records, same_records, slice, triple,
+    write_misses, Flags, Floats, Out, Status,
 };
 use crate::geometry::Geometry;
 use crate::kernels;
@@ -28,7 +28,7 @@ pub(crate) fn ik_theta1<'py>(
     branch: u8,
 ) -> PyResult<(Out<'py>, Status<'py>, Out<'py>)> {
     let (g, p, branch) = (g.inner, slice(&p)?, branch_of(branch)?);
-    let n = p.len() / 3;
+    let n = records("p", p, 3)?;
     let ([theta, miss], [status]) = filled(py, [3 * n, n], [n], |[theta, miss], [status]| {
         run_tasks(n, [theta], [3], [&mut *status], |first, [t], [st]| {
             kernels::ik_theta1(&g, branch, &p[3 * first..3 * first + 3 * st.len()], t, st)
@@ -49,7 +49,7 @@ pub(crate) fn ik_chain<'py>(
     branch: u8,
 ) -> PyResult<(Out<'py>, Out<'py>, Out<'py>, Status<'py>, Out<'py>)> {
     let (g, p, branch) = (g.inner, slice(&p)?, branch_of(branch)?);
-    let n = p.len() / 3;
+    let n = records("p", p, 3)?;
     let ([t1, t2, t3, miss], [status]) = filled(
         py,
         [3 * n, 3 * n, 3 * n, n],
@@ -86,7 +86,7 @@ pub(crate) fn fk_position<'py>(
     above: bool,
 ) -> PyResult<(Out<'py>, Status<'py>, Out<'py>)> {
     let (g, t) = (g.inner, slice(&theta1)?);
-    let n = t.len() / 3;
+    let n = records("theta1", t, 3)?;
     let assembly = assembly_of(above);
     let ([p, miss], [status]) = filled(py, [3 * n, n], [n], |[p, miss], [status]| {
         run_tasks(n, [p], [3], [&mut *status], |first, [q], [st]| {
@@ -119,7 +119,7 @@ pub(crate) fn fk_chain<'py>(
     Out<'py>,
 )> {
     let (g, t) = (g.inner, slice(&theta1)?);
-    let n = t.len() / 3;
+    let n = records("theta1", t, 3)?;
     let (p, t2, t3, branches, flags) = py.detach(|| {
         let (mut p, mut t2, mut t3) = (nan(3 * n), nan(3 * n), nan(3 * n));
         let mut branches = vec![0u8; n];
@@ -156,7 +156,8 @@ pub(crate) fn assembly_mode<'py>(
     p: Floats<'py>,
 ) -> PyResult<(Status<'py>, Status<'py>)> {
     let (g, t, p) = (g.inner, slice(&theta1)?, slice(&p)?);
-    let n = t.len() / 3;
+    let n = records("theta1", t, 3)?;
+    same_records("p", p, 3, n, "theta1")?;
     let (above, flags) = py.detach(|| {
         let mut above = vec![0u8; n];
         let mut flags = Flags::new(n);
@@ -183,12 +184,14 @@ pub(crate) fn tripod_position<'py>(
     above: bool,
 ) -> PyResult<(Out<'py>, Status<'py>, Out<'py>)> {
     let (g, c) = (g.inner, slice(&lengths)?);
-    let n = c.len() / 3;
+    let n = records("lengths", c, 3)?;
     let (p, flags) = py.detach(|| {
         let mut p = nan(3 * n);
         let mut flags = Flags::new(n);
         for i in 0..n {
-            match tripod::position_from_lengths(&g, triple(c, i), assembly_of(above)) {
+            match tripod::position_from_lengths(&g, triple(c, i), assembly_of(above))
+                .and_then(finite)
+            {
                 Ok(x) => put(&mut p, i, x),
                 Err(e) => flags.record(i, &e),
             }

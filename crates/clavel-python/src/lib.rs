@@ -57,6 +57,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("BATCH_CHUNK", core::batch::CHUNK)?;
     m.add("SIN_COS_POLY_LIMIT", core::math::SIN_COS_POLY_LIMIT)?;
     m.add("MAX_THREADS", pool::MAX_THREADS)?;
+    m.add("MAX_GRID_NODES", analysis::MAX_GRID_NODES)?;
+    m.add("MAX_ENVELOPE_CELLS", envelope::MAX_ENVELOPE_CELLS)?;
     m.add("REACH_TOLERANCE", core::REACH_TOLERANCE)?;
     m.add("DEFAULT_TOLERANCE", core::DEFAULT_TOLERANCE)?;
     m.add("MEASURE_MIN", core::MEASURE_MIN)?;
