@@ -19,6 +19,7 @@ leg's own frame. :class:`JointLimits` holds the actuator ranges and the passive 
 from __future__ import annotations
 
 import math
+import reprlib
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Iterable, Literal, Optional, Sequence, SupportsFloat, TypeVar, Union, overload
 
@@ -44,7 +45,7 @@ PerLeg = tuple[Optional[_T], Optional[_T], Optional[_T]]
 def _vec3(value: Iterable[SupportsFloat], name: str) -> Vec3:
     try:
         v = tuple(float(x) for x in value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int past the float range
         raise GeometryError(f"{name} must be three numbers, got {value!r}", name) from None
     if len(v) != 3:
         raise GeometryError(f"{name} must be three numbers, got {len(v)}", name)
@@ -54,7 +55,20 @@ def _vec3(value: Iterable[SupportsFloat], name: str) -> Vec3:
 def _number(value: object, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise GeometryError(f"{name} must be a number, got {value!r}", name)
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # an int such as 10**400
+        raise GeometryError(f"{name} must be a number within the float range, got {reprlib.repr(value)}",
+                            name) from None
+
+
+def _angle(value: object, name: str) -> float:
+    """A finite angle (rad), else a GeometryError naming ``name`` (cos and sin of an infinite
+    angle are undefined: "math domain error" before)."""
+    v = _number(value, name)
+    if not math.isfinite(v):
+        raise GeometryError(f"{name} must be finite (radians), got {v}", name)
+    return v
 
 
 @dataclass(frozen=True)
@@ -113,8 +127,14 @@ class Leg:
         * ``upper_arm``, ``forearm``: new lengths, m.
         """
         x, y, z = self.frame()
-        alpha, beta = (float(t) for t in axis_tilt)
-        delta = float(zero_offset)
+        try:
+            alpha, beta = (_angle(t, "axis_tilt") for t in axis_tilt)
+        except (TypeError, ValueError) as e:
+            if isinstance(e, GeometryError):
+                raise
+            raise GeometryError(f"axis_tilt must be two angles (alpha, beta), got {axis_tilt!r}",
+                                "axis_tilt") from None
+        delta = _angle(zero_offset, "zero_offset")
         # Rotations in the leg frame's coordinates: about x_i by alpha, then about z_i by beta.
         ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
         rx = np.array([[1.0, 0.0, 0.0], [0.0, ca, -sa], [0.0, sa, ca]])
@@ -171,10 +191,11 @@ def per_leg(value: Any, name: str, width: int = 0) -> tuple[Union[float, tuple[f
                 return (tuple(float(v) for v in items),) * 3
             if len(items) == 3 and all(v is None or np.shape(v) == (width,) for v in items):
                 return tuple(None if v is None else tuple(float(x) for x in v) for v in items)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int past the float range
         pass
     shape = "a number" if width == 0 else f"{width} numbers"
-    raise GeometryError(f"{name} must be {shape} for every leg, or three of them (one per leg); got {value!r}",
+    raise GeometryError(f"{name} must be {shape} for every leg, or three of them (one per leg); got "
+                        f"{reprlib.repr(value)}",
                         name)
 
 

@@ -14,6 +14,7 @@ Conventions (frames, angle senses, branches): ``docs/CONVENTIONS.md``.
 from __future__ import annotations
 
 import math
+import reprlib
 import warnings
 from dataclasses import dataclass
 from typing import Any, Callable, Literal, Optional, Protocol, Sequence, Union, cast, overload
@@ -34,6 +35,9 @@ MEASURE_MIN: float = _core.MEASURE_MIN
 
 #: The most threads :func:`set_num_threads` takes: 1024.
 MAX_THREADS: int = _core.MAX_THREADS
+#: The most nodes :meth:`Delta.map_grid` takes (10^10; the map streams in constant memory, so
+#: this bounds its time). A larger grid is an :class:`~clavel.errors.InputError` before any work.
+MAX_GRID_NODES: int = _core.MAX_GRID_NODES
 
 
 def set_num_threads(n: int | None = None) -> None:
@@ -227,12 +231,43 @@ class Pose:
         return ok
 
 
+def _pose_fields(pose: Pose) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """A Pose's p, theta1, theta2, theta3 as float64 arrays of one shape ``(..., 3)`` and its
+    status (uint8, shape ``(...)``); an :class:`InputError` naming the field otherwise (a Pose is
+    a plain dataclass: anyone can build one with rows of different lengths)."""
+    fields: dict[str, np.ndarray] = {}
+    for name in ("p", "theta1", "theta2", "theta3"):
+        try:
+            raw = np.asarray(getattr(pose, name))
+        except (TypeError, ValueError, AttributeError):
+            raise InputError(f"pose.{name} must be an array of numbers with shape (..., 3)") from None
+        if raw.dtype.kind not in "iuf":
+            raise InputError(f"pose.{name} must be an array of real numbers, got {raw.dtype}")
+        a = raw.astype(np.float64, copy=False)
+        if a.ndim == 0 or a.shape[-1] != 3:
+            raise InputError(f"pose.{name} must have shape (..., 3), got shape {a.shape}")
+        if name != "p" and a.shape != fields["p"].shape:
+            raise InputError(f"pose.{name} has shape {a.shape} but pose.p has shape {fields['p'].shape}: "
+                             f"every field of a Pose holds the same poses")
+        fields[name] = a
+    lead = fields["p"].shape[:-1]
+    try:
+        status = np.asarray(pose.status)
+    except (TypeError, ValueError, AttributeError):
+        raise InputError(f"pose.status must be status bytes of shape {lead}") from None
+    if status.dtype.kind not in "iu" or status.shape != lead or (status.size and not
+                                                                    (0 <= status.min() and status.max() <= 255)):
+        raise InputError(f"pose.status must be status bytes of shape {lead}, got {status.dtype} of shape "
+                         f"{status.shape}")
+    return fields, status.astype(np.uint8, copy=False)
+
+
 def _pose_status(pose: Pose) -> np.ndarray:
     """A Pose's status, with NON_FINITE_INPUT where a pose marked ok holds NaN or infinity in p or
-    an angle; a single such pose raises :class:`NonFiniteInputError` naming the value."""
-    status = np.asarray(pose.status)
-    for name in ("p", "theta1", "theta2", "theta3"):
-        values = np.asarray(getattr(pose, name), dtype=np.float64)
+    an angle; a single such pose raises :class:`NonFiniteInputError` naming the value. A malformed
+    Pose (fields of other shapes or types) raises :class:`InputError` naming the field."""
+    fields, status = _pose_fields(pose)
+    for name, values in fields.items():
         finite = np.isfinite(values)
         bad = (status == 0) & ~finite.all(axis=-1)
         if not bad.any():
@@ -581,7 +616,7 @@ class Delta:
         legs = DEFAULT_LEG_ANGLES if leg_angles is None else leg_angles
         try:
             legs3 = [float(x) for x in legs]
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise GeometryError("leg_angles must be three numbers (radians)", "leg_angles") from None
         if len(legs3) != 3:
             raise GeometryError(f"leg_angles must be three numbers, got {len(legs3)}", "leg_angles")
@@ -590,7 +625,11 @@ class Delta:
                         ("upper_arm", upper_arm), ("forearm", forearm)):
             if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
                 raise GeometryError(f"{name} must be a number (metres), got {v!r}", name)
-            values[name] = float(v)
+            try:
+                values[name] = float(v)
+            except OverflowError:  # an int such as 10**400
+                raise GeometryError(f"{name} must be a number within the float range, got {reprlib.repr(v)}",
+                                    name) from None
         g = _geometry(lambda: _core.Geometry(values["base_radius"], values["platform_radius"],
                                              values["upper_arm"], values["forearm"], legs3))
         self._init(g, None, limits)
@@ -654,7 +693,10 @@ class Delta:
         legs = []
         for i, leg in enumerate(self.legs):
             kw: dict[str, Any] = {k: v[i] for k, v in per.items() if v is not None and v[i] is not None}
-            legs.append(leg.deviated(**kw) if kw else leg)  # a leg without errors keeps its bits
+            try:
+                legs.append(leg.deviated(**kw) if kw else leg)  # a leg without errors keeps its bits
+            except GeometryError as e:
+                raise GeometryError(f"leg {i + 1} {e}", e.field, i + 1) from None
         return Delta.from_legs(legs, nominal=self.nominal,
                                limits=self._limits if limits == "keep" else limits)
 
@@ -923,9 +965,10 @@ class Delta:
                 raise InputError(f"branch={branch!r} applies to positions: a Pose keeps the branch it "
                                  f"was solved on (its theta1), so pass the Pose alone")
             prior = _pose_status(pose)  # NaN in a failed pose is expected; in an ok one, an input error
-            flat, lead = np.ascontiguousarray(np.nan_to_num(pose.p).reshape(-1)), pose.p.shape[:-1]
-            theta = np.ascontiguousarray(np.nan_to_num(pose.theta1).reshape(-1))
-            return flat, lead, 0, theta, prior, np.asarray(pose.p)
+            fields = _pose_fields(pose)[0]
+            flat, lead = np.ascontiguousarray(np.nan_to_num(fields["p"]).reshape(-1)), fields["p"].shape[:-1]
+            theta = np.ascontiguousarray(np.nan_to_num(fields["theta1"]).reshape(-1))
+            return flat, lead, 0, theta, prior, fields["p"]
         flat, lead = _prepare(pose, "p", rows_may_fail=True)
         index = branch_index("out" if isinstance(branch, _PoseBranch) else branch)
         return flat, lead, index, None, None, flat
@@ -1050,7 +1093,8 @@ class Delta:
                  progress: Callable[[int, int], object] | None = None) -> "GridSummary":
         """The full analysis at every node of a regular grid, reduced as it streams.
 
-        ``x``, ``y``, ``z``: ``(lo, hi, n)`` each (m; n nodes from lo to hi inclusive, n >= 1).
+        ``x``, ``y``, ``z``: ``(lo, hi, n)`` each (m; n nodes from lo to hi inclusive, n >= 1;
+        at most :data:`MAX_GRID_NODES` nodes in all, else :class:`~clavel.errors.InputError`).
         Memory stays constant whatever the number of nodes (the core reduces each chunk into
         counts, extrema and a histogram). ``condition_max``: the bound on the condition number
         of J = J_theta^-1 J_p that makes a node "usable" (the singularity measure is summarised
@@ -1069,6 +1113,12 @@ class Delta:
             if not (math.isfinite(lo) and math.isfinite(hi)) or (n > 1 and not hi > lo):
                 raise InputError(f"{name}: need finite lo < hi, got ({lo}, {hi})")
             axes.append((lo, (hi - lo) / (n - 1) if n > 1 else 0.0, int(n)))
+        nodes = math.prod(a[2] for a in axes)
+        if nodes > MAX_GRID_NODES:
+            raise InputError(f"a grid of {' x '.join(str(a[2]) for a in axes)} = {nodes} nodes: at most "
+                             f"{MAX_GRID_NODES} nodes (clavel.robot.MAX_GRID_NODES)")
+        if not all(math.isfinite(a[1]) for a in axes):
+            raise InputError("the grid's spacing (hi - lo) / (n - 1) overflows: use a smaller range")
         cmax = math.inf if condition_max is None else float(condition_max)
         if not cmax >= 1.0:
             raise InputError(f"condition_max must be >= 1 (a condition number), got {condition_max!r}")
