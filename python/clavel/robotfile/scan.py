@@ -200,6 +200,8 @@ def key_lines(text: str) -> dict[tuple[str, ...], int]:
 #: at most: ``legs = { 2 = { shoulder = [...] } }``): :attr:`clavel.limits.Limits.nesting`.
 MAX_NESTING = 32
 _TOKEN = re.compile(r'"""' + r"|'''" + r"""|["'#\[\]{}=,.\n]|[A-Za-z0-9_+:-]+|[^"'#\[\]{}=,.\nA-Za-z0-9_+:-]+""")
+_VALUE_RUN = re.compile(r"""[^"'#\[\]{}\n,]+""")
+_BARE = re.compile(r"[A-Za-z0-9_+:.-]+")
 _BASIC_STOP = re.compile(r'[\\"\n]')
 _MULTI_BASIC_STOP = re.compile(r'\\|"""')
 
@@ -252,6 +254,15 @@ def _scan(text: str, lim: limits.Limits) -> None:  # noqa: C901 - one state mach
             fail(f"more than {lim.keys:,} keys and tables", "keys")
 
     while pos < n:
+        if state == "value":  # the characters of a value up to a bracket, a string, a comma: at once
+            run = _VALUE_RUN.match(text, pos)
+            if run is not None:
+                if run.end() - pos > lim.digits:
+                    for bare in _BARE.finditer(text, pos, run.end()):
+                        if bare.end() - bare.start() > lim.digits:
+                            fail(f"a value of {bare.end() - bare.start():,} characters (a number, a date)", "digits")
+                pos = run.end()
+                continue
         m = _TOKEN.match(text, pos)
         if m is None:  # pragma: no cover - the pattern matches every character
             return
@@ -331,8 +342,6 @@ def _scan(text: str, lim: limits.Limits) -> None:  # noqa: C901 - one state mach
             if c == "," and stack and stack[-1][0] == "{":
                 state, parts = "key", stack[-1][1]
                 continue
-            if len(tok) > lim.digits and (c.isalnum() or c in "_+-:."):
-                fail(f"a value of {len(tok):,} characters (a number, a date)", "digits")
             continue
         if state == "key" and c == "}" and stack:  # an empty inline table
             parts = stack.pop()[1]
