@@ -360,3 +360,11 @@ def test_docs_limits_md_lists_every_limit_with_its_default():
     module = limits.__doc__ or ""
     for name in rows:
         assert f"``{name}``" in module
+
+
+@pytest.mark.parametrize("z", ["1:", ":1", "1:2:3", "1e5"])
+def test_a_malformed_m208_z_is_an_error_at_its_line_not_a_raw_value_error(z):
+    config = rrf.to_rrf(clavel.preset("default"), 250.0) + f"M208 S1 Z{z}\n"  # found by the fuzzer: "1:"
+    with pytest.raises(FirmwareConfigError, match=f"config.g:4: M208 Z: '{re.escape(z)}' is not a number or min:max"):
+        rrf.read_rrf(config, name="config.g")
+    assert rrf.read_rrf(config.replace(f"Z{z}", "Z0:300"), name="config.g").z_max == 300.0

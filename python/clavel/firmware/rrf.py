@@ -127,8 +127,11 @@ def read_rrf(source: Union[str, "os.PathLike[str]"], name: str | None = None) ->
                 given.add(letter)
         elif code == "M208":
             zs = [v for k, v in words if k == "Z"]
-            if zs and re.fullmatch(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)", zs[-1].split(":")[0]):
+            if zs and zs[-1]:
                 parts = zs[-1].split(":")
+                if len(parts) > 2 or not all(re.fullmatch(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)", p) for p in parts):
+                    raise FirmwareConfigError(f"M208 Z: {zs[-1]!r} is not a number or min:max", shown, number,
+                                              "M208.Z")
                 low = any(k == "S" and v == "1" for k, v in words)
                 if len(parts) == 2:
                     z_min, z_max = float(parts[0]), float(parts[1])
