@@ -5,7 +5,9 @@ reader in chunks of ``--chunk`` seconds, ``--workers`` at a time, each under ``n
 total is short of the target, the next chunk goes to the reader that runs fastest, else to the one
 that has had the least time. Each reader's corpus grows in ``--work/READER`` (seeded by the
 committed corpus); crashes, hangs and memory are written there by libFuzzer. A line of JSON per
-chunk goes to ``--log``, and a summary table is printed at the end.
+chunk goes to ``--log``, and a summary table is printed at the end. ``--no-coverage`` runs the
+second phase: nothing instrumented (several times as many inputs a second), the corpora that the
+first phase grew in ``--work`` mutated without growing.
 
     PYTHONPATH=python python3 tests/fuzz/campaign.py --work /tmp/clavel-fuzz --log campaign.jsonl \\
         --target 10000000 --until 21:30
@@ -45,6 +47,8 @@ def main() -> int:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--rounds", type=int, default=1)
     p.add_argument("--readers", default=",".join(readers.READERS))
+    p.add_argument("--no-coverage", action="store_true",
+                   help="nothing instrumented: the corpora in --work mutated, not grown (the second phase)")
     args = p.parse_args()
     names = args.readers.split(",")
     deadline = None
@@ -83,7 +87,8 @@ def main() -> int:
                 busy.add(name)
             work = os.path.join(args.work, name)
             os.makedirs(work, exist_ok=True)
-            cmd = ["nice", "-n", "19", sys.executable, os.path.join(HERE, "fuzz_readers.py"), name, *OPTIONS,
+            phase = ["--no-coverage"] if args.no_coverage else []
+            cmd = ["nice", "-n", "19", sys.executable, os.path.join(HERE, "fuzz_readers.py"), *phase, name, *OPTIONS,
                    f"-max_total_time={args.chunk}", f"-artifact_prefix={work}/", work,
                    os.path.join(readers.CORPUS, name)]
             start = time.time()
@@ -93,7 +98,7 @@ def main() -> int:
             count = int(executed.group(1)) if executed else 0
             failed = [line for line in done.stderr.splitlines()
                       if "ERROR: libFuzzer" in line or "Test unit written" in line or "Defect" in line]
-            record = {"reader": name, "runs": count, "seconds": round(spent, 1), "exit": done.returncode,
+            record = {"reader": name, "coverage": not args.no_coverage, "runs": count, "seconds": round(spent, 1), "exit": done.returncode,
                       "failures": failed, "utc": dt.datetime.now(dt.timezone.utc).strftime("%H:%M:%S")}
             if done.returncode != 0:
                 record["tail"] = done.stderr.splitlines()[-40:]

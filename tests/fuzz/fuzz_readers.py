@@ -1,6 +1,6 @@
 """Coverage-guided fuzzing of clavel's file readers with atheris (docs/FUZZING-READERS.md).
 
-    python3 tests/fuzz/fuzz_readers.py READER [libFuzzer options] [CORPUS_DIR ...]
+    python3 tests/fuzz/fuzz_readers.py [--no-coverage] READER [libFuzzer options] [CORPUS_DIR ...]
 
 READER is one of :data:`readers.READERS` (robot, klipper, rrf, fluidnc, grblhal, dynamics,
 tolerances, gcode, waypoints, calibration, poses). Without a corpus directory the committed seed
@@ -26,7 +26,13 @@ sys.path.insert(0, HERE)
 # configparser, csv) are run, not instrumented, which keeps the campaign fast.
 _READING = ["clavel._files", "clavel.limits", "clavel.robotfile", "clavel.firmware", "clavel.motion.sources",
             "clavel.calibration.data", "clavel.calibration.tolerance", "clavel.cli._common", "readers"]
-with atheris.instrument_imports(include=_READING):
+# --no-coverage (before READER's options): nothing instrumented, several times as many inputs a
+# second; libFuzzer then mutates the corpus it is given without growing it (the campaign's second
+# phase, on the corpus the coverage-guided first phase grew).
+_COVERAGE = "--no-coverage" not in sys.argv
+if not _COVERAGE:
+    sys.argv.remove("--no-coverage")
+with atheris.instrument_imports(include=_READING if _COVERAGE else ["readers-none"]):
     import clavel  # noqa: F401
     import clavel.calibration.data  # noqa: F401
     import clavel.calibration.tolerance  # noqa: F401
