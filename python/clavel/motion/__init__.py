@@ -27,7 +27,7 @@ from .checks import CheckReport, Finding, check
 from .limits import MotionLimits
 from .paths import Arc, Line, Path, pick_and_place, polyline
 from .sources import parse_gcode, parse_waypoints, read_gcode, read_waypoints
-from .timelaw import JerkLimited, Trajectory, Trapezoidal, timed
+from .timelaw import MAX_SAMPLES, JerkLimited, SampleLimitError, Trajectory, Trapezoidal, timed
 from .topp import TOPPError, time_optimal
 from .params import (DynamicParams, dump_dynamics, dumps_dynamics, load_dynamics, load_robot_with_dynamics,
                      loads_dynamics, loads_robot_with_dynamics)
@@ -38,5 +38,5 @@ __all__ = [
     "inverse_dynamics", "inverse_dynamics_joint", "jacobian_rates", "joint_motion", "platform_motion",
     "CheckReport", "Finding", "check", "MotionLimits", "Arc", "Line", "Path", "pick_and_place", "polyline",
     "parse_gcode", "parse_waypoints", "read_gcode", "read_waypoints", "JerkLimited", "Trajectory", "Trapezoidal",
-    "timed", "TOPPError", "time_optimal",
+    "timed", "MAX_SAMPLES", "SampleLimitError", "TOPPError", "time_optimal",
 ]

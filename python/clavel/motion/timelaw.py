@@ -27,7 +27,8 @@ from ..errors import InputError
 from ..robot import ArrayLike
 from .paths import Path
 
-__all__ = ["Profile", "Trapezoidal", "JerkLimited", "Trajectory", "timed", "sample_times"]
+__all__ = ["Profile", "Trapezoidal", "JerkLimited", "Trajectory", "timed", "sample_times", "sample_count",
+           "MAX_SAMPLES", "SampleLimitError"]
 
 
 #: s (m), s_dot (m/s), s_ddot (m/s^2) at N times, (N,) each.
@@ -219,9 +220,41 @@ class Trajectory:
         return cls(t, p, v, a, np.full(t.shape, np.nan))
 
 
-def sample_times(duration: float, dt: float) -> NDArray[np.float64]:
-    """0, dt, 2 dt, ... and ``duration`` itself (the last step may be shorter)."""
-    n = int(math.floor(duration / dt + 1e-9))
+#: The most samples a trajectory may have (:func:`sample_times`, :func:`timed`): a million, 1000 s
+#: at the default step of 1 ms (a trajectory of a million samples holds some 90 MB, and its
+#: inverse kinematics and dynamics several times that). Counted before anything is allocated: a
+#: step of 1e-12 s, a speed of 1e-300 m/s, a dwell of 1e300 s, a G-code feed of F0.0001 or a
+#: dwell of G4 P1e7 is a :class:`SampleLimitError` at once (it tried to allocate terabytes before).
+MAX_SAMPLES = 1_000_000
+
+
+class SampleLimitError(InputError):
+    """A trajectory of more samples than the limit (:data:`MAX_SAMPLES`, or the ``max_samples``
+    given). Attributes ``samples`` (the count it would have, a float: it may exceed any integer
+    array), ``limit``."""
+
+    def __init__(self, message: str, samples: float, limit: int) -> None:
+        super().__init__(message)
+        self.samples, self.limit = samples, limit
+
+
+def sample_count(duration: float, dt: float, max_samples: Optional[int] = None) -> int:
+    """The samples of :func:`sample_times` (``duration``, ``dt`` in s), checked against
+    ``max_samples`` (default :data:`MAX_SAMPLES`) before anything is allocated."""
+    limit = MAX_SAMPLES if max_samples is None else int(max_samples)
+    steps = duration / dt if dt > 0 else math.inf
+    if not (math.isfinite(steps) and steps + 2 <= limit):
+        raise SampleLimitError(
+            f"the motion lasts {duration:.6g} s: sampled every dt = {dt:.6g} s that is {steps + 1:.6g} samples, "
+            f"more than the limit of {limit:,} (max_samples; docs/DYNAMICS.md); use a larger dt, or check the "
+            f"speeds, feeds and dwells that make the motion this long", steps + 1, limit)
+    return int(math.floor(steps + 1e-9)) + 1
+
+
+def sample_times(duration: float, dt: float, max_samples: Optional[int] = None) -> NDArray[np.float64]:
+    """0, dt, 2 dt, ... and ``duration`` itself (the last step may be shorter). At most
+    ``max_samples`` samples (default :data:`MAX_SAMPLES`): a :class:`SampleLimitError` otherwise."""
+    n = sample_count(duration, dt, max_samples) - 1
     t = np.arange(n + 1, dtype=np.float64) * dt
     if duration - t[-1] > 1e-9 * dt:
         t = np.append(t, duration)
@@ -235,11 +268,13 @@ class TimeLaw(Protocol):
 
 
 def timed(path: Path, law: Optional[TimeLaw], dt: float = 1e-3, *,
-          profiles: Optional[Sequence[Profile]] = None) -> Trajectory:
+          profiles: Optional[Sequence[Profile]] = None, max_samples: Optional[int] = None) -> Trajectory:
     """Samples ``path`` timed by ``law`` (:class:`Trapezoidal`, :class:`JerkLimited`) every ``dt``
     seconds: each smooth piece of the path (:meth:`~clavel.motion.paths.Path.pieces`) is a
     rest-to-rest profile (capped by its segments' speeds), with the path's dwells between them.
-    ``profiles``: the pieces' profiles already made (e.g. by :func:`clavel.motion.topp.time_optimal`)."""
+    ``profiles``: the pieces' profiles already made (e.g. by :func:`clavel.motion.topp.time_optimal`).
+    ``max_samples`` (default :data:`MAX_SAMPLES`): the most samples; a longer motion (its duration
+    over ``dt``) is a :class:`SampleLimitError` before anything is sampled."""
     if not isinstance(path, Path):
         raise InputError(f"path must be a clavel.motion.Path, got {path!r}")
     dt = _positive(dt, "dt", "s")
@@ -257,7 +292,7 @@ def timed(path: Path, law: Optional[TimeLaw], dt: float = 1e-3, *,
         starts.append(t0)
         t0 += prof.duration + path.dwell_at(b)
     total = t0
-    t = sample_times(total, dt)
+    t = sample_times(total, dt, max_samples)
     s = np.empty_like(t)
     sd = np.zeros_like(t)
     sdd = np.zeros_like(t)

@@ -37,7 +37,7 @@ from .dynamics import inverse_dynamics, joint_motion
 from .limits import MotionLimits
 from .params import DynamicParams
 from .paths import Path, PathSamples
-from .timelaw import Profile, ProfileSamples, Trajectory, timed
+from .timelaw import MAX_SAMPLES, Profile, ProfileSamples, SampleLimitError, Trajectory, timed
 
 __all__ = ["time_optimal", "GridProfile", "TOPPError", "toppra_available"]
 
@@ -73,8 +73,12 @@ class GridProfile(Profile):
 
     def __post_init__(self) -> None:
         ds = np.diff(self.s)
-        u = (self.sd[1:] ** 2 - self.sd[:-1] ** 2) / (2 * ds)
-        dt = 2 * ds / (self.sd[1:] + self.sd[:-1])
+        # A speed that underflows to 0 (a bound of 1e-300 m/s) gives an infinite step time: the
+        # duration is then infinite, which timed() refuses by name (SampleLimitError), so no
+        # RuntimeWarning is printed before that error.
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = (self.sd[1:] ** 2 - self.sd[:-1] ** 2) / (2 * ds)
+            dt = 2 * ds / (self.sd[1:] + self.sd[:-1])
         object.__setattr__(self, "_u", u)
         object.__setattr__(self, "_t", np.concatenate([[0.0], np.cumsum(dt)]))
 
@@ -234,7 +238,12 @@ def time_optimal(robot: Delta, path: Path, limits: MotionLimits, params: Optiona
             piece_limits = constraints + _constraints(robot, params, MotionLimits(speed=min(cap, limits.speed or cap)),
                                                       branch)
         jp = JointPath(robot, path, s0, s1, branch)
-        n = max(int(math.ceil((s1 - s0) / grid)), min_points)
+        steps = (s1 - s0) / grid
+        if not steps + 1 <= MAX_SAMPLES:  # counted before the grid is allocated
+            raise SampleLimitError(f"a path piece of {s1 - s0:.6g} m on a grid of {grid:.6g} m is {steps + 1:.6g} "
+                                   f"grid points, more than the limit of {MAX_SAMPLES:,} (max_samples; "
+                                   f"docs/DYNAMICS.md): use a larger grid", steps + 1, MAX_SAMPLES)
+        n = max(int(math.ceil(steps)), min_points)
         gridpoints = np.linspace(0.0, s1 - s0, n + 1)
         # The curvature jumps where segments meet (a line into an arc): constrain both sides.
         inner = path.breaks[(path.breaks > s0 + 1e-9) & (path.breaks < s1 - 1e-9)] - s0
