@@ -66,7 +66,12 @@ class InputError(ClavelError):
 
 
 class NonFiniteInputError(InputError):
-    """An input array holds NaN or infinity."""
+    """An input array holds NaN or infinity (or values so large that a result overflows). Raised
+    for a pose's status like a :class:`PoseError`, with the same arguments (message, reason, leg,
+    code, miss); its message is the message alone."""
+
+    def __init__(self, message: str, *_status: object) -> None:
+        super().__init__(message)
 
 
 class PoseError(ClavelError):

@@ -26,6 +26,7 @@ n_i = -sin theta1 x_i + cos theta1 z_i = de_i/dtheta1, d_i = C_i - B_i = p + c_i
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Any, Optional, Sequence, Union, cast
 
@@ -34,7 +35,7 @@ from numpy.typing import NDArray
 
 from .. import _core
 from ..errors import InputError, error_class
-from ..robot import DEFAULT_TOLERANCE, ArrayLike, BranchLike, Delta, as_vectors
+from ..robot import DEFAULT_TOLERANCE, ArrayLike, BatchFailureWarning, BranchLike, Delta, as_vectors
 from ..status import Reason, describe
 from .params import DynamicParams
 
@@ -199,7 +200,8 @@ def _kernel(L: _Legs, theta: NDArray[np.float64], p: NDArray[np.float64], v: NDA
 
     vel: _Rows
     accel: _Rows
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # Overflow too: a sample whose result overflows fails as NON_FINITE_INPUT (_run), silently.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         if joint:
             thd, thdd = X1, X2
             vel = combine(ad * thd)                # d_i . v = a_i (d_i . n_i) theta1_dot_i
@@ -278,6 +280,14 @@ def _run(robot: Delta, params: Optional[DynamicParams], theta: NDArray[np.float6
         part = {k: v[sl] for k, v in out.items()}
         part["status"] = status[sl]
         _kernel(L, theta[sl], p[sl], x1[sl], x2[sl], joint, params, tol, part)
+    # A result marked ok is finite, as in the kinematics: finite inputs whose products overflow (a
+    # platform speed of 1e160 m/s squared, a mass of 1e308 kg times g) fail their sample as
+    # NON_FINITE_INPUT instead of status 0 with inf or NaN.
+    overflow = np.zeros(n, dtype=bool)
+    for k, v in out.items():
+        if k != "status":
+            overflow |= ~np.isfinite(v.reshape(n, -1)).all(axis=1)
+    status = np.where((status == 0) & overflow, np.uint8(Reason.NON_FINITE_INPUT), status).astype(np.uint8)
     failed = status != 0
     for k, v in out.items():
         v[failed] = np.nan
@@ -356,8 +366,17 @@ def inverse_dynamics(robot: Delta, params: DynamicParams, p: ArrayLike, v: Array
 
 def gravity_torques(robot: Delta, params: DynamicParams, p: ArrayLike, branch: BranchLike = "out", *,
                     tol: float = DEFAULT_TOLERANCE) -> NDArray[np.float64]:
-    """The torques (N m) ``(..., 3)`` that hold the robot still at ``p`` (m) against gravity."""
-    return inverse_dynamics(robot, params, p, None, None, branch, tol=tol).torque
+    """The torques (N m) ``(..., 3)`` that hold the robot still at ``p`` (m) against gravity. A
+    single position that fails raises its error; in a batch, failed positions are NaN with a
+    :class:`~clavel.robot.BatchFailureWarning` (:func:`inverse_dynamics` gives their status)."""
+    d = inverse_dynamics(robot, params, p, None, None, branch, tol=tol)
+    status = np.asarray(d.status)
+    if status.any():  # a single position has raised already
+        first = int(np.flatnonzero(status)[0])
+        warnings.warn(f"gravity torques: {int(np.count_nonzero(status))} of {status.size} positions failed "
+                      f"(values NaN), first at flat index {first}: {describe(int(status.reshape(-1)[first]))}; "
+                      f"inverse_dynamics gives the per-position status", BatchFailureWarning, stacklevel=2)
+    return d.torque
 
 
 def platform_motion(robot: Delta, theta1: ArrayLike, theta1_dot: ArrayLike | None = None,

@@ -167,12 +167,22 @@ def workspace_sizing(robot: Delta, params: DynamicParams, points: ArrayLike, *, 
         for m in range(k + 1, 3):
             both = tau(np.broadcast_to(eye[k] + eye[m], (n, 3)), zero) - c
             Q[:, :, k, m] = Q[:, :, m, k] = 0.5 * (both - diag[k] - diag[m])
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):  # an overflow is refused below, by name
         lam = np.linalg.eigvalsh(np.nan_to_num(Q))            # (n, 3 legs, 3)
-        V2 = speed ** 2
+        V2 = float(speed) * float(speed)  # inf, not an OverflowError (speed ** 2), when it overflows
         worst_v = np.maximum.reduce([np.abs(c + V2 * lam[..., -1]), np.abs(c + V2 * lam[..., 0]), np.abs(c)])
         worst = acceleration * np.linalg.norm(lin, axis=-1) + worst_v
         worst_torque = worst.max(axis=1)
+    # A usable node's figures are finite: a speed or an acceleration bound (or a mass) so large that
+    # they overflow is refused by name, rather than maps of inf marked usable.
+    with np.errstate(over="ignore"):
+        maps = np.stack([speed_gain, force_gain, payload_gain, worst_torque, speed_gain * speed], axis=-1)
+    overflow = ok & ~np.isfinite(maps).all(axis=-1)
+    if overflow.any():
+        k = int(np.flatnonzero(overflow)[0])
+        raise InputError(f"the sizing of {int(overflow.sum())} usable node(s) is not finite, first at "
+                         f"{np.round(flat[k], 6).tolist()} m: speed = {speed!r} m/s, acceleration = "
+                         f"{acceleration!r} m/s^2 or the dynamic parameters are too large")
     nan = ~ok
 
     def shaped(x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -181,5 +191,5 @@ def workspace_sizing(robot: Delta, params: DynamicParams, points: ArrayLike, *, 
 
     return WorkspaceSizing(points=pts, usable=ok.reshape(lead), speed_gain=shaped(speed_gain),
                            force_gain=shaped(force_gain), payload_gain=shaped(payload_gain),
-                           worst_torque=shaped(worst_torque), worst_speed=shaped(speed_gain * speed),
+                           worst_torque=shaped(worst_torque), worst_speed=shaped(maps[..., 4]),
                            speed=float(speed), acceleration=float(acceleration))
