@@ -11,7 +11,7 @@ file and 100,000 blank lines), a grblHAL settings list with more settings lines,
 calibration and waypoint CSVs of more rows, a G-code program of more moves. The limits in force
 are raised (``clavel.limits.override``) so that the 10 MB inputs are read, not refused.
 
-For each reader it prints the time per input and per MB, and the growth from one size to the
+For each reader it prints the CPU time per input (the least of ``--reps``) and per MB, and the growth from one size to the
 next next to the growth of the input: linear time has a ratio of time per byte near 1 (the
 "per byte" column: the time per byte at this size over that at the size before). The baseline,
 measured in the same run on the same text, is the text's own ``splitlines()``: the least a line
@@ -105,11 +105,13 @@ def inputs(size: int) -> dict[str, tuple[str, Callable[[str], object]]]:
 
 
 def time_call(call: Callable[[], object], reps: int) -> float:
+    """The least CPU time of ``reps`` calls (CPU time, not wall time: the readers run on one
+    thread, and the machine may be shared)."""
     best = float("inf")
     for _ in range(reps):
-        start = time.perf_counter()
+        start = time.process_time()
         call()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return best
 
 
@@ -126,6 +128,11 @@ def main() -> int:
     big = max(sizes) * 2
     with limits.override(config_bytes=big, data_bytes=big), warnings.catch_warnings():
         warnings.simplefilter("ignore")
+        for name, (text, read) in inputs(1000).items():  # the first call imports what a reader needs
+            path = os.path.join(scratch, "input")
+            with open(path, "w", encoding="utf-8", newline="") as f:
+                f.write(text)
+            read(path)
         for size in sizes:
             for name, (text, read) in inputs(size).items():
                 path = os.path.join(scratch, "input")

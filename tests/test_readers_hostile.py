@@ -368,3 +368,11 @@ def test_a_malformed_m208_z_is_an_error_at_its_line_not_a_raw_value_error(z):
     with pytest.raises(FirmwareConfigError, match=f"config.g:4: M208 Z: '{re.escape(z)}' is not a number or min:max"):
         rrf.read_rrf(config, name="config.g")
     assert rrf.read_rrf(config.replace(f"Z{z}", "Z0:300"), name="config.g").z_max == 300.0
+
+
+def test_a_gcode_number_with_an_exponent_is_an_error_not_a_dwell_of_one_second():
+    # G4 P1e7 read as P1 (a dwell of 1 s) and E7 (the extruder's word, ignored): a silent misreading.
+    with pytest.raises(InputError, match=r"job.gcode:1: '1e7': G-code numbers have no exponent"):
+        parse_gcode("G4 P1e7\nG1 X1 F600\n", "job.gcode")
+    path = parse_gcode("G4 P2\nG1 X1 E5 F600\n", "job.gcode")  # an E word after a space: ignored, as before
+    assert path.dwell[0] == 2.0

@@ -116,6 +116,7 @@ def read_waypoints(path: str) -> Path:
 
 
 _WORD = re.compile(r"([A-Za-z])[ \t]*([-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+))")
+_EXPONENT = re.compile(r"[0-9.][eE][+-]?[0-9]+")
 
 
 def _strip_comments(line: str) -> str:
@@ -157,6 +158,10 @@ def parse_gcode(text: str, name: str = "<string>", *, origin: Sequence[float] = 
         line = _strip_comments(raw.split(";", 1)[0]).strip()
         if not line:
             continue
+        exponent = _EXPONENT.search(line)
+        if exponent:  # G-code has no exponents: P1e7 would read as P1 and an E word (ignored)
+            raise InputError(f"{name}:{number}: {exponent.group()!r}: G-code numbers have no exponent; write the "
+                             f"number in full (or a space before an E word)")
         words = _WORD.findall(line)
         rest = _WORD.sub("", line).strip()
         if rest:
