@@ -1,7 +1,8 @@
 """Writes the seed corpus ``tests/fuzz/corpus/READER/`` (committed; run again after changing it):
 the project's example files for each reader, and every hostile file of the issue that found the
 readers' defects, at the size the issue gave (up to about 1 MB; the larger ones, a 10 MB string,
-100 MB CSVs and ``/dev/zero``, are made by ``test_corpus.py`` at run time).
+100 MB CSVs and ``/dev/zero``, are made by ``test_corpus.py`` at run time). The inputs the
+campaign found defects with are kept beside them as ``found-*`` (added by hand, never removed here).
 
     PYTHONPATH=python python3 tests/fuzz/make_corpus.py
 """
@@ -9,7 +10,6 @@ readers' defects, at the size the issue gave (up to about 1 MB; the larger ones,
 from __future__ import annotations
 
 import os
-import shutil
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -96,8 +96,10 @@ def main() -> None:
     assert set(CORPUS) == set(readers.READERS), set(readers.READERS) ^ set(CORPUS)
     for name, files in CORPUS.items():
         directory = os.path.join(readers.CORPUS, name)
-        shutil.rmtree(directory, ignore_errors=True)
-        os.makedirs(directory)
+        os.makedirs(directory, exist_ok=True)
+        for entry in os.listdir(directory):  # the fuzzer's findings (found-*) stay: they are not made here
+            if not entry.startswith("found-"):
+                os.remove(os.path.join(directory, entry))
         for file_name, data in files.items():
             with open(os.path.join(directory, file_name), "wb") as f:
                 f.write(data)
