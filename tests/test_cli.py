@@ -370,8 +370,9 @@ def test_stdin_with_a_byte_order_mark_keeps_its_first_pose(workdir, capsys, monk
     ("underscore.csv", b"0,0,-0.7\n1_0,0,-0.7\n", "underscore.csv:2: x: '1_0' is not a number"),
     ("spaced.csv", b"0 0 -0.7\n0 0 -0.7_5\n", "spaced.csv:2: z: '-0.7_5' is not a number"),
     ("digits.csv", "0,0,-0.7\n0,\u0661,-0.7\n".encode(), "digits.csv:2: y: '\u0661' is not a number"),
-    # A field over the csv module's limit (131072 characters) raised csv.Error: exit 3.
-    ("wide.csv", b"0,0,-0.7\n0," + b"1" * 131073 + b",-0.7\n", "wide.csv:2: malformed CSV: "),
+    # A field over the csv module's limit (131072 characters) raised csv.Error: exit 3; its line is
+    # now over the line limit (clavel.limits, docs/LIMITS.md) before the csv module sees it.
+    ("wide.csv", b"0,0,-0.7\n0," + b"1" * 131073 + b",-0.7\n", "wide.csv:2: a line of 131,080 characters (limit "),
     ("zero.npy", b"", "zero.npy: not a numeric .npy file"),
     ("huge.npy", b"\x93NUMPY\x01\x00v\x00{'descr': '<f8', 'fortran_order': False, 'shape': (1000000000000, 3), }"
                  + b" " * 43 + b"\n", "huge.npy: "),
