@@ -296,6 +296,28 @@ def _check_points(problem: _Problem) -> None:
             [f"{n_unknown - n_res} of the parameters"])
 
 
+#: The largest residual, in reaches of the robot, a measurement may have at the start of a fit: a
+#: point a million reaches away (1e300 m) is not a measurement of this robot, and its square
+#: overflows in the fit (scipy's raw ValueError before). A unit mistake (mm read as m) is 1000.
+MAX_RESIDUAL_REACHES = 1e6
+
+
+def _check_residuals(problem: "_Problem", r: np.ndarray, robot: Delta) -> None:
+    """Refuses, naming the row, a starting residual that is not finite or beyond
+    :data:`MAX_RESIDUAL_REACHES` reaches of ``robot``."""
+    k = problem.data.residuals_per_point
+    per_point = np.abs(np.asarray(r, dtype=float)).reshape(-1, k)
+    limit = MAX_RESIDUAL_REACHES * robot.reach
+    with np.errstate(invalid="ignore"):
+        bad = ~(np.isfinite(per_point) & (per_point <= limit)).all(axis=1)
+    if bad.any():
+        j = int(np.flatnonzero(bad)[0])
+        worst = float(np.max(per_point[j]))
+        raise InputError(f"{problem.data.rows[j]}: a residual of {worst:.3g} m at the starting robot, more than "
+                         f"{MAX_RESIDUAL_REACHES:g} times its reach ({robot.reach:.3g} m): check this measurement "
+                         f"and its units")
+
+
 def _solve(problem: "_Problem", v0: np.ndarray, loss: str, f_scale: Optional[float], max_nfev: Optional[int],
            r0: np.ndarray) -> tuple[np.ndarray, int, str, Optional[float]]:
     """Runs least_squares from v0; for a robust loss without f_scale, C = 1.5 robust sigma of the
@@ -303,15 +325,20 @@ def _solve(problem: "_Problem", v0: np.ndarray, loss: str, f_scale: Optional[flo
     from scipy.optimize import least_squares
 
     n_v = len(v0)
-    if n_v == 0:
-        return v0, 0, "nothing to fit", f_scale
+    if n_v == 0:  # every parameter fixed: the robust scale is still the residuals' (None before: a TypeError)
+        scale = f_scale if loss == "linear" or f_scale is not None else max(1.5 * _robust_sigma(r0), 1e-9)
+        return v0, 0, "nothing to fit", scale
 
     def run(v_start: np.ndarray, scale: Optional[float]) -> Any:  # scipy's OptimizeResult
         kw = dict(method="trf", x_scale=1.0, max_nfev=max_nfev or 100 * max(n_v, 1), xtol=1e-12, ftol=1e-12,
                   gtol=1e-12)
         if loss != "linear":
             kw.update(loss=loss, f_scale=scale)
-        return least_squares(problem.residuals, v_start, jac=problem.jacobian, **kw)
+        try:
+            return least_squares(problem.residuals, v_start, jac=problem.jacobian, **kw)
+        except ValueError as e:  # scipy's own (non-finite residuals or Jacobian during the fit)
+            raise InputError(f"the fit failed: {e} (the measurements may be of another robot, or hold values "
+                             f"far outside its reach)") from None
 
     if loss == "linear" or f_scale is not None:
         sol = run(v0, f_scale)
@@ -414,6 +441,7 @@ def calibrate(robot: Delta, data: Data, parameters: Union[str, Sequence[str], Pa
     if ev0.failed.any():
         k = int(np.flatnonzero(ev0.failed)[0])
         raise InputError(f"{data.rows[k]}: the starting robot has no direct kinematics at these angles")
+    _check_residuals(problem, ev0.r, robot)
     before = problem.residual_summary(ev0)
     ident0 = _identifiability(problem, J0, problem.T, rcond)
     fixed: list[str] = []
