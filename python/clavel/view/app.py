@@ -14,7 +14,7 @@ from __future__ import annotations
 import functools
 import math
 import threading
-from typing import TYPE_CHECKING, Optional, Union
+from typing import TYPE_CHECKING, Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -81,8 +81,9 @@ class Viewer:
                  slice_n: int = 121, inscribed: bool = True, background: bool = True) -> None:
         import viser
 
-        from .scene import free_port
+        from .scene import check_host, free_port
 
+        check_host(host)  # once, before viser (which retries a bad host on every port)
         self.robot = robot
         self.name = name
         self.near_condition = float(near_condition)
@@ -188,6 +189,19 @@ class Viewer:
             self.slice_z.on_update(self._on_slice)
             gui.add_html(_colour_bar_html())
             self.layer_status = gui.add_markdown("Inscribed cylinder and box: computing...")
+        # Each control a browser can set, with the check of its values and its last valid value
+        # (see _accept).
+        z_lo, z_hi = float(self.slice_z.min), float(self.slice_z.max)
+        self._checks: list[tuple[Any, Callable[[object], bool]]] = [
+            *((h, _number_within(-_MAX_MM, _MAX_MM)) for h in self.target),
+            *((h, _one_of("out", "in")) for h in self.knees),
+            *((h, _number_within(-180.0, 180.0)) for h in self.motors),
+            (self.assembly, _one_of("below", "above")), (self.payload, _number_within(0.0, 1e6)),
+            (self.near, _number_within(1.0, math.inf)), (self.slice_z, _number_within(z_lo, z_hi)),
+            *((h, lambda v: isinstance(v, bool)) for h in self.layer_boxes.values()),
+        ]
+        self._check_of = {id(h): check for h, check in self._checks}
+        self._valid: dict[int, object] = {id(h): h.value for h, _ in self._checks}
         for number in self.target:
             number.on_update(self._on_target)
         for knee in self.knees:
@@ -228,6 +242,29 @@ class Viewer:
         self.layers.set_slice(slice_layer(self.robot, z, n=self.slice_n))
 
     # -- what the controls do -----------------------------------------------------------------------
+    def _accept(self, handles: Sequence[Any]) -> bool:
+        """Whether every control of ``handles`` holds a value its check accepts. A browser sends the
+        values itself, so a crafted message can set a dropdown to an option it does not offer (a
+        knee "sideways", which made every later move fail) or a number to NaN or a string; such a
+        control is set back to its last valid value (for every client) and the event ignored, so
+        the view keeps working. Valid values are remembered."""
+        ok = True
+        for h in handles:
+            value = h.value
+            if self._check_of[id(h)](value):
+                self._valid[id(h)] = value
+            else:
+                ok = False
+                h.value = self._valid[id(h)]  # the server's own assignment: an event without a client
+        return ok
+
+    def _remember(self) -> None:
+        """Records the controls' values that pass their checks as their last valid ones (after the
+        server has set them in step with a pose)."""
+        for h, check in self._checks:
+            if check(h.value):
+                self._valid[id(h)] = h.value
+
     def _branch(self) -> int:
         return branch_index(tuple(h.value for h in self.knees))
 
@@ -258,6 +295,7 @@ class Viewer:
         elif r.mode == "ik":
             self.drawing.show_target(r.target)
         self.readout_html.content = readout_html(r, LEG_COLOURS)
+        self._remember()
 
     def move_to(self, p: ArrayLike, knees: Optional[BranchLike] = None, source: Optional[str] = None) -> Readout:
         """Solves the platform at ``p`` (3,) m on ``knees`` (default: the panel's), shows it, and
@@ -295,15 +333,21 @@ class Viewer:
     def _on_drag(self, event: viser.TransformControlsEvent) -> None:
         if event.client is None:
             return
-        self.move_to(np.asarray(event.target.position, float), source="drag")
+        try:
+            p = np.asarray(event.target.position, float)
+        except (TypeError, ValueError):
+            return
+        if p.shape != (3,) or not (np.isfinite(p).all() and np.abs(p).max() <= _MAX_MM * 1e-3):
+            return  # a crafted message: the platform stays where it was
+        self.move_to(p, source="drag")
 
     def _on_target(self, event: viser.GuiEvent[viser.GuiNumberHandle[float]]) -> None:
-        if event.client is None:
+        if event.client is None or not self._accept(self.target):
             return
         self.move_to(np.array([h.value for h in self.target], float) * 1e-3, source="target")
 
     def _on_knee(self, event: viser.GuiEvent[viser.GuiDropdownHandle[str]]) -> None:
-        if event.client is None:
+        if event.client is None or not self._accept(self.knees):
             return
         with self._lock:
             # The same platform position on the knees now chosen (the last target, or the last pose).
@@ -316,6 +360,8 @@ class Viewer:
                                      viser.GuiEvent[viser.GuiDropdownHandle[str]]]) -> None:
         if event.client is None:
             return
+        if not self._accept([*self.motors, self.assembly]):
+            return
         self.set_angles(np.radians([h.value for h in self.motors]), source="motors")
 
     def _on_preset(self, event: viser.GuiEvent[viser.GuiButtonHandle], index: int) -> None:
@@ -326,6 +372,8 @@ class Viewer:
     def _on_load(self, event: viser.GuiEvent[viser.GuiNumberHandle[float]]) -> None:
         if event.client is None:
             return
+        if not self._accept([self.payload, self.near]):
+            return
         with self._lock:
             r = self.readout
             if r.mode == "ik":
@@ -334,11 +382,13 @@ class Viewer:
                 self.set_angles(r.target, source="motors")
 
     def _on_layer(self, event: viser.GuiEvent[viser.GuiCheckboxHandle], key: str) -> None:
+        if not self._accept([self.layer_boxes[key]]):
+            return
         with self._lock:
             self.layers.show(key, bool(self.layer_boxes[key].value))
 
     def _on_slice(self, event: viser.GuiEvent[viser.GuiSliderHandle[float]]) -> None:
-        if event.client is None:
+        if event.client is None or not self._accept([self.slice_z]):
             return
         with self._lock:
             self._set_slice(float(self.slice_z.value) * 1e-3)
@@ -348,6 +398,8 @@ class Viewer:
     def url(self) -> str:
         """The address of the view."""
         host = "127.0.0.1" if self.host in ("0.0.0.0", "") else self.host
+        if ":" in host:  # an IPv6 address is bracketed in a URL
+            host = f"[{host}]"
         return f"http://{host}:{self.port}/"
 
     def wait_for_layers(self, timeout: Optional[float] = None) -> bool:
@@ -359,6 +411,23 @@ class Viewer:
         with self._lock:
             self._stopped.set()
         _quiet(self.server.stop)
+
+
+#: The largest |coordinate| a browser may send for the platform, mm (a kilometre).
+_MAX_MM = 1e6
+
+
+def _number_within(lo: float, hi: float) -> Callable[[object], bool]:
+    """A check of a control's value: a real number (not a bool) in [lo, hi] (NaN is not)."""
+    def valid(v: object) -> bool:
+        return (isinstance(v, (int, float)) and not isinstance(v, bool)
+                and lo <= float(v) <= hi)  # NaN fails both comparisons
+    return valid
+
+
+def _one_of(*options: str) -> Callable[[object], bool]:
+    """A check of a dropdown's value: one of its ``options``."""
+    return lambda v: isinstance(v, str) and v in options
 
 
 def _knees(knees: BranchLike) -> tuple[str, str, str]:

@@ -215,10 +215,33 @@ def set_camera(camera: Union[viser.CameraHandle, viser.InitialCameraConfig], rob
     camera.position = tuple(look + offset)
 
 
+def check_host(host: str) -> None:
+    """Resolves ``host`` once and binds a socket to it (port 0, released at once): an
+    :class:`~clavel.errors.InputError` naming the host when this machine cannot serve on it, before
+    the server starts. viser resolves the host anew for every port it tries, so a host that does
+    not resolve (``256.256.256.256``) or is not this machine's made ``clavel view`` hang."""
+    from ..errors import InputError
+
+    if not isinstance(host, str):
+        raise InputError(f"host must be a host name or an address, got {host!r}")
+    try:
+        infos = socket.getaddrinfo(host or None, 0, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except (OSError, UnicodeError) as e:  # socket.gaierror is an OSError
+        raise InputError(f"host {host!r} does not resolve to an address ({e})") from None
+    family, kind, proto, _, address = infos[0]
+    try:
+        with socket.socket(family, kind, proto) as s:
+            s.bind(address)
+    except OSError as e:
+        raise InputError(f"cannot serve on host {host!r} ({address[0]}): {e.strerror or e}") from None
+
+
 def free_port(host: str = "127.0.0.1") -> int:
-    """A TCP port free on ``host`` now (the system's choice)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind((host, 0))
+    """A TCP port free on ``host`` now (the system's choice; IPv4 or IPv6, as ``host`` resolves)."""
+    family, kind, proto, _, address = socket.getaddrinfo(host or None, 0, type=socket.SOCK_STREAM,
+                                                         flags=socket.AI_PASSIVE)[0]
+    with socket.socket(family, kind, proto) as s:
+        s.bind(address)
         return int(s.getsockname()[1])
 
 
