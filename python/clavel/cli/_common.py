@@ -101,7 +101,7 @@ def _choice(what: str, allowed: Sequence[str]) -> Callable[[str], str]:
     def parse(text: str) -> str:
         if text in allowed:
             return text
-        listed = ", ".join(allowed[:-1]) + " or " + allowed[-1]
+        listed = allowed[-1] if len(allowed) == 1 else ", ".join(allowed[:-1]) + " or " + allowed[-1]
         raise argparse.ArgumentTypeError(f"invalid {what} {text!r}: use {listed}")
     return parse
 
