@@ -495,6 +495,9 @@ def envelope(robot: Delta, condition_max: Optional[float] = CONDITION_MAX, measu
     sectors = _integer("sectors", sectors, 4)
     if sectors % 4:
         raise InputError(f"sectors: must be a multiple of 4, got {sectors}")
+    if slabs * sectors > _core.MAX_ENVELOPE_CELLS:  # checked before anything is allocated
+        raise InputError(f"slabs x sectors: {slabs} x {sectors} = {slabs * sectors} cells, at most "
+                         f"{_core.MAX_ENVELOPE_CELLS} (clavel._core.MAX_ENVELOPE_CELLS)")
     max_level = _integer("max_level", max_level, 0)
     if max_level > 8:
         raise InputError(f"max_level: at most 8, got {max_level}")
