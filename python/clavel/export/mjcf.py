@@ -111,6 +111,8 @@ def to_mjcf(robot: Delta, params: DynamicParams, *, home: Optional[ArrayLike] = 
     h = float(spacing) if spacing is not None else max(0.3 * robot.platform_radius, 0.01 * float(b.min()))
     if not (h > 0 and math.isfinite(h)):
         raise InputError(f"spacing must be positive (m), got {spacing!r}")
+    if h > robot.reach:  # rods 2 km apart (spacing 1e3) are no forearm: refused, not written
+        raise InputError(f"spacing must be at most the robot's reach ({robot.reach:g} m), got {spacing!r}")
     ref = solref if solref is not None else (2 * timestep, 1.0)
 
     root = ET.Element("mujoco", model=name)
