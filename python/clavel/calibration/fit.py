@@ -544,10 +544,17 @@ class Suggestion:
     second: Optional[np.ndarray] = None
 
 
+#: The most nodes per axis of :func:`candidate_positions`' grid: 100 (10^6 nodes, each analysed).
+MAX_GRID_N = 100
+
+
 def candidate_positions(robot: Delta, n: int = 9, condition_max: float = 5.0) -> np.ndarray:
     """Candidate positions (C, 3) m: a grid of n x n x n over the box of the knee-out workspace
     below the base where the condition number of J_theta^-1 J_p stays within ``condition_max``
-    (from a coarse map), kept where it does."""
+    (from a coarse map), kept where it does. ``n`` at most :data:`MAX_GRID_N` (an InputError
+    before anything is allocated: ``--grid 100000`` asked for 7 PiB)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= MAX_GRID_N:
+        raise InputError(f"the grid's nodes per axis must be an integer 2..{MAX_GRID_N} (MAX_GRID_N), got {n!r}")
     reach = robot.reach
     g = robot.map_grid((-reach, reach, 25), (-reach, reach, 25), (-reach, 0.0, 25), condition_max=condition_max)
     lo, hi = (np.asarray(b) for b in g.usable_box)

@@ -110,6 +110,20 @@ class ToleranceResult:
         return "\n".join(lines) + "\n"
 
 
+#: The most points :func:`tolerance_analysis` takes: 100,000 (its sensitivities hold 3 x 36
+#: floats per point; a grid or a points file of more is an InputError before the work).
+MAX_POINTS = 100_000
+#: The most position errors :func:`monte_carlo` computes: samples x points <= 5 million (120 MB;
+#: ``--monte-carlo 100000000`` asked for 498 GiB), and at most 100,000 robots.
+MAX_MONTE_CARLO_ERRORS = 5_000_000
+MAX_MONTE_CARLO_SAMPLES = 100_000
+
+
+def _check_points(n: int) -> None:
+    if n > MAX_POINTS:
+        raise InputError(f"{n} points: at most {MAX_POINTS:,} (clavel.calibration.tolerance.MAX_POINTS)")
+
+
 def _check(distribution: str) -> None:
     if distribution not in DISTRIBUTIONS:
         raise InputError(f"distribution must be 'uniform' or 'normal', got {distribution!r}")
@@ -128,6 +142,7 @@ def tolerance_analysis(robot: Delta, tolerances: Mapping[str, ToleranceValue], p
 
         points = candidate_positions(robot, n=n, condition_max=condition_max)
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    _check_points(len(pts))
     theta, status = robot.ik(pts, return_status=True)
     if (status != 0).any():
         k = int(np.flatnonzero(status)[0])
@@ -171,6 +186,13 @@ def monte_carlo(robot: Delta, tolerances: Mapping[str, ToleranceValue], points: 
     pset, tol = tolerance_columns(tolerances)
     rng = np.random.default_rng(seed)
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    _check_points(len(pts))
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
+        raise InputError(f"samples must be an integer >= 1, got {samples!r}")
+    if samples > MAX_MONTE_CARLO_SAMPLES or samples * len(pts) > MAX_MONTE_CARLO_ERRORS:
+        raise InputError(f"{samples:,} robots at {len(pts):,} points: at most {MAX_MONTE_CARLO_SAMPLES:,} robots and "
+                         f"{MAX_MONTE_CARLO_ERRORS:,} errors in all (samples x points; "
+                         f"clavel.calibration.tolerance.MAX_MONTE_CARLO_ERRORS)")
     theta = robot.ik(pts)
     model = RobotModel(robot)
     out = np.empty((samples, len(pts), 3))
