@@ -53,3 +53,9 @@ def test_the_command_line_says_so_with_exit_2(tmp_path, capsys, args):
     assert main(["tolerance", "--tolerances", str(f), "--grid", "5", *args]) == 2
     err = capsys.readouterr().err
     assert err.startswith("clavel: error: ") and ("MAX_GRID_N" in err or "at most 100,000 robots" in err)
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, True])
+def test_a_seed_not_a_natural_number_is_an_input_error(nominal, seed):
+    with pytest.raises(InputError, match="seed must be an integer >= 0"):  # numpy's ValueError, exit 3, before
+        monte_carlo(nominal, TOLS, np.array([[0.0, 0.0, -0.8]]), 2, seed=seed)

@@ -184,6 +184,8 @@ def monte_carlo(robot: Delta, tolerances: Mapping[str, ToleranceValue], points: 
     ``points`` (N, 3) m: the check of :func:`tolerance_analysis`."""
     _check(distribution)
     pset, tol = tolerance_columns(tolerances)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"seed must be an integer >= 0, got {seed!r}")  # numpy's raw ValueError before
     rng = np.random.default_rng(seed)
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
     _check_points(len(pts))
