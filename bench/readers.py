@@ -1,7 +1,7 @@
 """Benchmark: each file reader on inputs of 1 KB, 1 MB and 10 MB, showing its time linear in its
 input (docs/LIMITS.md), naming the processor.
 
-    python bench/readers.py                  # 1 KB, 1 MB, 10 MB; best of 3 (1 of 10 MB)
+    python bench/readers.py                  # 1 KB, 1 MB, 10 MB (waypoints, G-code: 1 KB, 100 KB, 1 MB)
     python bench/readers.py --sizes 1e3,1e6  # other sizes (bytes)
     python bench/readers.py --json bench/readers-results.json
 
@@ -104,6 +104,11 @@ def inputs(size: int) -> dict[str, tuple[str, Callable[[str], object]]]:
     }
 
 
+#: The readers that build a motion path as they read (a segment per line): 10 MB of them is minutes
+#: of CPU, so they are timed on smaller inputs (--slow-sizes).
+SLOW = ("waypoint CSV", "G-code")
+
+
 def time_call(call: Callable[[], object], reps: int) -> float:
     """The least CPU time of ``reps`` calls (CPU time, not wall time: the readers run on one
     thread, and the machine may be shared)."""
@@ -118,37 +123,45 @@ def time_call(call: Callable[[], object], reps: int) -> float:
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sizes", default="1e3,1e6,1e7", help="input sizes in bytes, comma-separated")
+    p.add_argument("--slow-sizes", default="1e3,1e5,1e6",
+                   help="the sizes of the readers that build a path (waypoints, G-code: some 30 and 12 us a byte)")
     p.add_argument("--reps", type=int, default=3, help="repetitions (best of; 1 for inputs over 2 MB)")
     p.add_argument("--json", default=None)
+    p.add_argument("--readers", default=None, help="only these readers (comma-separated names as printed)")
     args = p.parse_args()
     sizes = [int(float(s)) for s in args.sizes.split(",")]
+    slow = [int(float(s)) for s in args.slow_sizes.split(",")]
     results: dict[str, list[dict[str, float]]] = {}
     scratch = tempfile.mkdtemp(prefix="clavel-bench-readers-")
-    print(f"processor: {processor()}; Python {platform.python_version()}")
-    big = max(sizes) * 2
+    path = os.path.join(scratch, "input")
+    print(f"processor: {processor()}; Python {platform.python_version()}; CPU time, the least of {args.reps} "
+          f"(1 over 2 MB)")
+    print(f"{'reader':<22} {'bytes':>10} {'seconds':>9} {'MB/s':>7} {'per byte':>8} {'x splitlines':>12}", flush=True)
+    big = max(sizes + slow) * 2
     with limits.override(config_bytes=big, data_bytes=big), warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for name, (text, read) in inputs(1000).items():  # the first call imports what a reader needs
-            path = os.path.join(scratch, "input")
             with open(path, "w", encoding="utf-8", newline="") as f:
                 f.write(text)
             read(path)
-        for size in sizes:
-            for name, (text, read) in inputs(size).items():
-                path = os.path.join(scratch, "input")
+        for name in inputs(1000):
+            if args.readers and name not in args.readers.split(","):
+                continue
+            rows = results.setdefault(name, [])
+            for size in (slow if name in SLOW else sizes):
+                text, read = inputs(size)[name]
                 with open(path, "w", encoding="utf-8", newline="") as f:
                     f.write(text)
                 reps = args.reps if size <= 2_000_000 else 1
                 t = time_call(lambda: read(path), reps)
                 base = time_call(lambda: text.splitlines(), reps)
-                results.setdefault(name, []).append({"bytes": len(text), "seconds": t, "baseline": base})
-    print(f"{'reader':<22} {'bytes':>10} {'seconds':>9} {'MB/s':>7} {'per byte':>8} {'x splitlines':>12}")
-    for name, rows in results.items():
-        for i, r in enumerate(rows):
-            mb_s = r["bytes"] / r["seconds"] / 1e6
-            growth = "" if i == 0 else f"{(r['seconds'] / r['bytes']) / (rows[i - 1]['seconds'] / rows[i - 1]['bytes']):8.2f}"
-            print(f"{name:<22} {r['bytes']:>10,} {r['seconds']:>9.4f} {mb_s:>7.2f} {growth:>8} "
-                  f"{r['seconds'] / r['baseline']:>12.0f}")
+                rows.append({"bytes": len(text), "seconds": t, "baseline": base})
+                r, i = rows[-1], len(rows) - 1
+                mb_s = r["bytes"] / r["seconds"] / 1e6
+                growth = "" if i == 0 else \
+                    f"{(r['seconds'] / r['bytes']) / (rows[i - 1]['seconds'] / rows[i - 1]['bytes']):8.2f}"
+                print(f"{name:<22} {r['bytes']:>10,} {r['seconds']:>9.4f} {mb_s:>7.2f} {growth:>8} "
+                      f"{r['seconds'] / r['baseline']:>12.0f}", flush=True)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:
             json.dump({"processor": processor(), "python": platform.python_version(), "results": results}, f,
