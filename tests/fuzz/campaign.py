@@ -9,7 +9,7 @@ chunk goes to ``--log``, and a summary table is printed at the end. ``--no-cover
 second phase: nothing instrumented (several times as many inputs a second), the corpora that the
 first phase grew in ``--work`` mutated without growing.
 
-    PYTHONPATH=python python3 tests/fuzz/campaign.py --work /tmp/clavel-fuzz --log campaign.jsonl \\
+    PYTHONPATH=python python3 tests/fuzz/campaign.py --work WORK --log campaign.jsonl \\
         --target 10000000 --until 21:30
 """
 
