@@ -216,8 +216,14 @@ def test_a_klipper_config_is_a_robot_file(here, capsys):
 
 
 def test_a_file_that_is_neither_says_what_is_read(here, capsys):
+    # A printer.cfg's fragment (sections and option: lines, no [printer]: a truncated printer.cfg)
+    # is read as Klipper's, whose reader says what is missing, not as a TOML syntax error.
     (here / "fragment.cfg").write_text("[stepper_a]\nupper_arm_length: 170\n", encoding="utf-8")
     code, _, err = run(["ik", "--robot", "fragment.cfg", "0", "0", "-300"], capsys)
+    assert (code, err) == (2, "clavel: error: fragment.cfg: no [printer] section\n")
+    # A text that is neither TOML nor a firmware's: the TOML syntax error says what else is read.
+    (here / "neither.cfg").write_text("upper_arm_length: 170\n", encoding="utf-8")
+    code, _, err = run(["ik", "--robot", "neither.cfg", "0", "0", "-300"], capsys)
     assert code == 2 and "TOML syntax error" in err and "Klipper printer.cfg" in err
 
 
