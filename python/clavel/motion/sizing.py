@@ -177,7 +177,9 @@ def workspace_sizing(robot: Delta, params: DynamicParams, points: ArrayLike, *, 
     # they overflow is refused by name, rather than maps of inf marked usable.
     with np.errstate(over="ignore"):
         maps = np.stack([speed_gain, force_gain, payload_gain, worst_torque, speed_gain * speed], axis=-1)
-    overflow = ok & ~np.isfinite(maps).all(axis=-1)
+    # The gains alone may be infinite at a singular node (condition_max=None keeps such nodes); an
+    # overflow is finite gains whose worst torque or speed is not.
+    overflow = ok & np.isfinite(maps[:, :3]).all(axis=-1) & ~np.isfinite(maps[:, 3:]).all(axis=-1)
     if overflow.any():
         k = int(np.flatnonzero(overflow)[0])
         raise InputError(f"the sizing of {int(overflow.sum())} usable node(s) is not finite, first at "
