@@ -110,6 +110,20 @@ class ToleranceResult:
         return "\n".join(lines) + "\n"
 
 
+#: The most points :func:`tolerance_analysis` takes: 100,000 (its sensitivities hold 3 x 36
+#: floats per point; a grid or a points file of more is an InputError before the work).
+MAX_POINTS = 100_000
+#: The most position errors :func:`monte_carlo` computes: samples x points <= 5 million (120 MB;
+#: ``--monte-carlo 100000000`` asked for 498 GiB), and at most 100,000 robots.
+MAX_MONTE_CARLO_ERRORS = 5_000_000
+MAX_MONTE_CARLO_SAMPLES = 100_000
+
+
+def _check_points(n: int) -> None:
+    if n > MAX_POINTS:
+        raise InputError(f"{n} points: at most {MAX_POINTS:,} (clavel.calibration.tolerance.MAX_POINTS)")
+
+
 def _check(distribution: str) -> None:
     if distribution not in DISTRIBUTIONS:
         raise InputError(f"distribution must be 'uniform' or 'normal', got {distribution!r}")
@@ -128,6 +142,7 @@ def tolerance_analysis(robot: Delta, tolerances: Mapping[str, ToleranceValue], p
 
         points = candidate_positions(robot, n=n, condition_max=condition_max)
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    _check_points(len(pts))
     theta, status = robot.ik(pts, return_status=True)
     if (status != 0).any():
         k = int(np.flatnonzero(status)[0])
@@ -169,8 +184,17 @@ def monte_carlo(robot: Delta, tolerances: Mapping[str, ToleranceValue], points: 
     ``points`` (N, 3) m: the check of :func:`tolerance_analysis`."""
     _check(distribution)
     pset, tol = tolerance_columns(tolerances)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"seed must be an integer >= 0, got {seed!r}")  # numpy's raw ValueError before
     rng = np.random.default_rng(seed)
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    _check_points(len(pts))
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
+        raise InputError(f"samples must be an integer >= 1, got {samples!r}")
+    if samples > MAX_MONTE_CARLO_SAMPLES or samples * len(pts) > MAX_MONTE_CARLO_ERRORS:
+        raise InputError(f"{samples:,} robots at {len(pts):,} points: at most {MAX_MONTE_CARLO_SAMPLES:,} robots and "
+                         f"{MAX_MONTE_CARLO_ERRORS:,} errors in all (samples x points; "
+                         f"clavel.calibration.tolerance.MAX_MONTE_CARLO_ERRORS)")
     theta = robot.ik(pts)
     model = RobotModel(robot)
     out = np.empty((samples, len(pts), 3))
@@ -202,14 +226,18 @@ def loads_tolerances(text: str, path: str = "<string>") -> tuple[dict[str, Toler
     file, the line and the key."""
     from decimal import Decimal
 
-    from ..robotfile import key_lines
+    from ..limits import check_text
+    from ..robotfile import check_toml, key_lines
+    from ..robotfile.numbers import parse_decimal
 
     try:  # Python >= 3.11
         import tomllib as toml
     except ModuleNotFoundError:  # pragma: no cover - Python 3.10
         import tomli as toml  # type: ignore[no-redef]
+    check_text(text, path)  # the size, the lines, the digits,
+    check_toml(text, path)  # and nesting and keys before the parser (docs/LIMITS.md)
     try:
-        doc = toml.loads(text, parse_float=Decimal)
+        doc = toml.loads(text, parse_float=parse_decimal)
     except toml.TOMLDecodeError as e:
         raise InputError(f"{path}: TOML syntax error: {e}") from None
     try:
@@ -253,9 +281,9 @@ def loads_tolerances(text: str, path: str = "<string>") -> tuple[dict[str, Toler
         vals = value if isinstance(value, list) else [value]
         if not vals or not all(isinstance(v, (int, Decimal)) and not isinstance(v, bool) for v in vals):
             raise InputError(f"{where(*prefix, key)}: must be a number or an array of numbers (in {unit})")
-        if any(not Decimal(v).is_finite() or v < 0 for v in vals):
+        si = [float(Decimal(v)) * f for v in vals]  # float(Decimal): inf beyond the floats, not OverflowError
+        if any(not math.isfinite(x) or x < 0 for x in si):
             raise InputError(f"{where(*prefix, key)}: tolerances are finite numbers >= 0 (in {unit})")
-        si = [float(v) * f for v in vals]
         out[name] = si if isinstance(value, list) else si[0]
         try:
             tolerance_columns({name: out[name]})

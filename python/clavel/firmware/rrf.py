@@ -33,6 +33,7 @@ from ..conventions import Convention
 from ..legs import JointLimits, Leg
 from ..robot import Delta
 from ..robotfile import FileFormat, LegDifference, decimal_text, deg_to_rad, exact_leg_angle, rad_to_deg_text
+from ..robotfile.numbers import parse_decimal
 from ._shared import (promise, DECIMAL, FirmwareConfigError, bed_cylinder, check_shape, firmware_leg_angles,
                       radius_difference)
 from .klipper import KlipperRobot
@@ -83,7 +84,7 @@ def read_rrf(source: Union[str, "os.PathLike[str]"], name: str | None = None) ->
     rotary = False
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.split(";", 1)[0].strip()
-        m = re.match(r"^([GM])(\d+)\b(.*)$", line, re.I)
+        m = re.match(r"^([GM])([0-9]+)\b(.*)$", line, re.I)
         if not m:
             continue
         code, rest = m.group(1).upper() + m.group(2), m.group(3)
@@ -114,7 +115,9 @@ def read_rrf(source: Union[str, "os.PathLike[str]"], name: str | None = None) ->
                     takes = ("one or three values" if count == 3 else "two values, min:max" if count == 2
                              else "one value")
                     raise fail(f"takes {takes} (got {len(parts)})")
-                numbers = [Exact(float(p), "decimal", Decimal(p)) for p in parts]
+                numbers = [Exact(float(p), "decimal", parse_decimal(p)) for p in parts]
+                if not all(math.isfinite(v) for v in numbers):
+                    raise fail(f"must be finite (got {text_value})")
                 if letter in "ULHRB" and any(v <= 0 for v in numbers):
                     raise fail(f"must be positive (got {text_value} mm)")
                 if letter == "A" and not numbers[0] < numbers[1]:
@@ -124,8 +127,11 @@ def read_rrf(source: Union[str, "os.PathLike[str]"], name: str | None = None) ->
                 given.add(letter)
         elif code == "M208":
             zs = [v for k, v in words if k == "Z"]
-            if zs and re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)", zs[-1].split(":")[0]):
+            if zs and zs[-1]:
                 parts = zs[-1].split(":")
+                if len(parts) > 2 or not all(re.fullmatch(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)", p) for p in parts):
+                    raise FirmwareConfigError(f"M208 Z: {zs[-1]!r} is not a number or min:max", shown, number,
+                                              "M208.Z")
                 low = any(k == "S" and v == "1" for k, v in words)
                 if len(parts) == 2:
                     z_min, z_max = float(parts[0]), float(parts[1])
@@ -272,8 +278,9 @@ def workspace_settings(cylinder: Any, shoulder_height_mm: float | None) -> str:
 
 #: A config.g as a robot file (:mod:`clavel.robotfile.formats`): a line configuring a rotary delta,
 #: ``M669 ... K10``. A G-code line in a text TOML cannot read: the error says what clavel reads.
-_RRF_LINE = re.compile(r"^\s*M669\b[^;\n]*\bK10\b", re.M | re.I)
-_GCODE_LINE = re.compile(r"^\s*[GM]\d+\b", re.M | re.I)
+#: Anchored at a line's start, never crossing a line ([ \t], not \s: a failed search stays linear).
+_RRF_LINE = re.compile(r"^[ \t]*M669\b[^;\n]*\bK10\b", re.M | re.I)
+_GCODE_LINE = re.compile(r"^[ \t]*[GM][0-9]+\b", re.M | re.I)
 
 
 def _robot_file(text: str, path: str) -> tuple[Delta, tuple[str, str], float | None]:
