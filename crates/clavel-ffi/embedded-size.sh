@@ -28,10 +28,16 @@ if [ -z "$SIZE" ] || [ -z "$LLD" ]; then
     echo "embedded-size: skipped, no size tool (arm-none-eabi-size, llvm-size, size) or no rust-lld"
     exit 0
 fi
-cargo build -q -p clavel-ffi --target "$TARGET" --release 2>&1 | grep -v "dropping unsupported crate type" || true
-LIB="target/$TARGET/release/libclavel.a"
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
+# A build that fails is a failure (exit 1), not a size of an older library.
+if ! cargo build -q -p clavel-ffi --target "$TARGET" --release 2>"$OUT/build.log"; then
+    grep -v "dropping unsupported crate type" "$OUT/build.log" >&2 || true
+    echo "embedded-size: the build for $TARGET failed" >&2
+    exit 1
+fi
+grep -v "dropping unsupported crate type" "$OUT/build.log" >&2 || true
+LIB="target/$TARGET/release/libclavel.a"
 ALL=$(grep -oE 'clavel_[a-z0-9_]+\(' crates/clavel-ffi/include/clavel.h | tr -d '(' | sort -u)
 
 # link NAME SYMBOL...: an image keeping these functions (and what they call).

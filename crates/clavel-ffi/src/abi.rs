@@ -362,7 +362,10 @@ pub(crate) fn legs_widened(legs: &[clavel_leg_f32; 3]) -> [clavel_leg_f64; 3] {
         let kk = k[0] * k[0] + k[1] * k[1] + k[2] * k[2];
         let uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
         let uk = u[0] * k[0] + u[1] * k[1] + u[2] * k[2];
-        if kk > 0.0 && uu > 0.0 && (uk * uk) <= F32_PERPENDICULAR_TOLERANCE.powi(2) * kk * uu {
+        if kk > 0.0
+            && uu > 0.0
+            && (uk * uk) <= F32_PERPENDICULAR_TOLERANCE * F32_PERPENDICULAR_TOLERANCE * kk * uu
+        {
             let c = uk / kk;
             u = [u[0] - c * k[0], u[1] - c * k[1], u[2] - c * k[2]];
         }
