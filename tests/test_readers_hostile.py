@@ -5,7 +5,6 @@ by timing: the inputs are small, or the limit is lowered through clavel.limits.o
 
 from __future__ import annotations
 
-import os
 import re
 import subprocess
 import sys
@@ -97,7 +96,7 @@ def test_a_file_over_the_size_limit_is_refused_before_it_is_read(tmp_path, monke
 
 def test_the_command_line_refuses_dev_zero_with_exit_2():
     done = subprocess.run([sys.executable, "-m", "clavel", "ik", "--robot", "/dev/zero", "0", "0", "-0.7"],
-                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "python")})
+                          capture_output=True, text=True)
     assert done.returncode == 2, done.stderr
     assert "/dev/zero: the file is larger than 4,194,304 bytes" in done.stderr and "Traceback" not in done.stderr
 

@@ -9,7 +9,6 @@ is checked and the server's start is left to tests/view/.
 
 from __future__ import annotations
 
-import os
 import re
 import shlex
 import subprocess
@@ -51,7 +50,6 @@ def test_the_readme_lists_the_commands():
 
 def test_every_readme_command_runs(tmp_path):
     (tmp_path / "examples").symlink_to(ROOT / "examples", target_is_directory=True)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT / "python"), os.environ.get("PYTHONPATH", "")])}
     for line in readme_commands():
         words, out = split(line)
         assert words[0] == "clavel"
@@ -59,7 +57,7 @@ def test_every_readme_command_runs(tmp_path):
         if args[0] == "view":
             # The server runs until stopped: check here that what it is given reads.
             args = ["fk", "--robot", args[args.index("--robot") + 1], "0", "0", "0"]
-        run = subprocess.run([sys.executable, "-m", "clavel", *args], cwd=tmp_path, env=env,
+        run = subprocess.run([sys.executable, "-m", "clavel", *args], cwd=tmp_path,
                              capture_output=True, text=True, timeout=600)
         assert run.returncode == 0, f"{line}\nexit {run.returncode}\n{run.stderr[-2000:]}"
         assert "Traceback" not in run.stderr, line

@@ -144,10 +144,13 @@ def _robot_entry(name: str, robot: Delta, paper: bool, firmware: Optional[dict[s
 
 
 def _examples() -> Optional[Path]:
-    """The repository's examples/ folder, when this package runs from a checkout."""
+    """The repository's examples/ folder: beside the package when it runs from a checkout, else
+    in the working directory (an installed package run from the checkout's root)."""
     here = Path(str(resources.files(__package__))).resolve()
-    folder = here.parent.parent / "examples"
-    return folder if (folder / "klipper-printer.cfg").is_file() else None
+    for folder in (here.parent.parent / "examples", Path.cwd() / "examples"):
+        if (folder / "klipper-printer.cfg").is_file():
+            return folder
+    return None
 
 
 def robots() -> list[tuple[str, Delta, bool, Optional[dict[str, Any]]]]:

@@ -4,7 +4,6 @@ script without a __main__ guard runs."""
 
 from __future__ import annotations
 
-import os
 import pathlib
 import subprocess
 import sys
@@ -70,7 +69,6 @@ def test_a_script_without_main_guard_runs(tmp_path: pathlib.Path) -> None:
         f"p = load_problem({str(SPEC)!r})\n"
         f"out = run_sweep(p, {str(tmp_path / 'g')!r}, designs=64, workers=2, designs_per_task=32)\n"
         "print('rows', read_results(out).num_rows)\n")
-    env = dict(os.environ, PYTHONPATH=str(ROOT / "python"))
-    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=env, timeout=300)
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     assert r.stdout.strip().splitlines()[-1] == "rows 64"

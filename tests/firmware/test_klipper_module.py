@@ -42,8 +42,20 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 FIRMWARE = REPO / "firmware" / "klipper"
 API = HERE / "klipper_api"
+def _is_robot_file(path: Path) -> bool:
+    """Whether examples/ holds a robot there (not a design job, a dynamics or tolerance file)."""
+    from clavel.errors import ClavelError
+    from clavel.robotfile import load_robot_file
+
+    try:
+        load_robot_file(path)
+    except ClavelError:
+        return False
+    return True
+
+
 EXAMPLES = sorted(p for p in (REPO / "examples").iterdir()
-                  if p.suffix in (".toml", ".cfg", ".yaml", ".txt"))
+                  if p.suffix in (".toml", ".cfg", ".yaml", ".txt") and _is_robot_file(p))
 KLIPPER_CFG = REPO / "examples" / "klipper-printer.cfg"
 
 pytestmark = pytest.mark.skipif(shutil.which(os.environ.get("CC", "gcc")) is None or shutil.which("cargo") is None,

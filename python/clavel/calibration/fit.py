@@ -425,6 +425,8 @@ def _damped_solve(problem: "_Problem", J0: np.ndarray, max_nfev: Optional[int]) 
     from scipy.optimize import least_squares
 
     n_v = problem.T.shape[1]
+    if n_v == 0:  # every combination held: nothing to damp
+        return np.zeros(0), 0
     K0 = J0 @ problem.T
     lam = DAMPING * max(float(np.linalg.norm(K0, 2)) if K0.size else 0.0, 1e-300)
     eye = lam * np.eye(n_v)
