@@ -374,23 +374,14 @@ def _solve(problem: "_Problem", v0: np.ndarray, loss: str, f_scale: Optional[flo
            r0: np.ndarray) -> tuple[np.ndarray, int, str, Optional[float]]:
     """Runs least_squares from v0; for a robust loss without f_scale, C = 1.5 robust sigma of the
     residuals, refined over up to five rounds. Returns (v, nfev, message, C)."""
-    from scipy.optimize import least_squares
-
     n_v = len(v0)
     if n_v == 0:  # every parameter fixed: the robust scale is still the residuals' (None before: a TypeError)
         scale = f_scale if loss == "linear" or f_scale is not None else max(1.5 * _robust_sigma(r0), 1e-9)
         return v0, 0, "nothing to fit", scale
 
     def run(v_start: np.ndarray, scale: Optional[float]) -> Any:  # scipy's OptimizeResult
-        kw = dict(method="trf", x_scale=1.0, max_nfev=max_nfev or 100 * max(n_v, 1), xtol=1e-12, ftol=1e-12,
-                  gtol=1e-12)
-        if loss != "linear":
-            kw.update(loss=loss, f_scale=scale)
-        try:
-            return least_squares(problem.residuals, v_start, jac=problem.jacobian, **kw)
-        except ValueError as e:  # scipy's own (non-finite residuals or Jacobian during the fit)
-            raise InputError(f"the fit failed: {e} (the measurements may be of another robot, or hold values "
-                             f"far outside its reach)") from None
+        robust = {} if loss == "linear" else {"loss": loss, "f_scale": scale}
+        return _least_squares(problem.residuals, v_start, problem.jacobian, max_nfev, **robust)
 
     if loss == "linear" or f_scale is not None:
         sol = run(v0, f_scale)
@@ -422,18 +413,29 @@ def _damped_solve(problem: "_Problem", J0: np.ndarray, max_nfev: Optional[int]) 
     say (biased by (lambda / s_k)^2, i.e. not at all); one with s_k << lambda stays near its
     starting value instead of wandering. The weak combinations are found there; the reported fit
     is always undamped."""
-    from scipy.optimize import least_squares
-
     n_v = problem.T.shape[1]
     if n_v == 0:  # every combination held: nothing to damp
         return np.zeros(0), 0
     K0 = J0 @ problem.T
     lam = DAMPING * max(float(np.linalg.norm(K0, 2)) if K0.size else 0.0, 1e-300)
     eye = lam * np.eye(n_v)
-    sol = least_squares(lambda v: np.concatenate([problem.residuals(v), lam * v]), np.zeros(n_v),
-                        jac=lambda v: np.vstack([problem.jacobian(v), eye]), method="trf", x_scale=1.0,
-                        max_nfev=max_nfev or 100 * max(n_v, 1), xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    sol = _least_squares(lambda v: np.concatenate([problem.residuals(v), lam * v]), np.zeros(n_v),
+                         lambda v: np.vstack([problem.jacobian(v), eye]), max_nfev)
     return np.asarray(sol.x), int(sol.nfev)
+
+
+def _least_squares(fun: Any, v0: np.ndarray, jac: Any, max_nfev: Optional[int], **robust: Any) -> Any:
+    """scipy.optimize.least_squares with the fit's settings (trust-region reflective, tolerances
+    1e-12, 100 evaluations per unknown unless ``max_nfev``); scipy's own ValueError (non-finite
+    residuals or Jacobian during the fit) becomes an InputError."""
+    from scipy.optimize import least_squares
+
+    try:
+        return least_squares(fun, v0, jac=jac, method="trf", x_scale=1.0, max_nfev=max_nfev or 100 * max(len(v0), 1),
+                             xtol=1e-12, ftol=1e-12, gtol=1e-12, **robust)
+    except ValueError as e:
+        raise InputError(f"the fit failed: {e} (the measurements may be of another robot, or hold values "
+                         f"far outside its reach)") from None
 
 
 def _outlier_hint(r: np.ndarray, sigma: float, loss: str) -> str:
