@@ -1,7 +1,8 @@
 """The fuzzing campaign of the readers (docs/FUZZING-READERS.md): ``fuzz_readers.py`` run on every
 reader in chunks of ``--chunk`` seconds, ``--workers`` at a time, each under ``nice -n 19``, until
 ``--target`` inputs in total are run and every reader has had ``--rounds`` chunks, or until
-``--until`` (UTC, HH:MM; tomorrow's when today's has passed) comes. The first round gives every reader a chunk; after it, while the
+``--until`` (UTC, HH:MM; tomorrow's when today's has passed) comes. The first round gives every
+reader a chunk; after it, while the
 total is short of the target, the next chunk goes to the reader that runs fastest, else to the one
 that has had the least time. Each reader's corpus grows in ``--work/READER`` (seeded by the
 committed corpus); crashes, hangs and memory are written there by libFuzzer. A line of JSON per
