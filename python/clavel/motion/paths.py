@@ -23,7 +23,8 @@ from numpy.typing import NDArray
 from ..errors import InputError
 from ..robot import ArrayLike
 
-__all__ = ["Line", "Arc", "Path", "pick_and_place", "polyline", "CORNER_TOLERANCE"]
+__all__ = ["Line", "Arc", "Clothoid", "Path", "pick_and_place", "polyline", "corner_blend", "BLENDS",
+           "CORNER_TOLERANCE"]
 
 #: Two segments meet smoothly where their tangents differ by at most this angle (rad).
 CORNER_TOLERANCE = 1e-6
@@ -177,6 +178,123 @@ class Arc(Segment):
         return cls(c + np.dot(p0 - c, n) * n, p0, n, angle, speed)
 
 
+@dataclass(frozen=True)
+class Clothoid(Segment):
+    """A piece of an Euler spiral (clothoid): its curvature grows linearly with the arc length.
+    ``origin`` (m): its point of zero curvature, ``direction`` the unit tangent there, ``side``
+    the direction it turns toward (made normal to ``direction``), ``scale`` A (m: at arc length
+    sigma from the origin the curvature is sigma / A^2 and the tangent has turned sigma^2 / (2 A^2)
+    rad), ``spiral`` the piece's length L (m). ``inward``: traversed from sigma = L back to the
+    origin (the curvature falls to zero) instead of outward from it. ``speed``: an optional cap.
+
+    With C and S the Fresnel integrals (``scipy.special.fresnel``: C(z) = int_0^z cos(pi u^2 / 2)
+    du) and k = A sqrt(pi), the point at sigma is origin + k C(sigma / k) direction + k S(sigma /
+    k) side: exact, so the piece is parametrised by its arc length like a line or an arc."""
+
+    origin: NDArray[np.float64]
+    direction: NDArray[np.float64]
+    side: NDArray[np.float64]
+    scale: float
+    spiral: float
+    inward: bool = False
+    speed: Optional[float] = None
+    length: float = field(init=False)
+
+    if TYPE_CHECKING:  # the constructor takes any three numbers; __post_init__ makes the arrays
+        def __init__(self, origin: ArrayLike, direction: ArrayLike, side: ArrayLike, scale: float, spiral: float,
+                     inward: bool = False, speed: Optional[float] = None) -> None: ...
+
+    def __post_init__(self) -> None:
+        o = _point(self.origin, "clothoid origin")
+        u, w = _point(self.direction, "clothoid direction"), _point(self.side, "clothoid side")
+        if not np.linalg.norm(u) > 0:
+            raise InputError("the clothoid's direction must be non-zero")
+        u = u / np.linalg.norm(u)
+        w = w - np.dot(w, u) * u
+        if not np.linalg.norm(w) > 1e-12:
+            raise InputError("the clothoid's side must not be parallel to its direction")
+        w = w / np.linalg.norm(w)
+        for name, size in (("scale", self.scale), ("spiral", self.spiral)):
+            if isinstance(size, bool) or not (float(size) > 0 and math.isfinite(float(size))):
+                raise InputError(f"the clothoid's {name} must be a positive length (m), got {size!r}")
+        fields_: tuple[tuple[str, object], ...] = (
+            ("origin", o), ("direction", u), ("side", w), ("scale", float(self.scale)), ("spiral", float(self.spiral)),
+            ("length", float(self.spiral)), ("inward", bool(self.inward)), ("speed", _speed(self.speed)))
+        for name, value in fields_:
+            object.__setattr__(self, name, value)
+
+    def _local(self, sigma: NDArray[np.float64]) -> PathSamples:
+        from scipy.special import fresnel
+
+        A = self.scale
+        k = A * math.sqrt(math.pi)
+        S, C = fresnel(sigma / k)
+        phi = sigma ** 2 / (2 * A * A)
+        c, sn = np.cos(phi)[:, None], np.sin(phi)[:, None]
+        u, w = self.direction, self.side
+        p = self.origin + (k * C)[:, None] * u + (k * S)[:, None] * w
+        d1 = c * u + sn * w
+        d2 = (sigma / (A * A))[:, None] * (-sn * u + c * w)
+        return p, d1, d2
+
+    def evaluate(self, s: NDArray[np.float64]) -> PathSamples:
+        s = np.asarray(s, dtype=float).reshape(-1)
+        if not self.inward:
+            return self._local(s)
+        p, d1, d2 = self._local(self.spiral - s)
+        return p, -d1, d2   # reversed: the tangent flips, the curvature vector does not
+
+
+#: The corner blends of :func:`corner_blend` and :func:`pick_and_place`.
+BLENDS = ("arc", "clothoid")
+
+
+def _unit_clothoid_end(turn: float) -> tuple[float, float]:
+    """(X, Y) of the clothoid of scale 1 at the arc length where it has turned ``turn`` rad."""
+    from scipy.special import fresnel
+
+    sigma = math.sqrt(2 * turn)
+    S, C = fresnel(sigma / math.sqrt(math.pi))
+    return math.sqrt(math.pi) * float(C), math.sqrt(math.pi) * float(S)
+
+
+def corner_blend(vertex: ArrayLike, d_in: ArrayLike, d_out: ArrayLike, tangent_length: float,
+                 blend: str = "clothoid") -> list[Segment]:
+    """The segments that round the corner at ``vertex`` (m) between a line arriving along ``d_in``
+    and one leaving along ``d_out`` (directions), from the point ``tangent_length`` (m) before
+    the vertex to the point as far after it.
+
+    ``blend="arc"``: the circular arc tangent to both lines (radius T / tan(delta / 2), delta the
+    turn): its curvature steps from 0 to 1 / r at both ends. ``blend="clothoid"``: two mirrored
+    clothoids meeting on the bisector, each turning delta / 2: tangent, curvature continuous (0 at
+    both ends, rising linearly to its largest, sqrt(delta) / A, in the middle), so a motion timed
+    with a continuous path acceleration has no step in its acceleration or torque at the joins."""
+    V = _point(vertex, "corner vertex")
+    u0, u1 = _point(d_in, "corner direction in"), _point(d_out, "corner direction out")
+    u0, u1 = u0 / np.linalg.norm(u0), u1 / np.linalg.norm(u1)
+    T = float(tangent_length)
+    if not (T > 0 and math.isfinite(T)):
+        raise InputError(f"the blend's tangent length must be positive (m), got {tangent_length!r}")
+    if blend not in BLENDS:
+        raise InputError(f"blend must be one of {', '.join(BLENDS)}, got {blend!r}")
+    axis = np.cross(u0, u1)
+    turn = math.atan2(float(np.linalg.norm(axis)), float(np.dot(u0, u1)))
+    if not 1e-9 < turn < math.pi - 1e-9:
+        raise InputError(f"a corner blend needs a turn strictly between 0 and 180 degrees, got {math.degrees(turn):.6g}")
+    n = axis / np.linalg.norm(axis)
+    q0, q1 = V - T * u0, V + T * u1
+    if blend == "arc":
+        r = T / math.tan(turn / 2)
+        centre = q0 + r * np.cross(n, u0)
+        return [Arc.through(q0, q1, centre, n)]
+    # Each half turns delta / 2 over L = A sqrt(delta). By symmetry the halves meet on the
+    # bisector, where the tangent is normal to it: T = X + Y tan(delta / 2) in units of A.
+    X, Y = _unit_clothoid_end(turn / 2)
+    A = T / (X + Y * math.tan(turn / 2))
+    L = A * math.sqrt(turn)
+    return [Clothoid(q0, u0, np.cross(n, u0), A, L), Clothoid(q1, -u1, np.cross(n, u1), A, L, inward=True)]
+
+
 class Path:
     """A sequence of segments (each starting where the previous ended, to 1e-9 m).
 
@@ -280,14 +398,17 @@ def polyline(points: ArrayLike, speeds: Optional[Sequence[Optional[float]]] = No
 
 def pick_and_place(center: ArrayLike = (0.0, 0.0, -0.8), *, height: float = 0.025, width: float = 0.305,
                    direction: float = 0.0, corner_radius: float = 0.0, dwell: float = 0.0,
-                   round_trip: bool = True) -> Path:
+                   round_trip: bool = True, blend: str = "arc") -> Path:
     """The standard pick-and-place cycle: from the pick point up ``height``, across ``width``,
     down ``height`` to the place point, and (``round_trip``) back the same way. Metres.
 
     ``center``: the midpoint between the pick and the place point (m); ``direction``: the angle
     of the move across, rad counter-clockwise from +x in the base plane; ``corner_radius``: the
     radius of the arcs that round the four corners (0 for sharp corners, where the motion stops;
-    at most ``height`` and ``width / 2``); ``dwell``: a pause (s) at the pick and the place point.
+    at most ``height`` and ``width / 2``); ``blend``: how the corners are rounded, ``"arc"``
+    (circular arcs of that radius: the curvature steps at their ends) or ``"clothoid"`` (clothoid
+    pairs from and to the same points, :func:`corner_blend`: the curvature is continuous, its
+    largest 1.87 / ``corner_radius``); ``dwell``: a pause (s) at the pick and the place point.
     The default is the 25 / 305 / 25 mm cycle.
     """
     c = _point(center, "center")
@@ -299,6 +420,8 @@ def pick_and_place(center: ArrayLike = (0.0, 0.0, -0.8), *, height: float = 0.02
                          f"got {corner_radius!r}")
     if not (dwell >= 0 and math.isfinite(dwell)):
         raise InputError(f"dwell must be >= 0 (s), got {dwell!r}")
+    if blend not in BLENDS:
+        raise InputError(f"blend must be one of {', '.join(BLENDS)}, got {blend!r}")
     u = np.array([math.cos(direction), math.sin(direction), 0.0])
     z = np.array([0.0, 0.0, 1.0])
     normal = np.cross(z, u)  # arcs turn in the plane of u and z
@@ -319,6 +442,12 @@ def pick_and_place(center: ArrayLike = (0.0, 0.0, -0.8), *, height: float = 0.02
             add_line(top1, p_to)
             return
         add_line(p_from, top0 - rc * z)
+        if blend == "clothoid":
+            segs.extend(corner_blend(top0, z, s * u, rc))
+            add_line(top0 + s * rc * u, top1 - s * rc * u)
+            segs.extend(corner_blend(top1, s * u, -z, rc))
+            add_line(top1 - rc * z, p_to)
+            return
         # Up then across: centre rc along the move, below the top.
         c0 = top0 - rc * z + s * rc * u
         segs.append(Arc.through(top0 - rc * z, top0 + s * rc * u, c0, s * normal))
