@@ -35,13 +35,20 @@ def test_a_line_out_of_the_workspace_is_found_with_time_and_position(industrial)
 def test_limits_are_reported_per_leg(industrial):
     robot, params = industrial
     tr = timed(pick_and_place(center=(0, 0, -0.9)), JerkLimited(3.0, 50.0, 2000.0), 1e-3)
-    rep = check(robot, tr, params, MotionLimits(joint_speed=4.0, torque=40.0, speed=2.5))
+    limits = MotionLimits(joint_speed=4.0, torque=40.0, speed=2.5)
+    rep = check(robot, tr, params, limits, refine=0)   # the samples alone
     d = inverse_dynamics(robot, params, tr.p, tr.v, tr.a)
     for f in rep.of_kind("torque"):
         k = int(np.argmin(np.abs(tr.t - f.t_start)))
         j = int(np.argmin(np.abs(tr.t - f.t_end)))
         assert f.value == pytest.approx(np.abs(d.torque[k:j + 1, f.leg - 1]).max())
         assert f.value > 40.0 and f.leg in (1, 2, 3)
+    # Refined between the samples: the same runs, each worst at least the samples' worst.
+    fine = check(robot, tr, params, limits)
+    assert [(f.kind, f.leg) for f in fine.findings] == [(f.kind, f.leg) for f in rep.findings]
+    for a, b in zip(fine.findings, rep.findings):
+        if a.kind in ("torque", "joint_speed", "speed"):
+            assert a.value >= b.value and abs(a.t_start - b.t_start) <= 1e-3 and abs(a.t_end - b.t_end) <= 1e-3
     assert rep.of_kind("torque") and rep.of_kind("speed") and rep.of_kind("joint_speed")
     assert check(robot, tr, params, MotionLimits(torque=1e4)).ok
     with pytest.raises(clavel.InputError, match="torque limit needs"):

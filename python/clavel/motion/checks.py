@@ -37,7 +37,7 @@ from .limits import MotionLimits
 from .params import DynamicParams
 from .timelaw import Trajectory
 
-__all__ = ["Finding", "CheckReport", "check", "KINDS"]
+__all__ = ["Finding", "CheckReport", "check", "KINDS", "BOUND_KINDS", "REFINE_BUDGET"]
 
 KINDS = ("leaves_workspace", "joint_limit", "singular", "near_inverse_singularity", "near_direct_singularity",
          "assembly_switch", "branch_switch", "joint_speed", "joint_acceleration", "torque", "speed", "acceleration")
@@ -107,14 +107,87 @@ def _fmt_p(p: NDArray[np.float64]) -> str:
     return "(" + ", ".join(f"{1e3 * float(x):.1f}" for x in p) + ") mm"
 
 
+#: The findings of a bound (what the refinement between samples looks for).
+BOUND_KINDS = ("joint_speed", "joint_acceleration", "torque", "speed", "acceleration")
+#: The most samples the refinement between samples adds (the intervals nearest their bound first).
+REFINE_BUDGET = 200_000
+
+
 def check(robot: Delta, trajectory: Trajectory, params: Optional[DynamicParams] = None,
           limits: Optional[MotionLimits] = None, *, branch: BranchLike = "out", inverse_margin: float = 0.05,
-          direct_margin: float = 0.05, tol: float = DEFAULT_TOLERANCE) -> CheckReport:
+          direct_margin: float = 0.05, tol: float = DEFAULT_TOLERANCE, refine: int = 16,
+          near: float = 0.05) -> CheckReport:
     """Checks ``trajectory`` on ``branch`` (see the module docs). ``params`` (for the torques) and
     ``limits`` are optional; ``inverse_margin`` and ``direct_margin`` are dimensionless (the leg
-    measure and |det J_p|, each 0 at a singularity and at most 1)."""
+    measure and |det J_p|, each 0 at a singularity and at most 1).
+
+    Between the samples: where a bounded quantity comes within ``near`` (a fraction) of its
+    bound at either end of a sampling interval, the interval is sampled ``refine`` times finer
+    from the motion itself (:meth:`~clavel.motion.timelaw.Trajectory.evaluate`, a trajectory of
+    :func:`~clavel.motion.timelaw.timed` or :func:`~clavel.motion.topp.time_optimal`), and the
+    bounds' findings are those of the refined samples: an excess between two samples is found.
+    ``refine=0``, or a trajectory known at its samples only, checks the samples alone. The
+    report's ``motion`` is always that of the trajectory's own samples."""
     if not isinstance(trajectory, Trajectory):
         raise InputError(f"trajectory must be a clavel.motion.Trajectory, got {trajectory!r}")
+    if isinstance(refine, bool) or not isinstance(refine, int) or refine < 0:
+        raise InputError(f"refine must be a whole number >= 0, got {refine!r}")
+    if not 0 <= near < 1:
+        raise InputError(f"near must be a fraction in [0, 1), got {near!r}")
+    kw = dict(branch=branch, inverse_margin=inverse_margin, direct_margin=direct_margin, tol=tol)
+    report = _check(robot, trajectory, params, limits, **kw)  # type: ignore[arg-type]
+    limits = limits or MotionLimits()
+    if refine < 2 or trajectory.at is None or not limits.any:
+        return report
+    fine = _refined(trajectory, report.motion, limits, refine, near)
+    if fine is None:
+        return report
+    fine_report = _check(robot, fine, params, limits, **kw)  # type: ignore[arg-type]
+    found = [f for f in report.findings if f.kind not in BOUND_KINDS]
+    found += [f for f in fine_report.findings if f.kind in BOUND_KINDS]
+    found.sort(key=lambda f: (f.t_start, KINDS.index(f.kind), f.leg or 0))
+    return CheckReport(found, report.motion)
+
+
+def _refined(trajectory: Trajectory, motion: JointMotion, limits: MotionLimits, refine: int,
+             near: float) -> Optional[Trajectory]:
+    """The trajectory with ``refine - 1`` samples more inside every sampling interval where a
+    bounded quantity is within ``near`` of its bound at either end (None where there is none)."""
+    n = trajectory.t.size
+    closeness = np.zeros(n - 1)   # per interval: the largest value / bound at its ends
+    quantities = [(motion.theta1_dot, limits.joint_speed), (motion.theta1_ddot, limits.joint_acceleration)]
+    if isinstance(motion, InverseDynamics):
+        quantities.append((motion.torque, limits.torque))
+    for values, bound in quantities:
+        if bound is not None:
+            ratio = np.nan_to_num(np.abs(values) / bound, nan=0.0).max(axis=1)
+            closeness = np.maximum(closeness, np.maximum(ratio[:-1], ratio[1:]))
+    for mag, limit in ((trajectory.speed, limits.speed), (np.abs(trajectory.a).max(axis=1), limits.acceleration)):
+        if limit is not None:
+            ratio = mag / limit
+            closeness = np.maximum(closeness, np.maximum(ratio[:-1], ratio[1:]))
+    chosen = np.flatnonzero(closeness >= 1 - near)
+    if chosen.size == 0:
+        return None
+    if chosen.size * (refine - 1) > REFINE_BUDGET:  # the intervals nearest their bound first
+        keep = REFINE_BUDGET // (refine - 1)
+        chosen = np.sort(chosen[np.argsort(-closeness[chosen], kind="stable")[:keep]])
+    t = trajectory.t
+    frac = np.arange(1, refine) / refine
+    extra = (t[chosen, None] + (t[chosen + 1] - t[chosen])[:, None] * frac).reshape(-1)
+    p, v, a, s = trajectory.evaluate(extra)
+    order = np.argsort(np.concatenate([t, extra]), kind="stable")
+    times = np.concatenate([t, extra])[order]
+    keep_mask = np.concatenate([[True], np.diff(times) > 0])   # increasing times only
+    stacked = [np.concatenate([x, y])[order][keep_mask] for x, y in ((trajectory.p, p), (trajectory.v, v),
+                                                                    (trajectory.a, a), (trajectory.s, s))]
+    return Trajectory(times[keep_mask], *stacked)
+
+
+def _check(robot: Delta, trajectory: Trajectory, params: Optional[DynamicParams] = None,
+           limits: Optional[MotionLimits] = None, *, branch: BranchLike = "out", inverse_margin: float = 0.05,
+           direct_margin: float = 0.05, tol: float = DEFAULT_TOLERANCE) -> CheckReport:
+    """The checks at the trajectory's samples (:func:`check` without the refinement)."""
     limits = limits or MotionLimits()
     for name, m in (("inverse_margin", inverse_margin), ("direct_margin", direct_margin)):
         if not 0 <= m <= 1:

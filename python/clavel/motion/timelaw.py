@@ -17,8 +17,8 @@ of t, p, v, a (v = p' s_dot, a = p' s_ddot + p'' s_dot^2, exact at the samples).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Optional, Protocol, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Callable, Optional, Protocol, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,6 +33,9 @@ __all__ = ["Profile", "Trapezoidal", "JerkLimited", "Trajectory", "timed", "samp
 
 #: s (m), s_dot (m/s), s_ddot (m/s^2) at N times, (N,) each.
 ProfileSamples = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+#: A motion between its samples: times (M,) -> p, v, a (M, 3) and s (M,).
+Evaluator = Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                                                  NDArray[np.float64]]]
 
 
 def _positive(value: object, name: str, unit: str) -> float:
@@ -181,9 +184,13 @@ class Trajectory:
     v: NDArray[np.float64]
     a: NDArray[np.float64]
     s: NDArray[np.float64]
+    #: The motion between the samples: times (M,) -> (p, v, a (M, 3), s (M,)), or None for a
+    #: sampled motion only (:meth:`evaluate`).
+    at: Optional[Evaluator] = field(default=None, repr=False, compare=False)
 
     if TYPE_CHECKING:  # the constructor takes arrays or sequences; __post_init__ makes float arrays
-        def __init__(self, t: ArrayLike, p: ArrayLike, v: ArrayLike, a: ArrayLike, s: ArrayLike) -> None: ...
+        def __init__(self, t: ArrayLike, p: ArrayLike, v: ArrayLike, a: ArrayLike, s: ArrayLike,
+                     at: Optional[Evaluator] = None) -> None: ...
 
     def __post_init__(self) -> None:
         t = np.asarray(self.t, dtype=float)
@@ -196,6 +203,17 @@ class Trajectory:
             object.__setattr__(self, name, x)
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "s", np.asarray(self.s, dtype=float).reshape(t.size))
+
+    def evaluate(self, t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                                              NDArray[np.float64]]:
+        """(p, v, a (M, 3), s (M,)) at any times ``t`` (M,) (s) of a motion that knows what happens
+        between its samples (one of :func:`timed`); an InputError for a sampled motion only."""
+        if self.at is None:
+            raise InputError("this trajectory is known at its samples only (no motion between them)")
+        times = np.asarray(t, dtype=float).reshape(-1)
+        if not np.isfinite(times).all():
+            raise InputError("times must be finite")
+        return self.at(np.clip(times, self.t[0], self.t[-1]))
 
     @property
     def duration(self) -> float:
@@ -293,26 +311,33 @@ def timed(path: Path, law: Optional[TimeLaw], dt: float = 1e-3, *,
         t0 += prof.duration + path.dwell_at(b)
     total = t0
     t = sample_times(total, dt, max_samples)
-    s = np.empty_like(t)
-    sd = np.zeros_like(t)
-    sdd = np.zeros_like(t)
-    s[:] = 0.0
-    left = np.zeros(t.shape, dtype=bool)
-    for k, ((a, b, _), prof) in enumerate(zip(pieces, profiles)):
-        t_start = starts[k]
-        t_end = t_start + prof.duration
-        after = t >= t_start
-        s[after] = a  # until the piece starts the arc length stays at its start
-        m = after & (t <= t_end)
-        sk, vk, ak = prof.evaluate(t[m] - t_start)
-        s[m], sd[m], sdd[m] = a + sk, vk, ak
-        left[m] = sk >= b - a  # the piece's last sample: its own segment's tangent
-        left[t > t_end] = False
-        done = t > t_end
-        s[done] = b
-        sd[done] = 0.0
-        sdd[done] = 0.0
-    p, d1, d2 = path.evaluate(s, left)
-    v = d1 * sd[:, None]
-    acc = d1 * sdd[:, None] + d2 * (sd ** 2)[:, None]
-    return Trajectory(t, p, v, acc, s)
+    pieces_ = list(zip(pieces, profiles))
+
+    def at(times: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                                                NDArray[np.float64]]:
+        """The motion at any ``times`` (M,): the same formulas as at the samples."""
+        s = np.zeros_like(times)
+        sd = np.zeros_like(times)
+        sdd = np.zeros_like(times)
+        left = np.zeros(times.shape, dtype=bool)
+        for k, ((a, b, _), prof) in enumerate(pieces_):
+            t_start = starts[k]
+            t_end = t_start + prof.duration
+            after = times >= t_start
+            s[after] = a  # until the piece starts the arc length stays at its start
+            m = after & (times <= t_end)
+            sk, vk, ak = prof.evaluate(times[m] - t_start)
+            s[m], sd[m], sdd[m] = a + sk, vk, ak
+            left[m] = sk >= b - a  # the piece's last sample: its own segment's tangent
+            done = times > t_end
+            left[done] = False
+            s[done] = b
+            sd[done] = 0.0
+            sdd[done] = 0.0
+        p, d1, d2 = path.evaluate(s, left)
+        v = d1 * sd[:, None]
+        acc = d1 * sdd[:, None] + d2 * (sd ** 2)[:, None]
+        return p, v, acc, s
+
+    p, v, acc, s = at(t)
+    return Trajectory(t, p, v, acc, s, at=at)
