@@ -110,6 +110,10 @@ def test_help_examples_run(command, tmp_path, monkeypatch, capsys):
     (tmp_path / "masses.toml").write_text(dumps_dynamics(preset_params("industrial")))
     (tmp_path / "part.gcode").write_text("G21 G90\nG1 X50 F3000\nG3 X0 Y50 R50\n")
     (tmp_path / "path.csv").write_text("x_mm,y_mm,z_mm\n0,0,-800\n100,0,-800\n")
+    from pathlib import Path
+    (tmp_path / "examples").mkdir()
+    (tmp_path / "examples" / "motors.toml").write_text(
+        (Path(__file__).resolve().parents[2] / "examples" / "motors.toml").read_text())
     code, out, err = run([command, "--help"], capsys)
     assert code == 0 and f"usage: clavel {command}" in out
     examples = [m.group(1) for m in (re.match(r"^  (clavel [^ ].*?)(?:\s{2,}.*)?$", line) for line in out.splitlines())

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
@@ -18,24 +19,30 @@ from ._dynamics import LENGTHS, _robot_and_dynamics, _triple
 
 if TYPE_CHECKING:
     from ..motion import CheckReport, JointMotion, Path, Trajectory
+    from ..motion.drives import MotorFit
     from ..motion.sizing import CycleSizing
 
 LAWS = ("jerk", "trapezoid", "topp")
+#: The corner blends (clavel.motion.paths.BLENDS, named here so that the parser imports no motion code).
+BLENDS = ("arc", "clothoid")
 
 _EPILOG = """\
 examples:
   clavel motion --preset industrial                    # the 25/305/25 mm cycle, jerk-limited
   clavel motion --preset industrial --law topp --max-torque 60 --max-joint-speed 8
   clavel motion --preset industrial --units mm --cycle --center 0,0,-900 --corner-radius 10
+  clavel motion --preset industrial --units mm --corner-radius 20 --blend clothoid   # no torque steps
+  clavel motion --preset industrial --motors examples/motors.toml --plot cycle.png  # which motors fit
   clavel motion --robot my.toml --dynamics my-masses.toml --gcode part.gcode --origin 0,0,-850 --units mm
   clavel motion --preset default --waypoints path.csv --samples samples.csv --plot cycle.png
   clavel motion --preset industrial --report motion.html
 output: the cycle time, a row per actuator (peak and RMS torque at the arm, peak speed and power,
 the motor's peak and RMS torque and peak speed), and the findings along the path (leaves the
 workspace, near or across a singularity, branch or assembly switch, joint limit, speed,
-acceleration or torque bound), each with its time and position.
-exit status: 0 nothing found, 1 some finding (the motion is not feasible as asked), 2 usage or
-input error."""
+acceleration or torque bound, also between samples), each with its time and position; with
+--motors, a row per motor and gear ratio (fits, margin, the limiting figure).
+exit status: 0 nothing found, 1 some finding (the motion is not feasible as asked) or no motor
+of --motors fits, 2 usage or input error."""
 
 
 def add_motion_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
@@ -61,6 +68,10 @@ def add_motion_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     p.add_argument("--height", type=float, default=None, help="the cycle's height (default 25 mm)")
     p.add_argument("--width", type=float, default=None, help="the cycle's width (default 305 mm)")
     p.add_argument("--corner-radius", type=float, default=0.0, help="round the cycle's corners (default 0: sharp)")
+    p.add_argument("--blend", type=_choice("blend", BLENDS), default="arc", metavar=_metavar(BLENDS),
+                   help="how --corner-radius rounds the corners: arc (circular: the curvature, and so the torque, "
+                        "steps at each join) or clothoid (clothoid pairs between the same points: continuous "
+                        "curvature, no torque step; tightest radius 0.53 times --corner-radius) (default: arc)")
     p.add_argument("--direction", type=float, default=0.0, help="the cycle's direction, degrees from +x")
     p.add_argument("--dwell", type=float, default=0.0, help="pause at pick and place, s")
     p.add_argument("--one-way", action="store_true", help="the cycle's first half only (pick to place)")
@@ -86,6 +97,14 @@ def add_motion_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                    help="--law topp plans within the limits less this fraction, so that its sampled motion "
                         "keeps the limits themselves (default: 1 %%, doubled up to 3 times while the check "
                         "still finds a limit exceeded)")
+    p.add_argument("--refine", type=int, default=16, metavar="N",
+                   help="between two samples where a limit is within 5 %% of being reached, check N times finer "
+                        "(from the motion itself), so an excess between samples is found (default 16; 0: the "
+                        "samples alone)")
+    p.add_argument("--motors", metavar="FILE",
+                   help="a motors file (catalogue motors, candidate gear ratios, joint friction and gearbox "
+                        "efficiency; examples/motors.toml): which motors fit the cycle at which ratio, with what "
+                        "margin; exit 1 when none does")
     p.add_argument("--dt", type=float, default=1e-3, help="the sampling step, s (default 0.001)")
     p.add_argument("--branch", type=_branch, default="out", help="knees: out, in, out,in,out or 0-7 (default: out)")
     p.add_argument("--format", type=_choice("format", FORMATS), default=None, metavar=_metavar(FORMATS),
@@ -94,7 +113,9 @@ def add_motion_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     p.add_argument("--output", metavar="FILE", help="write the results to FILE instead of stdout")
     p.add_argument("--samples", metavar="FILE", help="also write every sample (t, p, v, a, theta1, rates, torques) "
                                                      "as CSV")
-    p.add_argument("--plot", metavar="FILE", help="also write a PNG of the speed, joint rates and torques")
+    p.add_argument("--plot", metavar="FILE", help="also write a PNG of the speed, joint rates and torques (with "
+                                                  "--motors, and the best motor's torque-speed envelope with the "
+                                                  "cycle's points)")
     p.add_argument("--report", metavar="FILE", help="also write an HTML page: the pick-and-place cycle's sizing "
                                                     "and the worst-case maps over the workspace (at --speed and "
                                                     "--accel)")
@@ -123,7 +144,7 @@ def _path(args: argparse.Namespace, robot: Delta, scale: float) -> Path:
     width = 0.305 if args.width is None else args.width * scale
     return paths.pick_and_place(centre, height=height, width=width, direction=math.radians(args.direction),
                                 corner_radius=args.corner_radius * scale, dwell=args.dwell,
-                                round_trip=not args.one_way)
+                                round_trip=not args.one_way, blend=args.blend)
 
 
 #: The findings that a limit was exceeded (what --limit-margin is for).
@@ -147,6 +168,16 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     dt = _positive(args.dt, "--dt", 1e-3)
     if not 0 <= args.margin <= 1:
         raise UsageError(f"--margin must be in [0, 1], got {args.margin}")
+    if args.refine < 0:
+        raise UsageError(f"--refine must be a whole number >= 0, got {args.refine}")
+    catalogue = None
+    if args.motors:
+        from ..motion.drives import load_motors
+        if params is None:
+            raise UsageError("--motors needs the dynamic parameters (--dynamics)")
+        if not os.path.exists(args.motors):
+            raise UsageError(f"--motors: no file {args.motors!r}")
+        catalogue = load_motors(args.motors)
     try:
         limits = MotionLimits(joint_speed=args.max_joint_speed, joint_acceleration=args.max_joint_accel,
                               torque=args.max_torque)
@@ -176,7 +207,7 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                 err.write(f"clavel: no: {e}\n")   # the answer is no: no feasible motion
                 return EXIT_NO
             report = check(robot, trajectory, params, topp_limits, branch=args.branch, inverse_margin=args.margin,
-                           direct_margin=args.margin)
+                           direct_margin=args.margin, refine=args.refine)
             if not any(f.kind in _LIMIT_KINDS for f in report.findings):
                 break
         if len(margins) > 1 and margin > margins[0]:
@@ -191,13 +222,17 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                               torque=limits.torque, speed=speed if args.speed is not None else None,
                               acceleration=accel if args.accel is not None else None)
         report = check(robot, trajectory, params, limits, branch=args.branch, inverse_margin=args.margin,
-                       direct_margin=args.margin)
+                       direct_margin=args.margin, refine=args.refine)
     motion = report.motion
     sizing = None
+    fits: list[MotorFit] | None = None
     if params is not None and (motion.status == 0).all():
         sizing = cycle_sizing(robot, params, trajectory, args.branch)
+        if catalogue is not None:
+            from ..motion.drives import catalogue_fits
+            fits = catalogue_fits(robot, params, trajectory, catalogue, args.branch)
     fmt = args.format or _format_from_extension(args.output) or "table"
-    _emit(_format(fmt, args.precision, trajectory, motion, sizing, report), args.output, out)
+    _emit(_format(fmt, args.precision, trajectory, motion, sizing, report, fits), args.output, out)
     if args.samples:
         _emit(_samples(trajectory, motion, scale, args.units), args.samples, out)
     if args.plot:
@@ -207,7 +242,7 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         if not isinstance(motion, InverseDynamics):
             raise UsageError("--plot needs the dynamic parameters (--dynamics)")
         with open(args.plot, "wb") as f:
-            f.write(png_bytes(cycle_figure(trajectory, motion)))
+            f.write(png_bytes(cycle_figure(trajectory, motion, fits[0] if fits else None)))
     if args.report:
         from ..motion.report import motion_page
         if params is None:
@@ -216,8 +251,15 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         with open(args.report, "w", encoding="utf-8") as page:
             page.write(motion_page(robot, params, name, speed=speed, acceleration=accel, jerk=jerk))
         err.write(f"clavel: wrote {args.report}\n")
+    none_fits = fits is not None and not any(f.fits for f in fits)
+    if none_fits and fits:
+        best = fits[0]
+        err.write(f"clavel: no: no motor of {args.motors} fits the cycle; the closest, {best.motor.name} at "
+                  f"{best.ratio_text}:1, lacks {-100 * best.margin:.1f} % ({best.limiting})\n")
+    elif catalogue is not None and fits is None:
+        err.write("clavel: note: no motor sizing: some samples failed\n")
     if report.ok:
-        return EXIT_OK
+        return EXIT_NO if none_fits else EXIT_OK
     first = report.findings[0]
     err.write(f"clavel: no: {len(report.findings)} finding(s); first: {first.message}\n")
     return EXIT_NO
@@ -233,8 +275,9 @@ def _rows(trajectory: Trajectory, motion: JointMotion, sizing: CycleSizing | Non
 
 
 def _format(fmt: str, precision: int | None, trajectory: Trajectory, motion: JointMotion, sizing: CycleSizing | None,
-            report: CheckReport) -> str | bytes:
+            report: CheckReport, fits: list[MotorFit] | None = None) -> str | bytes:
     rows = _rows(trajectory, motion, sizing)
+    motor_rows = [f.row() for f in fits] if fits else []
     findings = [{"kind": f.kind, "leg": f.leg, "t_start_s": f.t_start, "t_end_s": f.t_end,
                  "x_m": f.position[0], "y_m": f.position[1], "z_m": f.position[2], "value": f.value,
                  "limit": f.limit, "message": f.message} for f in report.findings]
@@ -244,6 +287,8 @@ def _format(fmt: str, precision: int | None, trajectory: Trajectory, motion: Joi
         doc = {"cycle_time_s": trajectory.duration, "samples": int(trajectory.t.size),
                "actuators": [{k: clean(v) for k, v in r.items()} for r in rows],
                "findings": [{k: clean(v) for k, v in f.items()} for f in findings]}
+        if fits is not None:
+            doc["motors"] = [{k: clean(v) for k, v in r.items()} for r in motor_rows]
         return json.dumps(doc, indent=2) + "\n"
     writer = _Writer(fmt, precision)
     names = list(rows[0])
@@ -254,6 +299,14 @@ def _format(fmt: str, precision: int | None, trajectory: Trajectory, motion: Joi
     lines = [f"cycle time {trajectory.duration:.4f} s, {trajectory.t.size} samples", table.rstrip("\n")]
     if sizing is None and hasattr(motion, "torque"):
         lines.append("(no sizing: some samples failed)")
+    if motor_rows:
+        names = list(motor_rows[0])
+        mcols: Columns = [(n, "num" if isinstance(motor_rows[0][n], float) else "str", [r[n] for r in motor_rows])
+                          for n in names]
+        lines.append("motors (motor side, with the joint friction and gearbox efficiency of the motors file):")
+        mwriter = _Writer(fmt, precision)
+        mtable = mwriter.finish(names, [c[1] for c in mcols], [mwriter.chunk(mcols)])
+        lines.append(mtable.rstrip("\n") if isinstance(mtable, str) else "")
     lines.append("findings: none" if report.ok else "findings:")
     lines += [f"  {f.message}" for f in report.findings]
     return "\n".join(lines) + "\n"

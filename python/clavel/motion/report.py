@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import base64
 import html
-from typing import Any, Callable, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Optional, Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -32,6 +32,9 @@ from .params import DynamicParams
 from .paths import pick_and_place
 from .sizing import cycle_sizing, workspace_sizing
 from .timelaw import JerkLimited, Trajectory, timed
+
+if TYPE_CHECKING:
+    from .drives import MotorFit
 
 __all__ = ["motion_section", "motion_page", "cycle_figure", "map_figure", "default_cycle_centre", "coinciding"]
 
@@ -78,13 +81,23 @@ def _legend_label(i: int, same: Optional[int]) -> str:
     return f"leg {i + 1}" if same is None else f"leg {i + 1} (the same curve as leg {same + 1})"
 
 
-def cycle_figure(trajectory: Trajectory, motion: InverseDynamics) -> Figure:
+def cycle_figure(trajectory: Trajectory, motion: InverseDynamics, fit: Optional["MotorFit"] = None) -> Figure:
     """Speed, joint rates and torques along a cycle (three panels sharing time), in the report's
     style at the page's width. A leg whose curve lies exactly on another's is drawn dashed over
-    it and its legend entry says so."""
-    fig = new_figure(PAGE_WIDTH_IN, 6.6)
+    it and its legend entry says so. ``fit`` (:func:`clavel.motion.drives.fit_motors`): a fourth
+    panel, the motor's torque-speed envelope with the cycle's (speed, torque) points at the
+    motor, per leg."""
+    fig = new_figure(PAGE_WIDTH_IN, 6.6 if fit is None else 9.6)
     with style():
-        axes = fig.subplots(3, 1, sharex=True)
+        if fit is None:
+            axes = fig.subplots(3, 1, sharex=True)
+        else:
+            grid = fig.add_gridspec(4, 1, height_ratios=[1.0, 1.0, 1.0, 1.5])
+            first = fig.add_subplot(grid[0])
+            axes = [first] + [fig.add_subplot(grid[k], sharex=first) for k in (1, 2)]
+            for ax in axes[:2]:
+                ax.tick_params(labelbottom=False)
+            _envelope_panel(fig.add_subplot(grid[3]), fit)
         t = trajectory.t
         axes[0].plot(t, trajectory.speed, color="k")
         axes[0].set_ylabel("|v| (m/s)")
@@ -110,6 +123,29 @@ def cycle_figure(trajectory: Trajectory, motion: InverseDynamics) -> Figure:
                 ax.legend(loc="upper right", ncol=3, frameon=False)
             fig.tight_layout()
     return fig
+
+
+def _envelope_panel(ax: Any, fit: "MotorFit") -> None:
+    """The motor's peak envelope and rated torque, and the cycle's |speed|, |torque| points at
+    the motor (rpm, N m), per leg."""
+    from .drives import RPM
+
+    motor = fit.motor
+    peak, rated = motor.outline()
+    ax.plot(peak[:, 0] / RPM, peak[:, 1], color="k", lw=1.4, label="peak envelope")
+    ax.plot(rated[:, 0] / RPM, rated[:, 1], color="k", lw=1.0, linestyle=(0, (4, 3)), label="rated torque")
+    speed, torque = np.abs(fit.torques.motor_speed) / RPM, np.abs(fit.torques.motor_torque)
+    for i in range(3):
+        ax.plot(speed[:, i], torque[:, i], ".", ms=2.0, color=LEG_COLOURS[i], label=f"leg {i + 1} (cycle)")
+    ax.set_xlabel("motor speed (rpm)")
+    ax.set_ylabel("motor torque (N m)")
+    verdict = "fits" if fit.fits else "does not fit"
+    ax.set_title(f"{motor.name} at {fit.ratio_text}:1: {verdict}, margin {100 * fit.margin:.0f} % "
+                 f"({fit.limiting})")
+    ax.set_xlim(0, motor.max_speed / RPM * 1.05)
+    ax.set_ylim(0, max(motor.peak_torque, float(torque.max())) * 1.08)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", ncol=2, frameon=False)
 
 
 def map_figure(x_mm: NDArray[np.float64], z_mm: NDArray[np.float64], values: NDArray[np.float64], *, label: str,
