@@ -10,9 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import clavel
 from clavel.errors import InputError
-from clavel.motion import inverse_dynamics, joint_motion, paths, timelaw
+from clavel.motion import DynamicParams, inverse_dynamics, joint_motion, paths, timelaw
 from clavel.motion.drives import (KG_CM2, RPM, Drive, Motor, drive_torques, fit_motors, load_motors,
                                   loads_motors)
 from motion_helpers import wobble
@@ -67,9 +66,20 @@ def _rate(f, t):
     return (f(t - 2 * STEP) - 8 * f(t - STEP) + 8 * f(t + STEP) - f(t + 2 * STEP)) / (12 * STEP)
 
 
+# The two-point forearm model written out (the energy below is that model's), on the industrial
+# robot and on an as-built one with per-leg parameters and tilted gravity.
+TWO_POINT = DynamicParams(upper_arm_mass=1.8, upper_arm_com=0.14, upper_arm_inertia=0.06, elbow_mass=0.15,
+                          forearm_mass=0.6, forearm_split=0.5, platform_mass=0.9, payload_mass=1.0,
+                          motor_inertia=1.6e-4, gearbox_inertia=4e-5, gear_ratio=25.0)
+AS_BUILT = DynamicParams(upper_arm_mass=(1.0, 1.1, 0.95), upper_arm_com=(0.13, 0.14, 0.12),
+                         upper_arm_inertia=(0.03, 0.035, 0.028), elbow_mass=0.08, forearm_mass=(0.3, 0.32, 0.31),
+                         forearm_split=(0.5, 0.6, 0.4), platform_mass=0.5, payload_mass=0.7, motor_inertia=1e-4,
+                         gearbox_inertia=2e-5, gear_ratio=(20, 25, 20), gravity=(0.3, -0.2, -9.8))
+
+
 @pytest.fixture(params=["industrial", "as-built"])
 def case(request, industrial, as_built):
-    return industrial if request.param == "industrial" else as_built
+    return (industrial[0], TWO_POINT) if request.param == "industrial" else (as_built[0], AS_BUILT)
 
 
 def test_energy_balance_with_friction_and_gearbox_losses(case):

@@ -19,6 +19,10 @@ kind                              when
 ``joint_speed``, ``joint_acceleration``, ``torque``, ``speed``, ``acceleration``
                                   |value| above its :class:`~clavel.motion.limits.MotionLimits`
 ================================  ===========================================================
+
+The bounds are checked between the samples too: where a bounded quantity comes near its bound,
+the sampling is refined from the motion itself (:func:`check`'s ``refine`` and ``near``), so an
+excess between two samples is found.
 """
 
 from __future__ import annotations
