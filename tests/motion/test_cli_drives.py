@@ -92,3 +92,14 @@ def test_clothoid_blend_on_the_command_line(tmp_path, capsys):
         steps[blend] = np.abs(np.diff(acc, axis=0)).max()
     # Arcs step the acceleration by v^2 / r at the joins; clothoids do not.
     assert steps["clothoid"] < 0.2 * steps["arc"]
+
+
+def test_the_motion_section_carries_the_motor_fit(industrial):
+    from clavel.motion.report import motion_section
+
+    robot, params = industrial
+    html, figures = motion_section(robot, params, motors=load_motors(MOTORS), grid=21)
+    assert "Catalogue motors at the candidate gear ratios" in html
+    assert html.count("Yaskawa SGM7J-04A (400 W)") == 3          # one row per candidate ratio
+    assert "<td>25:1</td>" in html and "<td>yes</td>" in html and "<td>no</td>" in html
+    assert figures["motion-cycle"].startswith(b"\x89PNG")

@@ -117,8 +117,8 @@ def add_motion_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                                                   "--motors, and the best motor's torque-speed envelope with the "
                                                   "cycle's points)")
     p.add_argument("--report", metavar="FILE", help="also write an HTML page: the pick-and-place cycle's sizing "
-                                                    "and the worst-case maps over the workspace (at --speed and "
-                                                    "--accel)")
+                                                    "(and the fit of the --motors), and the worst-case maps over "
+                                                    "the workspace (at --speed and --accel)")
     p.set_defaults(_parser=p)
 
 
@@ -249,7 +249,7 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             raise UsageError("--report needs the dynamic parameters (--dynamics)")
         name = args.preset or (args.robot and args.robot.rsplit("/", 1)[-1]) or "default"
         with open(args.report, "w", encoding="utf-8") as page:
-            page.write(motion_page(robot, params, name, speed=speed, acceleration=accel, jerk=jerk))
+            page.write(motion_page(robot, params, name, speed=speed, acceleration=accel, jerk=jerk, motors=catalogue))
         err.write(f"clavel: wrote {args.report}\n")
     none_fits = fits is not None and not any(f.fits for f in fits)
     if none_fits and fits:

@@ -34,7 +34,7 @@ from .sizing import cycle_sizing, workspace_sizing
 from .timelaw import JerkLimited, Trajectory, timed
 
 if TYPE_CHECKING:
-    from .drives import MotorFit
+    from .drives import MotorCatalogue, MotorFit
 
 __all__ = ["motion_section", "motion_page", "cycle_figure", "map_figure", "default_cycle_centre", "coinciding"]
 
@@ -202,7 +202,8 @@ def _table(header: list[str], rows: Sequence[Sequence[object]]) -> str:
 
 def motion_section(robot: Delta, params: DynamicParams, *, speed: float = 2.0, acceleration: float = 30.0,
                    jerk: float = 1500.0, corner_radius: float = 0.0, condition_max: Optional[float] = 5.0,
-                   grid: int = 161, dt: float = 1e-3) -> tuple[str, dict[str, bytes]]:
+                   grid: int = 161, dt: float = 1e-3,
+                   motors: Optional["MotorCatalogue"] = None) -> tuple[str, dict[str, bytes]]:
     """The HTML ``<section>`` on motion and sizing, and its figures (name -> PNG bytes, drawn
     at :data:`FIGURE_DPI`: 1.6 times the page's pixels at its width).
 
@@ -211,16 +212,18 @@ def motion_section(robot: Delta, params: DynamicParams, *, speed: float = 2.0, a
     stops at each), timed by the
     jerk-limited law (``speed`` m/s, ``acceleration`` m/s^2, ``jerk`` m/s^3). The maps: the
     vertical slice y = 0 on a ``grid`` x ``grid`` grid, worst cases for ``speed`` and
-    ``acceleration``."""
+    ``acceleration``. ``motors`` (:func:`clavel.motion.drives.load_motors`): the fit of each of its
+    motors at each of its gear ratios to the cycle, and the first one's envelope in the cycle's
+    figure."""
     return _motion_section(robot, params, [], speed=speed, acceleration=acceleration, jerk=jerk,
-                           corner_radius=corner_radius, condition_max=condition_max, grid=grid, dt=dt)
+                           corner_radius=corner_radius, condition_max=condition_max, grid=grid, dt=dt, motors=motors)
 
 
 def _motion_section(robot: Delta, params: DynamicParams, summary: list[tuple[str, str, str]], *,
                     speed: float = 2.0, acceleration: float = 30.0, jerk: float = 1500.0, corner_radius: float = 0.0,
                     condition_max: Optional[float] = 5.0, grid: int = 161, dt: float = 1e-3,
-                    shapes: Sequence[Shape] = (),
-                    envelope: Optional[NDArray[np.float64]] = None) -> tuple[str, dict[str, bytes]]:
+                    shapes: Sequence[Shape] = (), envelope: Optional[NDArray[np.float64]] = None,
+                    motors: Optional["MotorCatalogue"] = None) -> tuple[str, dict[str, bytes]]:
     """:func:`motion_section`, appending its key numbers to ``summary`` ((what, value, verdict),
     :meth:`clavel.report.ReportBuilder.key_number`), the maps with the inscribed ``shapes`` and
     the ``envelope`` outline (mm) of the plane y = 0 drawn."""
@@ -256,7 +259,21 @@ def _motion_section(robot: Delta, params: DynamicParams, summary: list[tuple[str
         parts.append(_table(["actuator", "peak torque (N m)", "RMS torque (N m)", "peak speed (rad/s)",
                              "peak power (W)", "motor peak torque (N m)", "motor RMS torque (N m)",
                              "motor peak speed (rpm)"], rows))
-        figures["motion-cycle"] = png_bytes(cycle_figure(tr, size.motion), dpi=FIGURE_DPI)
+        fits = None
+        if motors is not None:
+            from .drives import catalogue_fits
+            fits = catalogue_fits(robot, params, tr, motors)
+            parts.append("<p>Catalogue motors at the candidate gear ratios (motor side, with the motors file's joint "
+                         "friction and gearbox efficiency): a motor fits when the cycle's (speed, torque) points lie "
+                         "within its peak envelope, its RMS torque within the rated torque and its speed within the "
+                         "maximum; the margin is what the tightest of the three leaves.</p>")
+            parts.append(_table(["motor", "gear ratio", "fits", "margin (%)", "limiting", "peak use (%)",
+                                 "RMS use (%)", "speed use (%)"],
+                                [[f.motor.name, f"{f.ratio_text}:1", "yes" if f.fits else "no",
+                                  f"{100 * f.margin:.1f}", f.limiting, f"{100 * f.uses['peak']:.1f}",
+                                  f"{100 * f.uses['rms']:.1f}", f"{100 * f.uses['speed']:.1f}"] for f in fits]))
+        figures["motion-cycle"] = png_bytes(cycle_figure(tr, size.motion, fits[0] if fits else None),
+                                            dpi=FIGURE_DPI)
         same = coinciding(size.motion.torque)
         note = "".join(f"; leg {j + 1}'s curves lie exactly on leg {i + 1}'s (the cycle is symmetric about their "
                        "bisecting plane), drawn dashed over them" for j, i in same.items())
