@@ -96,3 +96,54 @@ def test_bad_blends_are_refused_by_name():
         Clothoid((0, 0, 0), (1, 0, 0), (0, 1, 0), -1.0, 0.01)
     with pytest.raises(InputError, match="side must not be parallel"):
         Clothoid((0, 0, 0), (1, 0, 0), (2, 0, 0), 1.0, 0.01)
+
+
+def _zigzag(dwell=None):
+    from clavel.motion.paths import polyline
+    return polyline([[0.0, 0.0, -0.8], [0.1, 0.0, -0.8], [0.1, 0.1, -0.75], [0.0, 0.1, -0.8], [0.012, 0.1, -0.8]],
+                    speeds=[1.0, 0.5, None, 0.8], dwell=dwell)
+
+
+@pytest.mark.parametrize("blend", ["clothoid", "arc"])
+def test_blend_corners_rounds_every_corner_between_lines(blend):
+    from clavel.motion.paths import blend_corners
+
+    path = _zigzag()
+    out = blend_corners(path, 0.02, blend)
+    assert len(path.pieces()) == 4 and len(out.pieces()) == 1          # no stop left
+    assert out.pieces()[0][2] == 0.5                                   # the lines' caps still hold
+    assert np.abs(out.start - path.start).max() == 0 and np.abs(out.end - path.end).max() < 1e-15
+    br, left, right = _joins(out)
+    assert np.abs(left[0] - right[0]).max() < 1e-12 and np.abs(left[1] - right[1]).max() < 1e-9
+    jump = np.linalg.norm(left[2] - right[2], axis=1)
+    if blend == "clothoid":
+        assert jump.max() < 1e-6
+    else:
+        assert jump.max() > 1.0
+    # The blended path stays near the polyline: within the arc's distance r (1 / cos(delta/2) - 1)
+    # of the corner, at most r here, and it is shorter.
+    s = np.linspace(0, out.length, 4001)
+    p = out.evaluate(s)[0]
+    pts = np.array([seg.p0 for seg in path.segments] + [path.end])
+    dist = np.min([_segment_distance(p, a, b) for a, b in zip(pts[:-1], pts[1:])], axis=0)
+    assert dist.max() < 0.02 and out.length < path.length
+
+
+def _segment_distance(p, a, b):
+    u = b - a
+    t = np.clip(((p - a) @ u) / (u @ u), 0.0, 1.0)
+    return np.linalg.norm(p - (a + t[:, None] * u), axis=1)
+
+
+def test_blend_corners_keeps_dwells_and_shrinks_on_short_lines():
+    from clavel.motion.paths import blend_corners
+
+    out = blend_corners(_zigzag(dwell=[0, 0, 0.5, 0, 0]), 0.05)
+    assert len(out.pieces()) == 2                                      # the stop at the dwell stays
+    assert sorted(out.dwell.tolist())[-1] == 0.5 and np.count_nonzero(out.dwell) == 1
+    # The last line is 12 mm: its corner's blend takes at most 6 mm of it.
+    assert np.abs(out.end - _zigzag().end).max() < 1e-15
+    last = out.segments[-1]
+    assert last.length >= 0.006 - 1e-12
+    with pytest.raises(InputError, match="blend radius must be a positive"):
+        blend_corners(_zigzag(), 0.0)

@@ -103,3 +103,17 @@ def test_the_motion_section_carries_the_motor_fit(industrial):
     assert html.count("Yaskawa SGM7J-04A (400 W)") == 3          # one row per candidate ratio
     assert "<td>25:1</td>" in html and "<td>yes</td>" in html and "<td>no</td>" in html
     assert figures["motion-cycle"].startswith(b"\x89PNG")
+
+
+def test_corner_radius_rounds_waypoint_corners(tmp_path, capsys):
+    path = tmp_path / "w.csv"
+    path.write_text("x_mm,y_mm,z_mm\n0,0,-850\n100,0,-850\n100,100,-850\n0,100,-850\n")
+    times = {}
+    for radius in ("0", "20"):
+        code, out, err = run(["motion", "--preset", "industrial", "--waypoints", str(path), "--units", "mm",
+                              "--corner-radius", radius, "--blend", "clothoid", "--format", "json"], capsys)
+        assert code == 0, err
+        times[radius] = json.loads(out)["cycle_time_s"]
+    assert times["20"] < 0.9 * times["0"]          # no stop at the two corners
+    code, _, err = run(["motion", "--preset", "industrial", "--waypoints", str(path), "--corner-radius", "-1"], capsys)
+    assert code == 2 and "--corner-radius must be >= 0" in err

@@ -67,7 +67,9 @@ def add_motion_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                         "reach)")
     p.add_argument("--height", type=float, default=None, help="the cycle's height (default 25 mm)")
     p.add_argument("--width", type=float, default=None, help="the cycle's width (default 305 mm)")
-    p.add_argument("--corner-radius", type=float, default=0.0, help="round the cycle's corners (default 0: sharp)")
+    p.add_argument("--corner-radius", type=float, default=0.0,
+                   help="round the cycle's corners, or the corners between straight moves of --waypoints and "
+                        "--gcode, with this radius (--blend; default 0: sharp, the motion stops at each)")
     p.add_argument("--blend", type=_choice("blend", BLENDS), default="arc", metavar=_metavar(BLENDS),
                    help="how --corner-radius rounds the corners: arc (circular: the curvature, and so the torque, "
                         "steps at each join) or clothoid (clothoid pairs between the same points: continuous "
@@ -133,12 +135,17 @@ def _path(args: argparse.Namespace, robot: Delta, scale: float) -> Path:
     from ..motion import paths, sources
     from ..motion.report import default_cycle_centre
 
-    if args.waypoints:
-        return sources.read_waypoints(args.waypoints)
-    if args.gcode:
-        origin = np.zeros(3) if args.origin is None else np.asarray(args.origin) * scale
-        rapid = _positive(args.rapid, "--rapid", (args.speed or 2.0 / scale)) * scale
-        return sources.read_gcode(args.gcode, origin=origin, rapid=rapid)
+    if args.corner_radius < 0 or not math.isfinite(args.corner_radius):
+        raise UsageError(f"--corner-radius must be >= 0, got {args.corner_radius}")
+    if args.waypoints or args.gcode:
+        if args.waypoints:
+            read = sources.read_waypoints(args.waypoints)
+        else:
+            origin = np.zeros(3) if args.origin is None else np.asarray(args.origin) * scale
+            rapid = _positive(args.rapid, "--rapid", (args.speed or 2.0 / scale)) * scale
+            read = sources.read_gcode(args.gcode, origin=origin, rapid=rapid)
+        # Corners between straight moves rounded (the motion no longer stops there).
+        return paths.blend_corners(read, args.corner_radius * scale, args.blend) if args.corner_radius > 0 else read
     centre = default_cycle_centre(robot) if args.center is None else np.asarray(args.center) * scale
     height = 0.025 if args.height is None else args.height * scale
     width = 0.305 if args.width is None else args.width * scale

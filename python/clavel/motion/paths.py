@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from ..errors import InputError
 from ..robot import ArrayLike
 
-__all__ = ["Line", "Arc", "Clothoid", "Path", "pick_and_place", "polyline", "corner_blend", "BLENDS",
+__all__ = ["Line", "Arc", "Clothoid", "Path", "pick_and_place", "polyline", "corner_blend", "blend_corners", "BLENDS",
            "CORNER_TOLERANCE"]
 
 #: Two segments meet smoothly where their tangents differ by at most this angle (rad).
@@ -374,6 +374,52 @@ class Path:
         """The dwell (s) at the break at arc length ``s`` (0 where there is none)."""
         k = np.flatnonzero(np.isclose(self.breaks, s, rtol=0, atol=1e-12))
         return float(self.dwell[k[0]]) if k.size else 0.0
+
+
+def blend_corners(path: Path, radius: float, blend: str = "clothoid") -> Path:
+    """``path`` with every corner between two straight lines rounded (:func:`corner_blend`) so the
+    motion need not stop there: ``radius`` (m) is the radius of the circular arc that would round
+    it, the blend starting r tan(delta / 2) before the corner (delta the turn) and ending as far
+    after it, at most half of each adjacent line (a smaller blend where the lines are short).
+    Corners with a dwell, turns within 0.1 degree of a reversal, and joins with an arc or a
+    clothoid stay as they are. The lines' speed caps hold on the pieces they join into."""
+    if not isinstance(path, Path):
+        raise InputError(f"path must be a clavel.motion.Path, got {path!r}")
+    r = float(radius)
+    if not (r > 0 and math.isfinite(r)):
+        raise InputError(f"the blend radius must be a positive length (m), got {radius!r}")
+    if blend not in BLENDS:
+        raise InputError(f"blend must be one of {', '.join(BLENDS)}, got {blend!r}")
+    segs, dwell = path.segments, path.dwell
+    K = len(segs)
+    want = np.zeros(K + 1)                 # the tangent length at each break (0: not blended)
+    for k in range(1, K):
+        a, b = segs[k - 1], segs[k]
+        if not (isinstance(a, Line) and isinstance(b, Line)) or dwell[k] > 0:
+            continue
+        u0, u1 = a.tangent(True), b.tangent(False)
+        turn = math.atan2(float(np.linalg.norm(np.cross(u0, u1))), float(np.dot(u0, u1)))
+        if CORNER_TOLERANCE < turn < math.pi - math.radians(0.1):
+            want[k] = min(r * math.tan(turn / 2), a.length / 2, b.length / 2)
+    out: list[Segment] = []
+    pauses = [float(dwell[0])]
+    for j, seg in enumerate(segs):
+        t0, t1 = want[j], want[j + 1]
+        if isinstance(seg, Line) and (t0 > 0 or t1 > 0):
+            u = (seg.p1 - seg.p0) / seg.length
+            if seg.length - t0 - t1 > 1e-12 * seg.length:
+                out.append(Line(seg.p0 + t0 * u, seg.p1 - t1 * u, seg.speed))
+                pauses.append(0.0 if t1 > 0 else float(dwell[j + 1]))
+        else:
+            out.append(seg)
+            pauses.append(float(dwell[j + 1]))
+        if t1 > 0:
+            nxt = segs[j + 1]
+            assert isinstance(seg, Line) and isinstance(nxt, Line)  # only lines are blended
+            for piece in corner_blend(seg.p1, seg.p1 - seg.p0, nxt.p1 - nxt.p0, t1, blend):
+                out.append(piece)
+                pauses.append(0.0)
+    return Path(out, pauses)
 
 
 def polyline(points: ArrayLike, speeds: Optional[Sequence[Optional[float]]] = None,
