@@ -209,7 +209,9 @@ def test_the_example_motors_file_reads_in_si_units():
      "max_speed_rpm=2\n", "<t>:2: drives.gear_ratios"),
     ("[drives]\nefficiency = 0.9\n", "a motors file needs at least one [[motors]] table"),
     ("[[motors]]\nname='a'\nrated_torque='1'\npeak_torque=2\nrated_speed_rpm=1\nmax_speed_rpm=2\n",
-     "must be a number (N m)"),
+     "<t>:1: motors.rated_torque: must be a finite number > 0 (N m)"),
+    ("[[motors]]\nname='a'\nrated_torque=1\npeak_torque=2\nrated_speed_rpm=1\nmax_speed_rpm=2\ncorner_speed_rpm=-1\n",
+     "motors.corner_speed_rpm: must be a finite number >= 0 (rpm), got -1"),
 ])
 def test_a_bad_motors_file_names_the_line_and_the_key(text, message):
     with pytest.raises(InputError) as e:

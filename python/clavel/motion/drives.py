@@ -434,9 +434,11 @@ def loads_motors(text: str, path: str = "<string>") -> MotorCatalogue:
             if key not in entry:
                 return None
             v = entry[key]
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise InputError(f"{where('motors', key, motor=k)}: must be a number ({_MOTOR_KEYS[key]}), got "
-                                 f"{v!r} (motor {name!r})")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)) or v < 0 \
+                    or (v == 0 and key in _MOTOR_REQUIRED):
+                sign = "> 0" if key in _MOTOR_REQUIRED else ">= 0"
+                raise InputError(f"{where('motors', key, motor=k)}: must be a finite number {sign} "
+                                 f"({_MOTOR_KEYS[key]}), got {v!r} (motor {name!r})")
             return float(v) * factor
 
         def required(key: str, factor: float) -> float:
@@ -450,7 +452,7 @@ def loads_motors(text: str, path: str = "<string>") -> MotorCatalogue:
                                 rotor_inertia=scaled("rotor_inertia_kg_cm2", KG_CM2) or 0.0,
                                 corner_speed=scaled("corner_speed_rpm", RPM),
                                 peak_torque_at_max_speed=scaled("peak_torque_at_max_speed", 1.0)))
-        except InputError as e:
+        except InputError as e:  # a relation between the ratings, in SI (rad/s for the speeds)
             raise InputError(f"{where('motors', motor=k)}: {e}") from None
     return MotorCatalogue(motors=motors, gear_ratios=ratios, drive=drive, gearbox_inertia=gearbox)
 

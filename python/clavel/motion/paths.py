@@ -23,8 +23,8 @@ from numpy.typing import NDArray
 from ..errors import InputError
 from ..robot import ArrayLike
 
-__all__ = ["Line", "Arc", "Clothoid", "Path", "pick_and_place", "polyline", "corner_blend", "blend_corners", "BLENDS",
-           "CORNER_TOLERANCE"]
+__all__ = ["Line", "Arc", "Clothoid", "Path", "pick_and_place", "polyline", "corner_blend", "blend_corners",
+           "BLENDS", "CORNER_TOLERANCE"]
 
 #: Two segments meet smoothly where their tangents differ by at most this angle (rad).
 CORNER_TOLERANCE = 1e-6
@@ -280,7 +280,8 @@ def corner_blend(vertex: ArrayLike, d_in: ArrayLike, d_out: ArrayLike, tangent_l
     axis = np.cross(u0, u1)
     turn = math.atan2(float(np.linalg.norm(axis)), float(np.dot(u0, u1)))
     if not 1e-9 < turn < math.pi - 1e-9:
-        raise InputError(f"a corner blend needs a turn strictly between 0 and 180 degrees, got {math.degrees(turn):.6g}")
+        raise InputError(f"a corner blend needs a turn strictly between 0 and 180 degrees, got "
+                         f"{math.degrees(turn):.6g}")
     n = axis / np.linalg.norm(axis)
     q0, q1 = V - T * u0, V + T * u1
     if blend == "arc":
