@@ -81,3 +81,21 @@ def test_bad_refinement_options_are_refused(industrial, kw, message):
     tr = timelaw.timed(polyline([[0, 0, -0.85], [0.1, 0, -0.85]]), timelaw.Trapezoidal(1.0, 10.0), 1e-3)
     with pytest.raises(InputError, match=message):
         check(robot, tr, params, MotionLimits(joint_speed=10.0), **kw)
+
+
+def test_an_excess_far_above_coarse_samples_is_found_from_their_curvature(industrial):
+    """Eight samples: the joint speed's peak (the kink where the cruise starts) lies 12 % above
+    the samples' largest value; a bound 6 % above the samples is beyond the 5 % of 'near', and the
+    second differences send the refinement there."""
+    robot, params = industrial
+    coarse, true_speed, _ = _coarse_and_true(robot, params, 0.04)
+    sampled = np.abs(joint_motion(robot, coarse.p, coarse.v, coarse.a).theta1_dot).max(axis=0)
+    leg = int(np.argmax(true_speed / sampled))
+    assert true_speed[leg] > 1.1 * sampled[leg]
+    bound = np.full(3, np.inf)
+    bound[leg] = 0.5 * (sampled[leg] + true_speed[leg])
+    assert sampled[leg] < 0.95 * bound[leg]
+    limits = MotionLimits(joint_speed=bound)
+    assert check(robot, coarse, params, limits, refine=0).ok
+    [f] = check(robot, coarse, params, limits).of_kind("joint_speed")
+    assert f.leg == leg + 1 and bound[leg] < f.value <= true_speed[leg] * (1 + 1e-9)

@@ -125,8 +125,9 @@ def check(robot: Delta, trajectory: Trajectory, params: Optional[DynamicParams] 
     ``limits`` are optional; ``inverse_margin`` and ``direct_margin`` are dimensionless (the leg
     measure and |det J_p|, each 0 at a singularity and at most 1).
 
-    Between the samples: where a bounded quantity comes within ``near`` (a fraction) of its
-    bound at either end of a sampling interval, the interval is sampled ``refine`` times finer
+    Between the samples: where a bounded quantity may come within ``near`` (a fraction) of its
+    bound inside a sampling interval (the larger end plus twice the interpolation error bound
+    |f''| dt^2 / 8, from the second differences), the interval is sampled ``refine`` times finer
     from the motion itself (:meth:`~clavel.motion.timelaw.Trajectory.evaluate`, a trajectory of
     :func:`~clavel.motion.timelaw.timed` or :func:`~clavel.motion.topp.time_optimal`), and the
     bounds' findings are those of the refined samples: an excess between two samples is found.
@@ -156,20 +157,30 @@ def check(robot: Delta, trajectory: Trajectory, params: Optional[DynamicParams] 
 def _refined(trajectory: Trajectory, motion: JointMotion, limits: MotionLimits, refine: int,
              near: float) -> Optional[Trajectory]:
     """The trajectory with ``refine - 1`` samples more inside every sampling interval where a
-    bounded quantity is within ``near`` of its bound at either end (None where there is none)."""
+    bounded quantity may come within ``near`` of its bound (None where there is none)."""
     n = trajectory.t.size
-    closeness = np.zeros(n - 1)   # per interval: the largest value / bound at its ends
+    closeness = np.zeros(n - 1)   # per interval: the largest value / bound it may reach
+
+    def reach(ratio: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Per interval, the larger end plus twice the interpolation bound |f''| dt^2 / 8, f'' dt^2
+        estimated by the second differences at its ends: where a peak (or a kink) may lie between
+        samples well below the bound, the interval is refined too."""
+        d2 = np.zeros(ratio.size)
+        d2[1:-1] = np.abs(ratio[2:] - 2 * ratio[1:-1] + ratio[:-2])
+        reached: NDArray[np.float64] = np.maximum(ratio[:-1], ratio[1:]) + np.maximum(d2[:-1], d2[1:]) / 4
+        return reached
+
     quantities = [(motion.theta1_dot, limits.joint_speed), (motion.theta1_ddot, limits.joint_acceleration)]
     if isinstance(motion, InverseDynamics):
         quantities.append((motion.torque, limits.torque))
     for values, bound in quantities:
         if bound is not None:
-            ratio = np.nan_to_num(np.abs(values) / bound, nan=0.0).max(axis=1)
-            closeness = np.maximum(closeness, np.maximum(ratio[:-1], ratio[1:]))
+            ratio = np.nan_to_num(np.abs(values) / bound, nan=0.0, posinf=0.0)
+            for i in range(3):
+                closeness = np.maximum(closeness, reach(ratio[:, i]))
     for mag, limit in ((trajectory.speed, limits.speed), (np.abs(trajectory.a).max(axis=1), limits.acceleration)):
         if limit is not None:
-            ratio = mag / limit
-            closeness = np.maximum(closeness, np.maximum(ratio[:-1], ratio[1:]))
+            closeness = np.maximum(closeness, reach(mag / limit))
     chosen = np.flatnonzero(closeness >= 1 - near)
     if chosen.size == 0:
         return None
