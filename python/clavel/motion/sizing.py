@@ -2,6 +2,8 @@
 
 Over a cycle (:func:`cycle_sizing`): peak and RMS torque, peak speed and peak power per actuator,
 at the arm joint and at the motor (torque / n, speed * n for gear ratio n; an ideal gearbox).
+With joint friction, a gearbox efficiency and catalogue motors' torque-speed envelopes:
+:func:`clavel.motion.drives.fit_motors` (which motors fit, at which ratio, with what margin).
 
 Over the workspace (:func:`workspace_sizing`), at every node of a grid where the robot is usable
 (reachable, condition number of J within ``condition_max``, within the joint limits), exactly:
