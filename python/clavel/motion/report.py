@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import base64
 import html
-from typing import Any, Callable, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Optional, Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -32,6 +32,9 @@ from .params import DynamicParams
 from .paths import pick_and_place
 from .sizing import cycle_sizing, workspace_sizing
 from .timelaw import JerkLimited, Trajectory, timed
+
+if TYPE_CHECKING:
+    from .drives import MotorCatalogue, MotorFit
 
 __all__ = ["motion_section", "motion_page", "cycle_figure", "map_figure", "default_cycle_centre", "coinciding"]
 
@@ -78,13 +81,23 @@ def _legend_label(i: int, same: Optional[int]) -> str:
     return f"leg {i + 1}" if same is None else f"leg {i + 1} (the same curve as leg {same + 1})"
 
 
-def cycle_figure(trajectory: Trajectory, motion: InverseDynamics) -> Figure:
+def cycle_figure(trajectory: Trajectory, motion: InverseDynamics, fit: Optional["MotorFit"] = None) -> Figure:
     """Speed, joint rates and torques along a cycle (three panels sharing time), in the report's
     style at the page's width. A leg whose curve lies exactly on another's is drawn dashed over
-    it and its legend entry says so."""
-    fig = new_figure(PAGE_WIDTH_IN, 6.6)
+    it and its legend entry says so. ``fit`` (:func:`clavel.motion.drives.fit_motors`): a fourth
+    panel, the motor's torque-speed envelope with the cycle's (speed, torque) points at the
+    motor, per leg."""
+    fig = new_figure(PAGE_WIDTH_IN, 6.6 if fit is None else 9.6)
     with style():
-        axes = fig.subplots(3, 1, sharex=True)
+        if fit is None:
+            axes = fig.subplots(3, 1, sharex=True)
+        else:
+            grid = fig.add_gridspec(4, 1, height_ratios=[1.0, 1.0, 1.0, 1.5])
+            first = fig.add_subplot(grid[0])
+            axes = [first] + [fig.add_subplot(grid[k], sharex=first) for k in (1, 2)]
+            for ax in axes[:2]:
+                ax.tick_params(labelbottom=False)
+            _envelope_panel(fig.add_subplot(grid[3]), fit)
         t = trajectory.t
         axes[0].plot(t, trajectory.speed, color="k")
         axes[0].set_ylabel("|v| (m/s)")
@@ -110,6 +123,29 @@ def cycle_figure(trajectory: Trajectory, motion: InverseDynamics) -> Figure:
                 ax.legend(loc="upper right", ncol=3, frameon=False)
             fig.tight_layout()
     return fig
+
+
+def _envelope_panel(ax: Any, fit: "MotorFit") -> None:
+    """The motor's peak envelope and rated torque, and the cycle's |speed|, |torque| points at
+    the motor (rpm, N m), per leg."""
+    from .drives import RPM
+
+    motor = fit.motor
+    peak, rated = motor.outline()
+    ax.plot(peak[:, 0] / RPM, peak[:, 1], color="k", lw=1.4, label="peak envelope")
+    ax.plot(rated[:, 0] / RPM, rated[:, 1], color="k", lw=1.0, linestyle=(0, (4, 3)), label="rated torque")
+    speed, torque = np.abs(fit.torques.motor_speed) / RPM, np.abs(fit.torques.motor_torque)
+    for i in range(3):
+        ax.plot(speed[:, i], torque[:, i], ".", ms=2.0, color=LEG_COLOURS[i], label=f"leg {i + 1} (cycle)")
+    ax.set_xlabel("motor speed (rpm)")
+    ax.set_ylabel("motor torque (N m)")
+    verdict = "fits" if fit.fits else "does not fit"
+    ax.set_title(f"{motor.name} at {fit.ratio_text}:1: {verdict}, margin {100 * fit.margin:.0f} % "
+                 f"({fit.limiting})")
+    ax.set_xlim(0, motor.max_speed / RPM * 1.05)
+    ax.set_ylim(0, max(motor.peak_torque, float(torque.max())) * 1.08)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", ncol=2, frameon=False)
 
 
 def map_figure(x_mm: NDArray[np.float64], z_mm: NDArray[np.float64], values: NDArray[np.float64], *, label: str,
@@ -166,7 +202,8 @@ def _table(header: list[str], rows: Sequence[Sequence[object]]) -> str:
 
 def motion_section(robot: Delta, params: DynamicParams, *, speed: float = 2.0, acceleration: float = 30.0,
                    jerk: float = 1500.0, corner_radius: float = 0.0, condition_max: Optional[float] = 5.0,
-                   grid: int = 161, dt: float = 1e-3) -> tuple[str, dict[str, bytes]]:
+                   grid: int = 161, dt: float = 1e-3,
+                   motors: Optional["MotorCatalogue"] = None) -> tuple[str, dict[str, bytes]]:
     """The HTML ``<section>`` on motion and sizing, and its figures (name -> PNG bytes, drawn
     at :data:`FIGURE_DPI`: 1.6 times the page's pixels at its width).
 
@@ -175,16 +212,18 @@ def motion_section(robot: Delta, params: DynamicParams, *, speed: float = 2.0, a
     stops at each), timed by the
     jerk-limited law (``speed`` m/s, ``acceleration`` m/s^2, ``jerk`` m/s^3). The maps: the
     vertical slice y = 0 on a ``grid`` x ``grid`` grid, worst cases for ``speed`` and
-    ``acceleration``."""
+    ``acceleration``. ``motors`` (:func:`clavel.motion.drives.load_motors`): the fit of each of its
+    motors at each of its gear ratios to the cycle, and the first one's envelope in the cycle's
+    figure."""
     return _motion_section(robot, params, [], speed=speed, acceleration=acceleration, jerk=jerk,
-                           corner_radius=corner_radius, condition_max=condition_max, grid=grid, dt=dt)
+                           corner_radius=corner_radius, condition_max=condition_max, grid=grid, dt=dt, motors=motors)
 
 
 def _motion_section(robot: Delta, params: DynamicParams, summary: list[tuple[str, str, str]], *,
                     speed: float = 2.0, acceleration: float = 30.0, jerk: float = 1500.0, corner_radius: float = 0.0,
                     condition_max: Optional[float] = 5.0, grid: int = 161, dt: float = 1e-3,
-                    shapes: Sequence[Shape] = (),
-                    envelope: Optional[NDArray[np.float64]] = None) -> tuple[str, dict[str, bytes]]:
+                    shapes: Sequence[Shape] = (), envelope: Optional[NDArray[np.float64]] = None,
+                    motors: Optional["MotorCatalogue"] = None) -> tuple[str, dict[str, bytes]]:
     """:func:`motion_section`, appending its key numbers to ``summary`` ((what, value, verdict),
     :meth:`clavel.report.ReportBuilder.key_number`), the maps with the inscribed ``shapes`` and
     the ``envelope`` outline (mm) of the plane y = 0 drawn."""
@@ -220,7 +259,21 @@ def _motion_section(robot: Delta, params: DynamicParams, summary: list[tuple[str
         parts.append(_table(["actuator", "peak torque (N m)", "RMS torque (N m)", "peak speed (rad/s)",
                              "peak power (W)", "motor peak torque (N m)", "motor RMS torque (N m)",
                              "motor peak speed (rpm)"], rows))
-        figures["motion-cycle"] = png_bytes(cycle_figure(tr, size.motion), dpi=FIGURE_DPI)
+        fits = None
+        if motors is not None:
+            from .drives import catalogue_fits
+            fits = catalogue_fits(robot, params, tr, motors)
+            parts.append("<p>Catalogue motors at the candidate gear ratios (motor side, with the motors file's joint "
+                         "friction and gearbox efficiency): a motor fits when the cycle's (speed, torque) points lie "
+                         "within its peak envelope, its RMS torque within the rated torque and its speed within the "
+                         "maximum; the margin is what the tightest of the three leaves.</p>")
+            parts.append(_table(["motor", "gear ratio", "fits", "margin (%)", "limiting", "peak use (%)",
+                                 "RMS use (%)", "speed use (%)"],
+                                [[f.motor.name, f"{f.ratio_text}:1", "yes" if f.fits else "no",
+                                  f"{100 * f.margin:.1f}", f.limiting, f"{100 * f.uses['peak']:.1f}",
+                                  f"{100 * f.uses['rms']:.1f}", f"{100 * f.uses['speed']:.1f}"] for f in fits]))
+        figures["motion-cycle"] = png_bytes(cycle_figure(tr, size.motion, fits[0] if fits else None),
+                                            dpi=FIGURE_DPI)
         same = coinciding(size.motion.torque)
         note = "".join(f"; leg {j + 1}'s curves lie exactly on leg {i + 1}'s (the cycle is symmetric about their "
                        "bisecting plane), drawn dashed over them" for j, i in same.items())
