@@ -36,6 +36,8 @@ DYNAMICS = example("python", "clavel", "presets", "dynamics", "default.toml")
 TOLERANCES = (b'units = { length = "mm", angle = "deg" }\ndistribution = "normal"\n\n[tolerances]\n'
               b'upper_arm = 0.05\nforearm = 0.1\nshoulder_offset = [0.1, 0.1, 0.05]\nzero_offset = 0.02\n\n'
               b'[tolerances.legs.2]\nforearm = 0.2\n')
+MOTORS = example("examples", "motors.toml")
+DESIGN = example("examples", "design-printer.toml")
 DEEP = b"x = " + b"[" * 100_000 + b"\n"
 DIGITS = b"9" * 5000
 ARABIC_641 = "$\u0666\u0664\u0661=300.000\n".encode()  # $641 in Arabic-Indic digits
@@ -76,6 +78,16 @@ CORPUS: dict[str, dict[str, bytes]] = {
                                                                   b"platform_mass = " + b"9" * 400 + b" #", 1)},
     "tolerances": {"tolerances.toml": TOLERANCES, "issue-deep-brackets.toml": DEEP,
                    "issue-5000-digits.toml": TOLERANCES.replace(b"forearm = 0.1", b"forearm = " + DIGITS, 1)},
+    "motors": {"motors.toml": MOTORS, "issue-deep-brackets.toml": DEEP,
+               "issue-dotted-key-50000-parts.toml": MOTORS + b"\n" + b"a." * 49_999 + b"a = 1\n",
+               "issue-100000-blank-lines.toml": MOTORS + b"\n" * 100_000,
+               "issue-5000-digits.toml": MOTORS + b"\nx = " + DIGITS + b"\n"},
+    "design": {"design-printer.toml": DESIGN, "design-pick-place.toml": example("examples", "design-pick-place.toml"),
+               "issue-deep-brackets.toml": DEEP,
+               "issue-dotted-key-50000-parts.toml": DESIGN + b"\n" + b"a." * 49_999 + b"a = 1\n",
+               "issue-header-50000-parts.toml": DESIGN + b"\n[" + b"a." * 49_999 + b"a]\n",
+               "issue-100000-blank-lines.toml": DESIGN + b"\n" * 100_000,
+               "issue-5000-digits.toml": DESIGN + b"\nx = " + DIGITS + b"\n"},
     "gcode": {"pick-place.gcode": example("examples", "motion", "pick-place.gcode"),
               "issue-200000-parentheses.gcode": b"G1 X1 F600 " + b"(" * 200_000 + b"\n",
               "issue-slow-feed.gcode": b"G1 X10 F0.0001\n", "issue-long-dwell.gcode": b"G4 P1e7\nG1 X1 F600\n"},

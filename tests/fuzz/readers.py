@@ -60,6 +60,18 @@ def _tolerances(data: bytes) -> None:
     loads_tolerances(_text(data, "tolerances.toml"), "tolerances.toml")
 
 
+def _motors(data: bytes) -> None:
+    from clavel.motion.drives import loads_motors
+
+    loads_motors(_text(data, "motors.toml"), "motors.toml")
+
+
+def _design(data: bytes) -> None:
+    from clavel.design.problem import loads_problem
+
+    loads_problem(_text(data, "job.toml"), "job.toml")
+
+
 def _gcode(data: bytes) -> None:
     from clavel.motion.sources import parse_gcode
 
@@ -106,6 +118,8 @@ READERS: dict[str, Callable[[bytes], None]] = {
     "grblhal": _firmware("grblhal"),
     "dynamics": _dynamics,
     "tolerances": _tolerances,
+    "motors": _motors,
+    "design": _design,
     "gcode": _gcode,
     "waypoints": _waypoints,
     "calibration": _calibration,

@@ -283,7 +283,17 @@ class _Reader:
 
 
 def loads_problem(text: str, path: str = "<string>") -> Problem:
-    """The :class:`Problem` of a TOML text (docs/DESIGN.md); ``path`` names it in errors."""
+    """The :class:`Problem` of a TOML text (docs/DESIGN.md); ``path`` names it in errors. The text
+    is held to :mod:`clavel.limits` (its size, lines, digits, key depth and count) before it is
+    parsed, as every reader's is."""
+    from ..limits import check_text
+    from ..robotfile import check_toml
+
+    def limit_error(detail: str, name: str, line: int | None) -> ProblemFileError:
+        return ProblemFileError(detail, name, line or 1, None)
+
+    check_text(text, path, error=limit_error)
+    check_toml(text, path, limit_error)
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
