@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 import warnings
 
+from decimal import Decimal
+
 import numpy as np
 import pytest
 from hypothesis import assume, given
@@ -599,25 +601,42 @@ def test_fixed_leg_exporters_name_every_difference_and_every_limit(export, targe
 
 
 def test_klipper_writes_per_stepper_lengths_and_angles_and_drops_the_rest():
+    # A robot as built takes the calibration's path (one path to Klipper's settings): each leg
+    # read as Klipper's, the common radius and height their means, what is left one warning each.
+    from clavel.calibration.klipper import klipper_settings
+
     robot = rf.loads_robot(EVERYTHING)
     text, warned = _exported(fw.klipper.to_klipper, robot, 400)
-    kept = {(2, "upper_arm"), (3, "forearm"), (3, "leg_angle")}
-    assert [(w.leg, w.field) for w in warned] == [d for d in EVERY_DIFFERENCE if d not in kept] + EVERY_LIMIT
+    assert text == klipper_settings(robot, shoulder_height_mm=400).text
+    fields = [(w.leg, w.field) for w in warned]
+    assert fields[-len(EVERY_LIMIT):] == EVERY_LIMIT
+    assert {(1, "shoulder_radius"), (2, "zero_offset"), (3, "shoulder_height"), (3, "shoulder_axial"),
+            (3, "axis_tilt")} <= set(fields)
+    # What Klipper holds is written: the per-stepper lengths and the angle, as the file gives them.
+    assert "upper_arm_length: 299.0\n" in text.split("[stepper_b]")[1]
+    assert "angle: 271.0\n" in text.split("[stepper_c]")[1] and "lower_arm_length: 801.5\n" in text
     text_of = {(w.leg, w.field): str(w) for w in warned}
-    assert text_of[(1, "base_radius")] == ("Klipper's rotary_delta: leg 1 base_radius 201 mm differs from the nominal "
-                                           "200 mm: written as 200 mm")
-    assert text_of[(2, "zero_offset")].endswith("written as 0 deg (Klipper zeroes each arm when homing, from its "
-                                                "position_endstop)")
-    assert "[stepper_b]\nangle: 150.0\nupper_arm_length: 299.0\n" in text
-    assert "[stepper_c]\nangle: 271.0\nlower_arm_length: 801.5\n" in text  # 241 deg written as it was read
-    assert "shoulder_radius: 150.0" in text
-    # What Klipper holds: per leg, the paper's leg of the nominal R, r, its lengths and its angle.
-    back, height = fw.klipper.from_klipper(text, platform_radius=0.05)
-    assert height == 400 and not back.is_ideal
-    deg = rf.deg_to_rad
-    expected = [Leg.ideal(0.2, 0.05, 0.3, 0.8, 0.0), Leg.ideal(0.2, 0.05, 0.299, 0.8, deg(120)),
-                Leg.ideal(0.2, 0.05, 0.3, 0.8015, deg(241))]
-    assert back.legs == tuple(expected)
+    assert "give the printer.cfg being updated" in text_of[(2, "zero_offset")]
+
+
+def test_klipper_takes_the_mean_shoulder_radius_of_the_legs():
+    # Legs of R - r = 151, 150, 150 mm: Klipper's one shoulder_radius is their mean, 150.333333
+    # (six decimals), and each leg's distance from it is named.
+    robot = rf.loads_robot(HEAD + "[legs.1]\nbase_radius = 201\n")
+    text, warned = _exported(fw.klipper.to_klipper, robot, 400)
+    assert "shoulder_radius: 150.333333\n" in text and "shoulder_height: 400.0\n" in text
+    assert [(w.leg, w.field) for w in warned] == [(1, "shoulder_radius"), (2, "shoulder_radius"),
+                                                  (3, "shoulder_radius")]
+    assert "+0.6667 mm from the common shoulder_radius" in str(warned[0])
+
+
+def test_klipper_writes_a_printer_cfgs_endstops_and_minimum_z_back():
+    cfg = fw.klipper.read_klipper(KLIPPER_EXAMPLE.replace("[stepper_b]", "position_endstop: 252.5\n[stepper_b]")
+                                  .replace("[printer]", "[printer]\nminimum_z_position: -3.25"))
+    assert cfg.position_endstop_mm == (252.5, 252.5, 252.5) and cfg.minimum_z_position_mm == -3.25
+    robot, height = fw.klipper.from_klipper(cfg)
+    text = fw.klipper.to_klipper(robot, height, cfg)
+    assert fw.klipper.read_klipper(text) == cfg  # the block read back is the printer.cfg's settings
 
 
 def test_klipper_round_trips_a_robot_it_can_express_bit_for_bit():
@@ -672,15 +691,32 @@ def test_klipper_config_per_stepper_lengths_are_checked():
         fw.klipper.KlipperConfig(33.9, 412.9, 170, 320, upper_arm_lengths_mm=(171, 170, 170))
 
 
+
+
+def _mm6(draw, low: float, high: float) -> str:
+    """A length in mm with six decimals, as an owner writes it, in [low, high] mm."""
+    return str(Decimal(draw(st.integers(min_value=int(low * 1e6), max_value=int(high * 1e6)))).scaleb(-6))
+
+
 @st.composite
-def _klipper_robots(draw) -> clavel.Delta:
-    """Robots as built that Klipper expresses: per leg its own lengths and angle, one R and r."""
-    scale = draw(st.floats(min_value=1e-3, max_value=1e3))
-    R = scale * draw(st.floats(min_value=0.5, max_value=3.0))
-    r = R * draw(st.floats(min_value=0.05, max_value=0.9))
-    arms = [(scale * draw(st.floats(min_value=0.5, max_value=3.0)),
-             scale * draw(st.floats(min_value=1.0, max_value=6.0))) for _ in range(3)]
-    angles = [phi + draw(st.floats(min_value=-0.4, max_value=0.4)) for phi in clavel.DEFAULT_LEG_ANGLES]
+def _klipper_robots(draw, decimals: bool = True) -> clavel.Delta:
+    """Robots as built that Klipper expresses: per leg its own lengths and angle, one R and r;
+    with ``decimals``, every number a decimal of six places (mm, degrees), as a printer.cfg has them."""
+    if decimals:
+        r_mm, diff_mm = _mm6(draw, 5, 200), _mm6(draw, 5, 200)
+        r = float(Decimal(r_mm).scaleb(-3))
+        R = float(Decimal(repr(r)) + Decimal(diff_mm).scaleb(-3))
+        arms = [(float(Decimal(_mm6(draw, 100, 600)).scaleb(-3)), float(Decimal(_mm6(draw, 700, 1500)).scaleb(-3)))
+                for _ in range(3)]
+        angles = [rf.deg_to_rad(Decimal(d) + Decimal(draw(st.integers(-400000, 400000))).scaleb(-6))
+                  for d in (0, 120, 240)]
+    else:
+        scale = draw(st.floats(min_value=1e-1, max_value=10.0))
+        R = scale * draw(st.floats(min_value=0.5, max_value=3.0))
+        r = R * draw(st.floats(min_value=0.05, max_value=0.9))
+        arms = [(scale * draw(st.floats(min_value=0.5, max_value=3.0)),
+                 scale * draw(st.floats(min_value=1.0, max_value=6.0))) for _ in range(3)]
+        angles = [phi + draw(st.floats(min_value=-0.4, max_value=0.4)) for phi in clavel.DEFAULT_LEG_ANGLES]
     nominal_at_legs = draw(st.booleans())
     try:
         nominal = clavel.Delta(R, r, *arms[0], angles if nominal_at_legs else None)
@@ -690,9 +726,25 @@ def _klipper_robots(draw) -> clavel.Delta:
         assume(False)
 
 
-@given(_klipper_robots(), st.floats(min_value=1.0, max_value=1e4))
-def test_klipper_round_trip_of_robots_as_built_is_exact(robot, height):
+@given(_klipper_robots(), st.integers(min_value=1_000_000, max_value=10_000_000_000))
+def test_klipper_round_trip_of_robots_as_built_is_exact(robot, height_nm):
+    # Settings of six decimals (as an owner writes them) come back bit for bit.
+    height = float(Decimal(height_nm).scaleb(-6))
     text, warned = _exported(fw.klipper.to_klipper, robot, height)
     assert warned == []
     back, h = fw.klipper.from_klipper(text, platform_radius=robot.platform_radius)
     assert [_leg_bits(leg) for leg in back.legs] == [_leg_bits(leg) for leg in robot.legs] and h == height
+
+
+@given(_klipper_robots(decimals=False), st.floats(min_value=1.0, max_value=1e4))
+def test_klipper_settings_of_any_robot_as_built_are_within_their_last_decimal(robot, height):
+    # Any lengths: written to six decimals (mm, degrees), read back within half the last one.
+    text, warned = _exported(fw.klipper.to_klipper, robot, height)
+    assert warned == []
+    back, h = fw.klipper.from_klipper(text, platform_radius=robot.platform_radius)
+    assert abs(h - height) <= 5e-7 * (1 + 1e-9)
+    for got, want in zip(back.legs, robot.legs):
+        assert abs(got.upper_arm - want.upper_arm) <= 5.01e-10 and abs(got.forearm - want.forearm) <= 5.01e-10
+        (gx, gy, _), (wx, wy, _) = got.shoulder, want.shoulder
+        turn = math.degrees(math.remainder(math.atan2(gy, gx) - math.atan2(wy, wx), 2 * math.pi))
+        assert abs(turn) <= 5e-7 * 1.01  # the angle to six decimals of a degree

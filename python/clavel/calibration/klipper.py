@@ -103,35 +103,69 @@ def klipper_robot(legs: Sequence[KlipperLeg], radius: float, height: float, nomi
 @dataclass(frozen=True)
 class KlipperSettings:
     """``settings``: option (e.g. ``"[stepper_a] angle"``) -> value (mm or degrees);
-    ``text``: the printer.cfg lines; ``not_expressible``: what of the calibrated robot Klipper
-    cannot hold (sentences with the values); ``notes``: what was needed and not given."""
+    ``text``: the printer.cfg lines (every number by :func:`klipper_number`); ``not_expressible``:
+    what of the calibrated robot Klipper cannot hold (sentences with the values); ``notes``: what
+    was needed and not given; ``dropped``: ``not_expressible`` as (leg or None, field, value in
+    m, rad or m/m, sentence)."""
 
     settings: dict[str, float]
     text: str
     not_expressible: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    dropped: list[tuple[Optional[int], str, float, str]] = field(default_factory=list)
 
 
 def _deg(x: float) -> float:
     return math.degrees(x)
 
 
+def klipper_number(value: float) -> str:
+    """A Klipper setting's text: six decimals (1 nm in mm, 1e-6 degree), trailing zeros dropped
+    but one ("33.9", "150.0", "29.990339"). Far below what a printer can hold, and every decimal
+    of up to six places (as an owner writes them) comes back as written."""
+    text = f"{float(value):.6f}".rstrip("0")
+    text = text + "0" if text.endswith(".") else text
+    return "0.0" if text == "-0.0" else text
+
+
 def klipper_settings(result: "Fitted | Delta", shoulder_height_mm: Optional[float] = None,
-                     position_endstop_mm: Optional[Sequence[float]] = None) -> KlipperSettings:
+                     position_endstop_mm: Optional[Sequence[float]] = None,
+                     current: Any = None) -> KlipperSettings:
     """The Klipper settings of a :class:`~clavel.calibration.Calibration` (or of a robot).
 
-    ``shoulder_height_mm``: the printer.cfg's current ``shoulder_height``, which places the bed
-    in the starting robot's frame (z = -shoulder_height); probe data give the bed themselves.
-    ``position_endstop_mm``: the current ``position_endstop`` of stepper_a, b, c: with them (and
-    the bed) the new endstops are computed (the endstop angle Klipper derives from the old model,
-    corrected by the fitted zero offset, and put back through the new model); without, the
-    zero offsets are given as endstop-angle corrections.
+    ``shoulder_height_mm``: the shoulders' height above the bed (mm), which places the bed in the
+    starting robot's frame (z = -shoulder_height); probe data give the bed themselves. For a
+    calibration it is the printer.cfg's current value; for a robot, its own (the ``[firmware]``
+    shoulder_height of a calibrated robot file).
+    ``current``: the printer.cfg being updated (a :class:`~clavel.firmware.klipper.KlipperConfig`):
+    its ``position_endstop`` (unless ``position_endstop_mm`` is given), its ``shoulder_height``
+    and its robot (the model Klipper derived the endstop angles with) and its
+    ``minimum_z_position`` (kept). ``position_endstop_mm``: the current ``position_endstop`` of
+    stepper_a, b, c. With them (and the bed) the new endstops are computed (the endstop angle
+    Klipper derives from the old model, corrected by the fitted zero offset, and put back through
+    the new model); without, the zero offsets are given as endstop-angle corrections.
+    The old model is ``current``'s robot, else the calibration's starting robot (a robot's
+    nominal robot).
     """
     calibration = None if isinstance(result, Delta) else result
     robot = result if isinstance(result, Delta) else result.robot
     start = robot.nominal if isinstance(result, Delta) else result.start
+    old_height = shoulder_height_mm
+    minimum_z = None
+    if current is not None:
+        from ..firmware.klipper import from_klipper
+
+        start = from_klipper(current).robot
+        old_height = float(current.shoulder_height_mm)
+        if position_endstop_mm is None and current.position_endstop_mm is not None:
+            position_endstop_mm = [float(x) for x in current.position_endstop_mm]
+        if shoulder_height_mm is None:
+            shoulder_height_mm = old_height
+        if current.minimum_z_position_mm is not None:
+            minimum_z = float(current.minimum_z_position_mm)
     legs = klipper_legs(robot)
     start_legs = klipper_legs(start)
+    start_height = float(np.mean([kl.height for kl in start_legs]))
     radius = float(np.mean([kl.radius for kl in legs]))
     height = float(np.mean([kl.height for kl in legs]))
     notes: list[str] = []
@@ -140,67 +174,75 @@ def klipper_settings(result: "Fitted | Delta", shoulder_height_mm: Optional[floa
     if calibration is not None and kind == "probe":
         bed_z = calibration.parameter("plane.height").value
     elif shoulder_height_mm is not None:
-        bed_z = float(np.mean([kl.height for kl in start_legs])) - shoulder_height_mm / 1e3
+        bed_z = (start_height if calibration is not None else 0.0) - shoulder_height_mm / 1e3
     settings: dict[str, float] = {"[printer] shoulder_radius": 1e3 * radius}
     if bed_z is not None:
         settings["[printer] shoulder_height"] = 1e3 * (height - bed_z)
     else:
-        notes.append(f"shoulder_height: add {1e3 * (height - np.mean([kl.height for kl in start_legs])):+.6f} mm to the "
-                     f"current value (give the current shoulder_height, or probe data, for the number itself)")
+        notes.append(f"shoulder_height: add {klipper_number(1e3 * (height - start_height))} mm to the current "
+                     f"value (give the current shoulder_height, or probe data, for the number itself)")
+    if minimum_z is not None:
+        settings["[printer] minimum_z_position"] = minimum_z
     for s, kl in zip(_STEPPERS, legs):
         settings[f"[{s}] angle"] = (_deg(kl.angle) + 30.0) % 360.0
         settings[f"[{s}] upper_arm_length"] = 1e3 * kl.upper_arm
         settings[f"[{s}] lower_arm_length"] = 1e3 * kl.forearm
     corrections = [kl.zero_offset - ks.zero_offset for kl, ks in zip(legs, start_legs)]
-    if position_endstop_mm is not None and bed_z is not None and shoulder_height_mm is not None:
+    if position_endstop_mm is not None and bed_z is not None and old_height is not None:
         pe = [float(x) for x in position_endstop_mm]
         if len(pe) != 3:
             raise InputError(f"position_endstop_mm must be three values (stepper_a, b, c), got {len(pe)}")
         kin = klipper_robot(legs, radius, height, robot.nominal)
         for i, (s, x) in enumerate(zip(_STEPPERS, pe)):
+            if all(abs(c) < 1e-15 for c in corrections) and calibration is None and current is None:
+                settings[f"[{s}] position_endstop"] = x  # nothing to correct
+                continue
             # The endstop angle Klipper computes from the old model, and its true value.
-            p_old = np.array([0.0, 0.0, x / 1e3 - shoulder_height_mm / 1e3 + np.mean([k.height for k in start_legs])])
+            p_old = np.array([0.0, 0.0, x / 1e3 - old_height / 1e3 + start_height])
             theta_old, status = start.ik(p_old[None], return_status=True)
             if status[0] != 0:
-                raise InputError(f"[{s}] position_endstop = {x} mm with shoulder_height = {shoulder_height_mm} mm "
+                raise InputError(f"[{s}] position_endstop = {x} mm with shoulder_height = {old_height} mm "
                                  f"is not a height the starting robot reaches at the centre")
             target = float(theta_old[0, i]) + corrections[i]
             settings[f"[{s}] position_endstop"] = 1e3 * (_endstop_height(kin, i, target, p_old[2]) - bed_z)
     else:
         for s, c in zip(_STEPPERS, corrections):
             notes.append(f"[{s}] endstop angle: {_deg(c):+.6f} deg (the arm is that much higher than Klipper thinks "
-                         f"at the endstop; give the current position_endstop and shoulder_height for the new "
-                         f"position_endstop)")
-    bad = []
+                         f"at the endstop; give the current position_endstop and shoulder_height (or the "
+                         f"printer.cfg) for the new position_endstop)")
+    dropped: list[tuple[Optional[int], str, float, str]] = []
     for i, kl in enumerate(legs):
         n = i + 1
-        for what, value, unit in ((f"leg{n}: shoulder radius {1e3 * (kl.radius - radius):+.4f} mm from the common "
-                                   f"shoulder_radius", kl.radius - radius, "m"),
-                                  (f"leg{n}: shoulder height {1e3 * (kl.height - height):+.4f} mm from the common "
-                                   f"shoulder_height", kl.height - height, "m"),
-                                  (f"leg{n}: shoulder {1e3 * kl.axial:+.4f} mm along its axis, off the arm's plane "
-                                   f"through the z axis", kl.axial, "m"),
-                                  (f"leg{n}: actuator axis tilted {_deg(kl.tilt):+.5f} deg out of the horizontal",
-                                   kl.tilt, "rad")):
-            if abs(value) > (1e-7 if unit == "m" else 1e-7):
-                bad.append(what)
+        for fld, what, value in (
+                ("shoulder_radius", f"leg{n}: shoulder radius {1e3 * (kl.radius - radius):+.4f} mm from the common "
+                                    f"shoulder_radius", kl.radius - radius),
+                ("shoulder_height", f"leg{n}: shoulder height {1e3 * (kl.height - height):+.4f} mm from the common "
+                                    f"shoulder_height", kl.height - height),
+                ("shoulder_axial", f"leg{n}: shoulder {1e3 * kl.axial:+.4f} mm along its axis, off the arm's plane "
+                                   f"through the z axis", kl.axial),
+                ("axis_tilt", f"leg{n}: actuator axis tilted {_deg(kl.tilt):+.5f} deg out of the horizontal",
+                 kl.tilt)):
+            if abs(value) > 1e-7:
+                dropped.append((n, fld, value, what))
     if calibration is not None and kind == "probe":
         sx, sy = calibration.parameter("plane.slope.x").value, calibration.parameter("plane.slope.y").value
         if abs(sx) > 1e-7 or abs(sy) > 1e-7:
-            bad.append(f"the bed's slope: {1e3 * sx:+.4f} mm/m along x, {1e3 * sy:+.4f} mm/m along y (clavel's "
-                       f"base frame; level the bed, or let bed_mesh take it)")
+            dropped.append((None, "bed_slope", math.hypot(sx, sy),
+                            f"the bed's slope: {1e3 * sx:+.4f} mm/m along x, {1e3 * sy:+.4f} mm/m along y (clavel's "
+                            f"base frame; level the bed, or let bed_mesh take it)"))
     if kind == "positions" and any(p.name.startswith("frame.") for p in getattr(result, "frame", [])):
         notes.append("the instrument's frame (x_measured = R p + t) is not a robot setting")
-    sections: dict[str, list[str]] = {}
+    sections: dict[str, list[str]] = {"printer": ["kinematics: rotary_delta"]}
     for key, value in settings.items():
         section, option = key[1:].split("] ")
-        sections.setdefault(section, []).append(f"{option}: {value:.6f}")
-    lines = ["# Klipper settings of the calibrated robot, written by clavel (mm, degrees).",
-             "# Merge them into printer.cfg; the other settings of these sections are not included."]
+        sections.setdefault(section, []).append(f"{option}: {klipper_number(value)}")
+    lines = ["# The Klipper settings of a rotary Delta robot, written by clavel (mm, degrees).",
+             "# Merge them into printer.cfg: the other settings of these sections are not included."]
     for section, options in sections.items():
         lines += [f"[{section}]"] + options + [""]
     lines[-1:] = []
-    return KlipperSettings(settings=settings, text="\n".join(lines) + "\n", not_expressible=bad, notes=notes)
+    return KlipperSettings(settings=settings, text="\n".join(lines) + "\n", not_expressible=[d[3] for d in dropped],
+                           notes=notes, dropped=dropped)
 
 
 def _endstop_height(robot: Delta, leg: int, theta: float, z0: float) -> float:

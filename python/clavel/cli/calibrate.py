@@ -118,7 +118,8 @@ def add_calibrate_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                    help="the shoulders' height above the bed (mm): places the bed frame of --convention klipper or "
                         "rrf and of --klipper's settings (default: the robot file's)")
     c.add_argument("--position-endstop", type=_three_mm, metavar="A,B,C",
-                   help="--klipper: the current position_endstop of stepper_a, b, c (mm), for the new ones")
+                   help="--klipper: the current position_endstop of stepper_a, b, c (mm), for the new ones "
+                        "(default: a printer.cfg robot's own)")
     c.add_argument("--suggest", type=int, default=0, metavar="N",
                    help="also suggest N poses where measuring would best improve the conditioning")
     c.add_argument("--report", metavar="FILE.html", help="write an HTML page of the residuals before and after")
@@ -207,8 +208,13 @@ def _run_calibrate(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         return EXIT_NO
     klipper = None
     if args.klipper:
-        klipper = result.klipper(shoulder_height_mm=None if height is None else 1e3 * height,
-                                 position_endstop_mm=args.position_endstop)
+        from ..calibration.klipper import klipper_settings
+        from ..firmware.klipper import read_klipper
+
+        # A printer.cfg robot is the file being updated: its endstops and minimum z are kept.
+        current = read_klipper(args.robot) if f.format == "klipper" and args.robot else None
+        klipper = klipper_settings(result, shoulder_height_mm=None if height is None else 1e3 * height,
+                                   position_endstop_mm=args.position_endstop, current=current)
     if args.output:
         _emit(result.robot_toml(units=(args.units, "deg"), name=f"{name or 'robot'} (calibrated)",
                                 shoulder_height=_fitted_shoulder_height(result, height if height is not None

@@ -55,6 +55,7 @@ examples:
   clavel convert --preset default --to klipper --shoulder-height 1200
   clavel convert --robot my-delta.toml --to tutorial
   clavel convert --robot printer.cfg --to rrf
+  clavel convert --robot calibrated.toml --to klipper --klipper-config printer.cfg  # endstops corrected
   clavel convert --from fluidnc config.yaml --to toml
   clavel convert --preset desktop --to grblhal
 sources: robot (--robot FILE or --preset NAME, the default), toml FILE, tutorial (--f --e --rf
@@ -93,6 +94,10 @@ def add_convert_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     c.add_argument("--shoulder-height", type=float, metavar="MM",
                    help="klipper, rrf target: the shoulders' height above the bed (mm); grblhal target: $645, "
                         "base to floor (mm); default: the source's")
+    c.add_argument("--klipper-config", metavar="FILE",
+                   help="klipper target: the printer.cfg being updated, whose position_endstop and "
+                        "minimum_z_position are written too (for a calibrated robot, the endstops corrected by "
+                        "its zero offsets); default: a printer.cfg source itself")
     c.add_argument("--name", help="the name written in a toml or json target")
     c.add_argument("--output", metavar="FILE", help="write to FILE instead of stdout")
     c.set_defaults(_parser=c)
@@ -156,6 +161,8 @@ def _run_convert(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         raise UsageError("--platform-radius is for a Klipper or RRF source")
     if args.name is not None:
         name = args.name
+    if args.klipper_config is not None and args.target != "klipper":
+        raise UsageError("--klipper-config goes with --to klipper")
 
     target = args.target
     pair = (units.length, units.angle)
@@ -192,7 +199,8 @@ def _run_convert(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             raise UsageError(f"--to {target} needs --shoulder-height MM (the shoulders' height above the bed, "
                              "minus the toolhead's height)")
         if target == "klipper":
-            text = klipper.to_klipper(robot, h)
+            config = args.klipper_config or (args.source or args.robot if f.format == "klipper" else None)
+            text = klipper.to_klipper(robot, h, None if config is None else klipper.read_klipper(config))
         else:
             text = rrf.to_rrf(robot, h)
     _emit(text, args.output, out)

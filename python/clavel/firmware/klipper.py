@@ -43,7 +43,8 @@ from ..conventions import Convention
 from ..errors import InputError
 from ..legs import Leg
 from ..robot import DEFAULT_LEG_ANGLES, ArrayLike, Delta
-from ..robotfile import FileFormat, decimal_text, deg_to_rad, rad_to_deg_text
+from ..robotfile import FileFormat, decimal_text, deg_to_rad, leg_differences, rad_to_deg_text
+from ..robotfile.differences import quantity_text
 from ._shared import promise, FirmwareConfigError, bed_cylinder, check_shape, firmware_leg_angles, radius_difference
 
 __all__ = ["KlipperConfig", "KlipperRobot", "read_klipper", "from_klipper", "to_klipper",
@@ -76,6 +77,12 @@ class KlipperConfig:
     #: first must be stepper_a's.
     upper_arm_lengths_mm: Optional[tuple[float, float, float]] = None
     lower_arm_lengths_mm: Optional[tuple[float, float, float]] = None
+    #: The ``position_endstop`` of stepper_a, stepper_b, stepper_c (mm, the nozzle's height at the
+    #: centre when the endstop triggers; b and c default to a's, as in Klipper); None when stepper_a
+    #: has none.
+    position_endstop_mm: Optional[tuple[float, float, float]] = None
+    #: ``[printer] minimum_z_position`` (mm; Klipper's default 0 when None).
+    minimum_z_position_mm: Optional[float] = None
 
     def __post_init__(self) -> None:
         for name, first in (("upper_arm_lengths_mm", self.upper_arm_length_mm),
@@ -230,12 +237,23 @@ def read_klipper(source: Union[str, "os.PathLike[str]"], name: str | None = None
             angles.append(number(stepper, "angle", positive=False))
         else:
             angles.append(default)
+    endstops: tuple[float, float, float] | None = None
+    if parser.has_section("stepper_a") and parser.has_option("stepper_a", "position_endstop"):
+        first = number("stepper_a", "position_endstop", positive=False)
+        second, third = (
+            number(stepper, "position_endstop", positive=False)
+            if parser.has_section(stepper) and parser.has_option(stepper, "position_endstop") else first
+            for stepper in _STEPPERS[1:])
+        endstops = (first, second, third)
+    minimum_z = (number("printer", "minimum_z_position", positive=False)
+                 if parser.has_option("printer", "minimum_z_position") else None)
     return KlipperConfig(shoulder_radius_mm=shoulder_radius, shoulder_height_mm=shoulder_height,
                          upper_arm_length_mm=arms["upper_arm_length"][0],
                          lower_arm_length_mm=arms["lower_arm_length"][0],
                          angles_deg=(angles[0], angles[1], angles[2]),
                          upper_arm_lengths_mm=arms["upper_arm_length"],
-                         lower_arm_lengths_mm=arms["lower_arm_length"])
+                         lower_arm_lengths_mm=arms["lower_arm_length"],
+                         position_endstop_mm=endstops, minimum_z_position_mm=minimum_z)
 
 
 def from_klipper(source: Union[str, "os.PathLike[str]", KlipperConfig],
@@ -271,48 +289,85 @@ def from_klipper(source: Union[str, "os.PathLike[str]", KlipperConfig],
     return KlipperRobot(robot, float(cfg.shoulder_height_mm))
 
 
-def to_klipper(robot: Delta, shoulder_height_mm: float) -> str:
+def to_klipper(robot: Delta, shoulder_height_mm: float, current: Optional[KlipperConfig] = None) -> str:
     """The kinematic settings of ``robot`` for a Klipper printer.cfg: the ``[printer]`` section
     (``kinematics``, ``shoulder_radius``, ``shoulder_height``) and the ``[stepper_a]`` arm lengths
     (where Klipper reads them), with each stepper's ``angle`` when the legs are not exactly at the
     default angles. Klipper requires shoulder_radius = R - r > 0: robots with r >= R raise
-    InputError. Every number is written exactly (R - r in decimal, the lengths in mm, the angles
-    as the shortest degrees plus 30), so that :func:`from_klipper` reads the robot back bit for bit.
+    InputError.
 
-    A robot as built: each stepper gets its leg's arm lengths (stepper_b's and stepper_c's when
-    they differ from stepper_a's) and its leg's angle (a ``leg_angle`` of
-    :func:`~clavel.robotfile.leg_differences`); R - r is the nominal robot's. What Klipper cannot
-    express (per-leg radii, shoulder and platform-joint offsets, axis tilts, encoder zero
-    offsets) is written as the nominal leg, with one :class:`~clavel.conventions.DroppedParameterWarning` each, and
-    so are joint limits (Klipper's rotary_delta has none).
+    ``current``: the printer.cfg being updated (:func:`read_klipper`): its ``position_endstop``
+    and ``minimum_z_position`` are written too, so that the block is complete (for a robot as
+    built, the endstops corrected by its zero offsets, below).
+
+    The paper's robot: every number is written exactly (R - r in decimal, the lengths in mm, the
+    angles as the shortest degrees plus 30), so that :func:`from_klipper` reads the robot back
+    bit for bit; ``current``'s endstops and minimum z as they were written.
+
+    A robot as built (a calibrated robot): the numbers of
+    :func:`clavel.calibration.klipper.klipper_settings`, the one path to Klipper's settings that
+    ``clavel calibrate --klipper`` takes too (so both give the same text to the digit): each
+    leg read as Klipper's (its arm's plane, the radius and height of its shoulder), the common
+    shoulder_radius and shoulder_height their means, each stepper's angle and arm lengths, and,
+    given ``current``, each position_endstop corrected by the leg's zero offset; numbers to six
+    decimals (:func:`~clavel.calibration.klipper.klipper_number`). What Klipper cannot hold (each
+    leg's radius and height apart from the mean, a shoulder off its arm's plane, a tilted axis;
+    the zero offsets without ``current``'s endstops) gives one
+    :class:`~clavel.conventions.DroppedParameterWarning` each, and so do joint limits (Klipper's
+    rotary_delta has none).
     """
     h = positive_number(shoulder_height_mm, "shoulder_height_mm", "mm")
     difference = radius_difference(robot, "Klipper needs shoulder_radius")
+    if leg_differences(robot):
+        return _as_built_settings(robot, h, current)
     angles_rad = firmware_leg_angles(robot)
-    upper = [leg.upper_arm for leg in robot.legs]
-    lower = [leg.forearm for leg in robot.legs]
-    warn_dropped(robot, "klipper", "Klipper's rotary_delta", "mm", expressible=("upper_arm", "forearm", "leg_angle"),
-                 hints={"zero_offset": " (Klipper zeroes each arm when homing, from its position_endstop)"})
+    warn_dropped(robot, "klipper", "Klipper's rotary_delta", "mm", expressible=("upper_arm", "forearm", "leg_angle"))
 
     steppers: list[list[str]] = [[], [], []]
     if tuple(angles_rad) != tuple(DEFAULT_LEG_ANGLES):
         for lines, phi in zip(steppers, angles_rad):
             lines.append(f"angle: {decimal_text(EXACT.add(Decimal(rad_to_deg_text(phi)), 30))}")
-    for i, lines in enumerate(steppers):
-        if i == 0 or upper[i] != upper[0]:
-            lines.append(f"upper_arm_length: {mm_text(upper[i])}")
-        if i == 0 or lower[i] != lower[0]:
-            lines.append(f"lower_arm_length: {mm_text(lower[i])}")
+    steppers[0].append(f"upper_arm_length: {mm_text(robot.upper_arm)}")
+    steppers[0].append(f"lower_arm_length: {mm_text(robot.forearm)}")
+    if current is not None and current.position_endstop_mm is not None:
+        for lines, x in zip(steppers, current.position_endstop_mm):
+            lines.append(f"position_endstop: {decimal_text(decimal_of(x))}")
     out = ["# The kinematic settings of a rotary Delta robot, written by clavel (lengths in mm).",
            "# Merge them into printer.cfg: the other settings of these sections are not included.",
            "[printer]",
            "kinematics: rotary_delta",
            f"shoulder_radius: {decimal_text(difference.scaleb(3, EXACT))}",
            f"shoulder_height: {decimal_text(Decimal(repr(h)))}"]
+    if current is not None and current.minimum_z_position_mm is not None:
+        out.append(f"minimum_z_position: {decimal_text(decimal_of(current.minimum_z_position_mm))}")
     for stepper, lines in zip(_STEPPERS, steppers):
         if lines:
             out += ["", f"[{stepper}]"] + lines
     return "\n".join(out) + "\n"
+
+
+def _as_built_settings(robot: Delta, shoulder_height_mm: float, current: Optional[KlipperConfig]) -> str:
+    """:func:`to_klipper` of a robot as built: the calibration's path, and a warning per dropped part."""
+    import warnings
+
+    from ..calibration.klipper import klipper_settings
+    from ..conventions import DroppedParameterWarning
+
+    s = klipper_settings(robot, shoulder_height_mm=shoulder_height_mm, current=current)
+    who = "Klipper's rotary_delta"
+    for leg, field, value, what in s.dropped:
+        warnings.warn(DroppedParameterWarning(f"{who}: {what}: Klipper cannot hold it, dropped", "klipper", leg, field, value,
+                                              0.0), stacklevel=3)
+    if "[stepper_a] position_endstop" not in s.settings:
+        for d in leg_differences(robot):
+            if d.field == "zero_offset":
+                shown = quantity_text(d.value, d.unit, "mm", against=d.nominal)
+                warnings.warn(DroppedParameterWarning(
+                    f"{who}: leg {d.leg} zero_offset {shown} is Klipper's position_endstop: give the printer.cfg "
+                    f"being updated (its position_endstop and shoulder_height) for the corrected ones", "klipper",
+                    d.leg, d.field, d.value, d.nominal), stacklevel=3)
+    warn_dropped(robot, "klipper", who, "mm", kept=lambda d: True)  # the joint limits
+    return s.text
 
 
 def klipper_angles_to_theta1(angles: ArrayLike) -> np.ndarray:
