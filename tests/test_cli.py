@@ -468,7 +468,7 @@ def test_help_has_examples_that_run(command, tmp_path, monkeypatch, capsys):
     (tmp_path / "poses.csv").write_text("x,y,z\n0,0,-0.7\n0.05,-0.02,-0.7\n", encoding="utf-8")
     np.save(tmp_path / "angles.npy", np.array([[-0.2, -0.3, -0.1], [-0.1, -0.1, -0.1]]))
     (tmp_path / "my-delta.toml").write_text(MY_DELTA, encoding="utf-8")
-    for name in ("printer.cfg", "config.yaml", "settings.txt"):
+    for name in ("printer.cfg", "config.yaml", "settings.txt", "as-built.toml"):
         (tmp_path / name).write_text(FILES[name], encoding="utf-8")
     code, out, err = run([command, "--help"], capsys)
     assert (code, err) == (0, "")

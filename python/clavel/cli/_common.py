@@ -224,6 +224,43 @@ def _shoulder_height(args: argparse.Namespace, f: RobotFile | None, conv: Conven
                      f"file with [firmware] shoulder_height")
 
 
+#: The firmware configs a robot file may be, by format (the pose commands' note on their frame).
+_FIRMWARE_FILES = {"klipper": "a Klipper printer.cfg", "rrf": "a RepRapFirmware config.g",
+                   "fluidnc": "a FluidNC config.yaml", "grblhal": "a grblHAL settings list"}
+
+
+def _firmware_frame_note(f: RobotFile | None, conv: Convention) -> str | None:
+    """The stderr note when a firmware's config is used in clavel's base frame (the
+    positions are then not the firmware's: z up from the shoulders, not from the bed), else None."""
+    if f is None or conv.name != "clavel" or f.format not in _FIRMWARE_FILES:
+        return None
+    frame = "z up from the shoulders, not from the bed" if CONVENTIONS[f.format].bed_frame else "its x and y turned"
+    return (f"clavel: note: the robot is {_FIRMWARE_FILES[f.format]}, used here in clavel's base frame ({frame}); "
+            f"give --convention {f.format} for the firmware's coordinates")
+
+
+def _units_hint(given: NDArray[np.float64], unit: str, failed: NDArray[np.bool_], reach: float,
+                reachable: Callable[[NDArray[np.float64], str], NDArray[np.bool_]]) -> str | None:
+    """A hint for lengths given in the wrong unit: the failed rows of ``given`` (N, 3), in
+    ``unit``, lie orders of magnitude beyond the robot's ``reach`` (m) or within a hundredth of it,
+    and the same numbers in the other unit (``reachable(values, other_unit)``, a mask) are mostly
+    reachable. None when nothing suggests a slip."""
+    if not failed.any():
+        return None
+    rows = given[failed]
+    scale, other = (1.0, "mm") if unit == "m" else (1e-3, "m")
+    size = float(np.median(np.linalg.norm(rows, axis=1))) * scale
+    if not math.isfinite(size) or not (size > 10.0 * reach or (unit == "mm" and 0 < size < reach / 100.0)):
+        return None
+    ok = reachable(rows, other)
+    if ok.mean() < 0.5:
+        return None
+    ratio = size / reach
+    how = f"{ratio:.0f} times" if ratio > 1 else f"1/{1 / ratio:.0f} of"
+    return (f"clavel: note: the unreachable positions are {how} the robot's reach ({_plain(reach)} m) from its "
+            f"origin; read in {other}, {int(ok.sum())} of {len(ok)} are reachable: did you mean --units {other}?")
+
+
 # -- units: exact conversions in and out --------------------------------------------------------------
 _SCALE = {"m": 0, "mm": -3}
 
@@ -311,10 +348,14 @@ class _Inputs:
 
     def __init__(self, values: np.ndarray, single: bool, source: str, rows: list[str] | None = None,
                  texts: list[list[str]] | None = None, header_unit: tuple[str, str] | None = None,
-                 header_convention: tuple[str, str] | None = None, header_line: str | None = None):
+                 header_convention: tuple[str, str] | None = None, header_line: str | None = None,
+                 passed: list[str | None] | None = None):
         self.values, self.single, self.source, self.rows = values, single, source, rows
         self.texts, self.header_unit, self.header_convention = texts, header_unit, header_convention
         self.header_line = header_line or source
+        #: Per row, the status of a failed row of another command's output (its values NaN),
+        #: passed through uncomputed; None for a row to compute. None: no such rows.
+        self.passed = passed
 
 
 def _read_inputs(args: argparse.Namespace) -> _Inputs:
@@ -334,6 +375,8 @@ def _read_inputs(args: argparse.Namespace) -> _Inputs:
             numbers.append(float(text))
         inputs = _Inputs(np.array([numbers], dtype=np.float64), True, "", texts=[[t.strip() for t in given]])
     bad = ~np.isfinite(inputs.values)
+    if inputs.passed is not None:
+        bad[[p is not None for p in inputs.passed]] = False
     if bad.any():
         row, col = (int(i) for i in np.argwhere(bad)[0])
         where = "" if inputs.single else f"{inputs.rows[row]}: " if inputs.rows else f"{inputs.source}: row {row + 1}: "
@@ -438,6 +481,9 @@ def _read_file(path: str, fields: Sequence[str], kind: str = "length") -> _Input
     first = True
     unit = conv = None
     header_line = None
+    picked: list[int] | None = None
+    width, status_column = 3, None
+    passed: list[str | None] = []
     for number, line in enumerate(text.splitlines(), start=1):
         s = line.strip()
         if not s or s.startswith("#"):
@@ -458,13 +504,28 @@ def _read_file(path: str, fields: Sequence[str], kind: str = "length") -> _Input
         if first and not any(is_number):
             first = False
             if len(cells) != 3:
-                shown = {";": "semicolons", ",": "commas", "\t": "tabs", None: "spaces"}[delimiter]
-                raise InputError(f"{name}:{number}: the header has {len(cells)} columns (separated by {shown}); "
-                                 f"expected 3 ({', '.join(fields)})")
+                picked = _pick_columns(cells, fields)
+                if picked is None:
+                    shown = {";": "semicolons", ",": "commas", "\t": "tabs", None: "spaces"}[delimiter]
+                    raise InputError(f"{name}:{number}: the header has {len(cells)} columns (separated by {shown}); "
+                                     f"expected 3 ({', '.join(fields)}), or columns named so (as clavel writes them)")
+                width = len(cells)
+                status_column = next((i for i, c in enumerate(cells) if c.lower() == "status"), None)
+                cells = [cells[i] for i in picked]
             unit, conv = _header(cells, kind, name, number)
             header_line = f"{name}:{number}"
             continue  # the header
         first = False
+        status_text: str | None = None
+        if picked is not None:
+            if len(cells) != width:
+                raise InputError(f"{name}:{number}: expected {width} values, as the header has, got {len(cells)}")
+            status_text = None if status_column is None else cells[status_column]
+            cells = [cells[i] for i in picked]
+            is_number = [_is_number(c) for c in cells]
+            if status_text is not None and (status_text == "ok" or not all(is_number) or
+                                            all(math.isfinite(float(c)) for c in cells)):
+                status_text = None  # a row to compute
         if len(cells) != 3:
             shown = {";": "semicolons", ",": "commas", "\t": "tabs", None: "spaces"}[delimiter]
             raise InputError(f"{name}:{number}: expected 3 values ({', '.join(fields)}) separated by {shown}, "
@@ -478,9 +539,24 @@ def _read_file(path: str, fields: Sequence[str], kind: str = "length") -> _Input
         values.append([float(c) for c in cells])
         texts.append(cells)
         rows.append(f"{name}:{number}")
+        passed.append(status_text)
     if not values:
         raise InputError(f"{name}: no poses")
-    return _Inputs(np.array(values, dtype=np.float64), False, name, rows, texts, unit, conv, header_line)
+    return _Inputs(np.array(values, dtype=np.float64), False, name, rows, texts, unit, conv, header_line,
+                   passed if any(p is not None for p in passed) else None)
+
+
+def _pick_columns(cells: Sequence[str], fields: Sequence[str]) -> list[int] | None:
+    """The columns of ``fields`` in a header of more columns (another command's output, such
+    as ik's CSV for fk): each the first cell named the field or the field and a suffix
+    (``theta1_1_deg``, ``theta1_1_klipper_deg``); None when one is missing."""
+    out = []
+    for f in fields:
+        match = [i for i, c in enumerate(cells) if c.lower() == f or c.lower().startswith(f + "_")]
+        if not match:
+            return None
+        out.append(match[0])
+    return out
 
 
 def _input_units(inputs: _Inputs, units: _Units, kind: str) -> str:

@@ -55,7 +55,7 @@ examples:
   clavel convert --preset default --to klipper --shoulder-height 1200
   clavel convert --robot my-delta.toml --to tutorial
   clavel convert --robot printer.cfg --to rrf
-  clavel convert --robot calibrated.toml --to klipper --klipper-config printer.cfg  # endstops corrected
+  clavel convert --robot as-built.toml --to klipper --klipper-config printer.cfg  # endstops corrected
   clavel convert --from fluidnc config.yaml --to toml
   clavel convert --preset desktop --to grblhal
 sources: robot (--robot FILE or --preset NAME, the default), toml FILE, tutorial (--f --e --rf
@@ -93,7 +93,7 @@ def add_convert_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                    help="klipper, rrf source: the effector's joint radius r (in --units; default: R - r)")
     c.add_argument("--shoulder-height", type=float, metavar="MM",
                    help="klipper, rrf target: the shoulders' height above the bed (mm); grblhal target: $645, "
-                        "base to floor (mm); default: the source's")
+                        "base to floor (mm); default: the source's, else --klipper-config's")
     c.add_argument("--klipper-config", metavar="FILE",
                    help="klipper target: the printer.cfg being updated, whose position_endstop and "
                         "minimum_z_position are written too (for a calibrated robot, the endstops corrected by "
@@ -195,6 +195,8 @@ def _run_convert(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         text = grblhal.to_grblhal(robot, h)
     else:
         h = args.shoulder_height if args.shoulder_height is not None else shoulder_height
+        if h is None and target == "klipper" and args.klipper_config is not None:
+            h = float(klipper.read_klipper(args.klipper_config).shoulder_height_mm)  # the printer's, as it is
         if h is None:
             raise UsageError(f"--to {target} needs --shoulder-height MM (the shoulders' height above the bed, "
                              "minus the toolhead's height)")

@@ -18,7 +18,7 @@ from ..status import describe
 from ..conventions import Convention, convention
 from ._common import (ASSEMBLIES, CHUNK, EXIT_NO, EXIT_OK, FORMATS, Columns, ColumnValues, UsageError,
                       _add_convention_options, _add_robot_options, _add_unit_options, _branch, _choice, _emit,
-                      _format_from_extension, _Inputs, _input_convention, _input_units, _metavar, _Parser, _plain,
+                      _firmware_frame_note, _format_from_extension, _units_hint, _Inputs, _input_convention, _input_units, _metavar, _Parser, _plain,
                       _precision, _Progress, _read_inputs, _robot_file, _shoulder_height, _tolerance, _units, _Writer,
                       column_to_si)
 
@@ -209,6 +209,9 @@ def _run_poses(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     length = unit if kind == "length" else units.length
     angle = unit if kind == "angle" else units.angle
     height = _shoulder_height(args, f, conv, units)
+    note = _firmware_frame_note(f, conv)
+    if note is not None:
+        err.write(note + "\n")
     values = inputs.values
     n = values.shape[0]
     given = np.stack([column_to_si(values[:, i], unit, inputs.texts, i) for i in range(3)], axis=-1)
@@ -232,7 +235,11 @@ def _run_poses(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         cols, status, no, near = _compute(command, robot, args, np.ascontiguousarray(si_all[start:stop]), conv,
                                           height, length, angle)
         echo = [(name, "num", given[start:stop, i], unit) for i, name in enumerate(echo_names)]
-        cols = echo + cols + [("status", "str", _describe_all(status, conv))]
+        texts = _describe_all(status, conv)
+        if inputs.passed is not None:  # failed rows of another command's output, passed through
+            texts = [t if inputs.passed[k] is None else f"not computed: {inputs.passed[k]}"
+                     for k, t in zip(range(start, stop), texts)]
+        cols = echo + cols + [("status", "str", texts)]
         names, kinds = [c[0] for c in cols], [c[1] for c in cols]
         parts.append(writer.chunk(cols))
         statuses.append(status)
@@ -252,9 +259,26 @@ def _run_poses(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         first = int(np.flatnonzero(near)[0])
         term = _measure_term(robot, si_all[first], conv.branch_to_clavel(args.branch), conv)
         err.write(_near_message(inputs, near, first, shown_unit, term) + "\n")
+    if inputs.passed is not None:
+        gone = [k for k, p in enumerate(inputs.passed) if p is not None]
+        err.write(f"clavel: note: {len(gone)} of {n} rows passed through, not computed: they failed in the input "
+                  f"(first at {_where(inputs, gone[0])}: {inputs.passed[gone[0]]})\n")
+        computed = np.array([p is None for p in inputs.passed])
+        if not (no & computed).any():
+            return EXIT_NO
+        no = no & computed
     if not no.any():
         return EXIT_OK
     err.write(_no_message(command, inputs, status, no, shown_unit, verdicts, conv) + "\n")
+    if kind == "length":
+        def reachable(rows: NDArray[np.float64], other: str) -> NDArray[np.bool_]:
+            q = rows * (1e-3 if other == "mm" else 1.0)
+            p = conv.position_to_p(q, height) if conv.bed_frame else conv.position_to_p(q)
+            return np.asarray(robot.ik(p, conv.branch_to_clavel(args.branch), return_status=True)[1] == 0)
+
+        hint = _units_hint(values, unit, status != 0, robot.reach, reachable)
+        if hint is not None:
+            err.write(hint + "\n")
     return EXIT_NO
 
 
