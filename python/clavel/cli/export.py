@@ -12,7 +12,7 @@ EXPORT_FORMATS = ("mjcf",)
 
 _EPILOG = """\
 examples:
-  clavel export --format mjcf --preset industrial --output delta.xml
+  clavel export --preset industrial --output delta.xml   # MuJoCo MJCF, the default format
   clavel export --format mjcf --robot my.toml --dynamics masses.toml --home 0,0,-850 --units mm
 The MJCF model: shoulder_i is clavel's theta1 of leg i (hinge ref = theta1 at home), motor_i
 takes the torque at the arm joint (N m), two rods per leg close on the free platform through

@@ -189,22 +189,29 @@ def _run_workspace(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             writer.writerow([key, json.dumps(value) if isinstance(value, list) else value])
         text = buf.getvalue()
     else:
-        mm = 1e3
+        # One unit system: the lengths and the volumes in --units (m and m^3, or mm and mm^3).
+        k, digits, cube = (1.0, 6, "m^3") if length == "m" else (1e3, 3, "mm^3")
         frame = "" if conv.name == "clavel" else f"; z in {conv.title}'s frame"
+
+        def n(x: float) -> str:  # a length in SI -> the unit's text
+            return f"{x * k:.{digits}f}"
+
+        def nz(z: float) -> str:  # a height in clavel's frame -> the convention's, in the unit
+            return f"{Lz(z):.{digits}f}"
+
         text = (f"workspace of {result['robot']} (knee out, below the base)\n"
-                f"  volume            {w.volume:.6g} +- {w.volume_error:.2g} m^3\n"
-                f"  usable volume     {w.usable_volume:.6g} +- {w.usable_volume_error:.2g} m^3"
+                f"  volume            {w.volume * scale3:.6g} +- {w.volume_error * scale3:.2g} {cube}\n"
+                f"  usable volume     {w.usable_volume * scale3:.6g} +- {w.usable_volume_error * scale3:.2g} {cube}"
                 f" (condition number <= {args.condition_max:g})\n"
-                f"  envelope          {env.volume:.6g} m^3 certified: reachable, singularity measure >= "
+                f"  envelope          {env.volume * scale3:.6g} {cube} certified: reachable, singularity measure >= "
                 f"{args.measure_min:g}, condition number <= {args.condition_max:g} ({len(env.certificate)} proven "
                 f"cells; docs/ANALYSIS.md)\n"
-                f"  cylinder          radius {cyl.radius * mm:.3f} mm, z {Lz(cyl.z_min) * (mm if length == 'm' else 1):.3f}"
-                f" to {Lz(cyl.z_max) * (mm if length == 'm' else 1):.3f} mm{frame}\n"
-                f"  box               {2 * box.half_widths[0] * mm:.3f} x {2 * box.half_widths[1] * mm:.3f} mm,"
-                f" z {Lz(box.z_min) * (mm if length == 'm' else 1):.3f} to {Lz(box.z_max) * (mm if length == 'm' else 1):.3f}"
-                f" mm{frame}\n")
+                f"  cylinder          radius {n(cyl.radius)} {length}, z {nz(cyl.z_min)} to {nz(cyl.z_max)} "
+                f"{length}{frame}\n"
+                f"  box               {n(2 * box.half_widths[0])} x {n(2 * box.half_widths[1])} {length},"
+                f" z {nz(box.z_min)} to {nz(box.z_max)} {length}{frame}\n")
         if bed is not None:
-            text += (f"  bed               disc radius {bed['disc'] * mm:.3f} mm at the bed (z = 0 in "
+            text += (f"  bed               disc radius {n(bed['disc'])} {length} at the bed (z = 0 in "
                      f"{conv.title}'s frame)\n")
         if settings is not None:
             text += f"\nas {conv.title}'s settings:\n" + settings
