@@ -12,8 +12,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..robot import Delta
-from ._common import (EXIT_NO, EXIT_OK, FORMATS, Columns, UsageError, _add_robot_options, _branch, _choice, _emit,
-                      _format_from_extension, _metavar, _Parser, _precision, _Writer)
+from ._common import (CONVENTION_NAMES, EXIT_NO, EXIT_OK, FORMATS, Columns, UsageError, _add_robot_options, _branch,
+                      _choice, _emit, _format_from_extension, _metavar, _Parser, _precision, _Writer)
 from ._dynamics import LENGTHS, _robot_and_dynamics, _triple
 
 if TYPE_CHECKING:
@@ -30,6 +30,7 @@ examples:
   clavel motion --robot my.toml --dynamics my-masses.toml --gcode part.gcode --origin 0,0,-850 --units mm
   clavel motion --preset default --waypoints path.csv --samples samples.csv --plot cycle.png
   clavel motion --preset industrial --report motion.html
+  clavel motion --preset desktop --convention klipper --shoulder-height 250 --units mm --center 0,0,40 --width 80
 output: the cycle time, a row per actuator (peak and RMS torque at the arm, peak speed and power,
 the motor's peak and RMS torque and peak speed), and the findings along the path (leaves the
 workspace, near or across a singularity, branch or assembly switch, joint limit, speed,
@@ -58,24 +59,33 @@ def add_motion_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     p.add_argument("--center", type=_triple, metavar="X,Y,Z",
                    help="the cycle's centre, midway between pick and place (default: on the axis, 40%% down the "
                         "reach)")
-    p.add_argument("--height", type=float, default=None, help="the cycle's height (default 25 mm)")
-    p.add_argument("--width", type=float, default=None, help="the cycle's width (default 305 mm)")
+    p.add_argument("--height", type=float, default=None, help="the cycle's height, in --units (default 25 mm: 0.025 in m, 25 with --units mm)")
+    p.add_argument("--width", type=float, default=None, help="the cycle's width, in --units (default 305 mm: 0.305 in m, 305 with --units mm)")
     p.add_argument("--corner-radius", type=float, default=0.0, help="round the cycle's corners (default 0: sharp)")
     p.add_argument("--direction", type=float, default=0.0, help="the cycle's direction, degrees from +x")
     p.add_argument("--dwell", type=float, default=0.0, help="pause at pick and place, s")
     p.add_argument("--one-way", action="store_true", help="the cycle's first half only (pick to place)")
-    p.add_argument("--origin", type=_triple, metavar="X,Y,Z", help="the base-frame point of the G-code's zero")
+    p.add_argument("--origin", type=_triple, metavar="X,Y,Z",
+                   help="the point of the G-code's zero, in the G-code's units (mm, or inches after a leading G20) "
+                        "and in --convention's frame (default: clavel's base frame)")
+    p.add_argument("--convention", type=_choice("convention", CONVENTION_NAMES), default="clavel",
+                   metavar=_metavar(CONVENTION_NAMES),
+                   help="the frame of the positions in (--center, --direction, --origin, the waypoints and the "
+                        "G-code) and out (the findings, --samples): a firmware's, e.g. klipper's bed frame "
+                        "(default: clavel's base frame; docs/CONVENTIONS.md)")
+    p.add_argument("--shoulder-height", type=float, default=None, metavar="LENGTH",
+                   help="klipper, rrf: the shoulders' height above the bed, in --units (default: the robot file's)")
     p.add_argument("--rapid", type=float, default=None, help="the G0 speed (default: --speed)")
     p.add_argument("--law", type=_choice("law", LAWS), default="jerk", metavar=_metavar(LAWS),
                    help="the time law: jerk-limited, trapezoid, or topp (time-optimal under the --max-* limits)")
     p.add_argument("--speed", type=float, default=None,
                    help="the Cartesian speed bound, in --units per s: the jerk and trapezoid laws' speed along the "
-                        "path (default 2 m/s), a bound of TOPP's; when given, checked on the motion for every law")
+                        "path (default 2 m/s: 2 in m, 2000 with --units mm), a bound of TOPP's; when given, checked on the motion for every law")
     p.add_argument("--accel", type=float, default=None,
                    help="the Cartesian acceleration bound (per axis), in --units per s^2: the laws' acceleration "
-                        "along the path (default 30 m/s^2), a bound of TOPP's; when given, checked on the motion "
+                        "along the path (default 30 m/s^2: 30000 with --units mm), a bound of TOPP's; when given, checked on the motion "
                         "(corners add a centripetal part the jerk and trapezoid laws do not see)")
-    p.add_argument("--jerk", type=float, default=None, help="the jerk bound of the jerk law (default 1500 m/s^3)")
+    p.add_argument("--jerk", type=float, default=None, help="the jerk bound of the jerk law, in --units per s^3 (default 1500 m/s^3: 1.5e6 with --units mm)")
     p.add_argument("--max-joint-speed", type=float, default=None, metavar="RAD_S", help="joint speed limit, rad/s")
     p.add_argument("--max-joint-accel", type=float, default=None, metavar="RAD_S2",
                    help="joint acceleration limit, rad/s^2")
@@ -112,18 +122,98 @@ def _path(args: argparse.Namespace, robot: Delta, scale: float) -> Path:
     from ..motion import paths, sources
     from ..motion.report import default_cycle_centre
 
+    conv, bed = _frame(args, scale)
     if args.waypoints:
-        return sources.read_waypoints(args.waypoints)
+        return _to_clavel(sources.read_waypoints(args.waypoints), conv, bed)
     if args.gcode:
-        origin = np.zeros(3) if args.origin is None else np.asarray(args.origin) * scale
+        origin = np.zeros(3) if args.origin is None else np.asarray(args.origin) * _gcode_unit(args.gcode)
         rapid = _positive(args.rapid, "--rapid", (args.speed or 2.0 / scale)) * scale
-        return sources.read_gcode(args.gcode, origin=origin, rapid=rapid)
-    centre = default_cycle_centre(robot) if args.center is None else np.asarray(args.center) * scale
+        return _to_clavel(sources.read_gcode(args.gcode, origin=origin, rapid=rapid), conv, bed)
+    centre = default_cycle_centre(robot) if args.center is None else conv.position_to_p(
+        np.asarray(args.center) * scale, bed)
     height = 0.025 if args.height is None else args.height * scale
     width = 0.305 if args.width is None else args.width * scale
-    return paths.pick_and_place(centre, height=height, width=width, direction=math.radians(args.direction),
+    turned = conv.vector_to_clavel([math.cos(math.radians(args.direction)), math.sin(math.radians(args.direction)), 0])
+    return paths.pick_and_place(centre, height=height, width=width, direction=math.atan2(turned[1], turned[0]),
                                 corner_radius=args.corner_radius * scale, dwell=args.dwell,
                                 round_trip=not args.one_way)
+
+
+def _unit_slips(args: argparse.Namespace, robot: Delta, scale: float) -> list[str]:
+    """Notes on lengths orders of magnitude off the robot's reach: the cycle's options in the
+    other unit than meant, an --origin in m for a G-code in mm."""
+    notes = []
+    reach = robot.reach
+    other = "mm" if args.units == "m" else "m"
+    for name in ("height", "width", "center"):
+        value = getattr(args, name)
+        if value is None or args.gcode or args.waypoints:
+            continue
+        size = float(np.linalg.norm(np.atleast_1d(value))) * scale
+        if size > 10 * reach or (args.units == "mm" and 0 < size < reach / 1000):
+            notes.append(f"--{name} {','.join(f'{x:g}' for x in np.atleast_1d(value))} {args.units} is "
+                         f"{size / reach:.3g} times the robot's reach ({reach:g} m): did you mean --units {other}?")
+    if args.gcode and args.origin is not None:
+        size = float(np.linalg.norm(args.origin)) * _gcode_unit(args.gcode)
+        if 0 < size < reach / 100:
+            unit = "in" if _gcode_unit(args.gcode) > 1e-3 else "mm"
+            notes.append(f"--origin is in the G-code's units ({unit}): {','.join(f'{x:g}' for x in args.origin)} "
+                         f"{unit} is within {size * 1e3:.3g} mm of the base's centre; did you give it in m?")
+    return notes
+
+
+def _frame(args: argparse.Namespace, scale: float) -> tuple[Any, float | None]:
+    """``--convention``'s :class:`~clavel.conventions.Convention` and, for a bed frame, the
+    shoulders' height above the bed (m): ``--shoulder-height`` or the robot file's."""
+    from ..conventions import convention
+    from ..robotfile import load_robot_file
+
+    conv = convention(args.convention)
+    if args.shoulder_height is not None and not conv.bed_frame:
+        raise UsageError(f"--shoulder-height is for the bed frames (--convention klipper or rrf), not "
+                         f"--convention {conv.name}")
+    if not conv.bed_frame:
+        return conv, None
+    if args.shoulder_height is not None:
+        return conv, float(args.shoulder_height) * scale
+    height = load_robot_file(args.robot).shoulder_height if args.robot else None
+    if height is None:
+        raise UsageError(f"--convention {conv.name} puts the origin on the bed: give --shoulder-height (in --units), "
+                         f"a printer.cfg or config.g as --robot, or a robot file with [firmware] shoulder_height")
+    return conv, float(height)
+
+
+def _to_clavel(path: Path, conv: Any, bed: float | None) -> Path:
+    """A path given in ``conv``'s frame, in clavel's base frame (a rigid motion of each segment)."""
+    from ..motion import paths
+
+    if conv.name == "clavel":
+        return path
+    segments: list[Any] = []
+    for seg in path.segments:
+        if isinstance(seg, paths.Arc):
+            segments.append(paths.Arc(conv.position_to_p(seg.center, bed), conv.position_to_p(seg.start_point, bed),
+                                      conv.vector_to_clavel(seg.normal), seg.angle, seg.speed))
+        elif isinstance(seg, paths.Line):
+            segments.append(paths.Line(conv.position_to_p(seg.p0, bed), conv.position_to_p(seg.p1, bed), seg.speed))
+        else:  # pragma: no cover - the paths have lines and arcs only
+            raise InputError(f"a path segment of kind {type(seg).__name__} cannot be turned into clavel's frame")
+    return paths.Path(segments, path.dwell)
+
+
+def _gcode_unit(path: str) -> float:
+    """Metres per unit of a G-code file at its start: 0.0254 after a G20 that comes before any
+    G21, else 0.001 (mm, G21, G-code's default), so that --origin is in the file's own units."""
+    import re as _re
+
+    from .._files import read_text
+
+    for line in read_text(path, kind="data").splitlines():
+        code = _re.sub(r"\(.*?\)|;.*", "", line).upper()
+        m = _re.search(r"\bG0*2([01])\b", code)
+        if m:
+            return 0.0254 if m.group(1) == "0" else 1e-3
+    return 1e-3
 
 
 #: The findings that a limit was exceeded (what --limit-margin is for).
@@ -141,6 +231,8 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                   "sizing; give --dynamics FILE (a [dynamics] table, e.g. examples/industrial-dynamics.toml; "
                   "docs/DYNAMICS.md) or a robot file with a [dynamics] table\n")
     path = _path(args, robot, scale)
+    for note in _unit_slips(args, robot, scale):
+        err.write(f"clavel: note: {note}\n")
     speed = _positive(args.speed, "--speed", 2.0 / scale) * scale
     accel = _positive(args.accel, "--accel", 30.0 / scale) * scale
     jerk = _positive(args.jerk, "--jerk", 1500.0 / scale) * scale
@@ -197,9 +289,18 @@ def _run_motion(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if params is not None and (motion.status == 0).all():
         sizing = cycle_sizing(robot, params, trajectory, args.branch)
     fmt = args.format or _format_from_extension(args.output) or "table"
-    _emit(_format(fmt, args.precision, trajectory, motion, sizing, report), args.output, out)
+    conv, bed = _frame(args, scale)
+    shown = report
+    if conv.name != "clavel":  # the findings' positions in the convention's frame
+        import dataclasses
+
+        shown = dataclasses.replace(report, findings=[dataclasses.replace(
+            f, position=tuple(float(x) for x in conv.p_to_position(np.asarray(f.position), bed)))
+            for f in report.findings])
+    tag = "" if conv.name == "clavel" else f"_{conv.name}"
+    _emit(_format(fmt, args.precision, trajectory, motion, sizing, shown, tag), args.output, out)
     if args.samples:
-        _emit(_samples(trajectory, motion, scale, args.units), args.samples, out)
+        _emit(_samples(trajectory, motion, scale, args.units, conv, bed), args.samples, out)
     if args.plot:
         from ..figures import png_bytes
         from ..motion.dynamics import InverseDynamics
@@ -233,10 +334,10 @@ def _rows(trajectory: Trajectory, motion: JointMotion, sizing: CycleSizing | Non
 
 
 def _format(fmt: str, precision: int | None, trajectory: Trajectory, motion: JointMotion, sizing: CycleSizing | None,
-            report: CheckReport) -> str | bytes:
+            report: CheckReport, tag: str = "") -> str | bytes:
     rows = _rows(trajectory, motion, sizing)
     findings = [{"kind": f.kind, "leg": f.leg, "t_start_s": f.t_start, "t_end_s": f.t_end,
-                 "x_m": f.position[0], "y_m": f.position[1], "z_m": f.position[2], "value": f.value,
+                 f"x{tag}_m": f.position[0], f"y{tag}_m": f.position[1], f"z{tag}_m": f.position[2], "value": f.value,
                  "limit": f.limit, "message": f.message} for f in report.findings]
     if fmt == "json":
         def clean(x: object) -> object:
@@ -259,15 +360,19 @@ def _format(fmt: str, precision: int | None, trajectory: Trajectory, motion: Joi
     return "\n".join(lines) + "\n"
 
 
-def _samples(trajectory: Trajectory, motion: JointMotion, scale: float, unit: str) -> str:
+def _samples(trajectory: Trajectory, motion: JointMotion, scale: float, unit: str, conv: Any = None,
+             bed: float | None = None) -> str:
     cols = [("t_s", trajectory.t)]
-    for name, data, u in (("x", trajectory.p[:, 0], unit), ("y", trajectory.p[:, 1], unit),
-                          ("z", trajectory.p[:, 2], unit)):
-        cols.append((f"{name}_{u}", data / scale))
+    p, v, a, tag = trajectory.p, trajectory.v, trajectory.a, ""
+    if conv is not None and conv.name != "clavel":  # positions, velocities, accelerations in its frame
+        p, v, a, tag = conv.p_to_position(p, bed), conv.vector_from_clavel(v), conv.vector_from_clavel(a), \
+            f"_{conv.name}"
+    for name, data, u in (("x", p[:, 0], unit), ("y", p[:, 1], unit), ("z", p[:, 2], unit)):
+        cols.append((f"{name}{tag}_{u}", data / scale))
     for k, axis in enumerate("xyz"):
-        cols.append((f"v{axis}_{unit}_s", trajectory.v[:, k] / scale))
+        cols.append((f"v{axis}{tag}_{unit}_s", v[:, k] / scale))
     for k, axis in enumerate("xyz"):
-        cols.append((f"a{axis}_{unit}_s2", trajectory.a[:, k] / scale))
+        cols.append((f"a{axis}{tag}_{unit}_s2", a[:, k] / scale))
     for i in range(3):
         cols.append((f"theta1_{i + 1}_rad", motion.theta1[:, i]))
     for i in range(3):
