@@ -198,7 +198,9 @@ def test_fk_help_and_convert_from_tutorial_say_the_frames_differ(capsys):
 def test_a_klipper_config_is_a_robot_file(here, capsys):
     code, out, err = run(["ik", "--robot", "printer.cfg", "--units", "m", "--format", "csv", "0", "0", "-0.3"],
                          capsys)
-    assert (code, err) == (0, "")
+    # In clavel's base frame, as asked; a note says so (the firmware's is --convention klipper).
+    assert code == 0 and err.startswith("clavel: note: the robot is a Klipper printer.cfg, used here in clavel's "
+                                        "base frame") and err.count("\n") == 1
     robot, _ = fw.klipper.from_klipper(KLIPPER_CFG)
     np.testing.assert_array_equal([float(x) for x in csv_rows(out)[1][3:6]], np.degrees(robot.ik([0, 0, -0.3])))
     # By content, not by extension.
