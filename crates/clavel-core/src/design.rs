@@ -16,8 +16,11 @@
 //!   reachable points.
 
 use crate::batch::{self, Analysis, CHUNK};
+use crate::consts::REACH_TOLERANCE;
 use crate::geometry::Geometry;
-use crate::ik::Branch;
+use crate::ik::{knee_sign, Branch};
+use crate::linalg;
+use crate::math::{sin_cos, sqrt};
 
 /// What one design's screening reduces to. Extrema are over reachable points.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -136,10 +139,416 @@ pub fn screen(g: &Geometry, settings: &ScreenSettings, p: &[f64]) -> Screen {
     out
 }
 
+/// Points per chunk of the lean kernel ([`screen_lean`]): a chunk's lanes stay in the L1 cache.
+pub const LEAN_CHUNK: usize = 64;
+
+type Lane = [f64; LEAN_CHUNK];
+
+/// One leg of one design as the lean kernel reads it, derived once per design.
+#[derive(Clone, Copy, Debug)]
+struct LeanLeg {
+    /// The leg frame's axes (base frame) and the wrist offset in the leg frame.
+    x: [f64; 3],
+    y: [f64; 3],
+    z: [f64; 3],
+    offset: [f64; 3],
+    a: f64,
+    a2_minus_b2: f64,
+    b2: f64,
+    inv_2a: f64,
+    inv_b: f64,
+    /// +1 knee out, -1 knee in.
+    sign: f64,
+    /// J_theta_ii = coef * S (coef = -a / b).
+    coef: f64,
+    /// Reach tolerances: across y_i (of b^2 - y^2) and in the leg plane (of d^2 - K^2).
+    tol_across: f64,
+    tol_plane: f64,
+    /// The actuator range as cos(theta1 - mid) >= cos_half, (cos mid, sin mid); cos_half = -inf
+    /// for a range of 2 pi or more.
+    cos_mid: f64,
+    sin_mid: f64,
+    cos_half: f64,
+    /// The cones (see [`crate::limits::Checks`]); -inf cosines for none.
+    elbow_axis: [f64; 3],
+    elbow_cos: f64,
+    platform_axis: [f64; 3],
+    platform_cos: f64,
+    /// |J_theta_ii| at most this is an inverse singularity (as [`crate::batch::analyse`]).
+    tiny: f64,
+}
+
+fn lean_leg(g: &Geometry, leg: usize, branch: Branch) -> LeanLeg {
+    let f = g.frame(leg);
+    let c = g.checks();
+    let (lo, hi) = if c.active {
+        (c.actuator[leg][0], c.actuator[leg][1])
+    } else {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    };
+    let width = hi - lo;
+    // (Never NaN: the limits refuse NaN and empty ranges.)
+    let full = width >= 2.0 * core::f64::consts::PI;
+    let mid = if full { 0.0 } else { 0.5 * (lo + hi) };
+    let (sin_mid, cos_mid) = sin_cos(mid);
+    let cos_half = if full {
+        f64::NEG_INFINITY
+    } else {
+        sin_cos(0.5 * width).1
+    };
+    let (elbow_cos, platform_cos) = if c.active {
+        (c.elbow_cos[leg], c.platform_cos[leg])
+    } else {
+        (f64::NEG_INFINITY, f64::NEG_INFINITY)
+    };
+    LeanLeg {
+        x: f.x,
+        y: f.y,
+        z: f.z,
+        offset: f.offset,
+        a: f.a,
+        a2_minus_b2: f.a * f.a - f.b * f.b,
+        b2: f.b * f.b,
+        inv_2a: f.inv_2a,
+        inv_b: f.inv_b,
+        sign: knee_sign(branch.0[leg]),
+        coef: -f.a * f.inv_b,
+        tol_across: REACH_TOLERANCE * (f.b * f.b),
+        tol_plane: REACH_TOLERANCE * (f.reach * f.reach),
+        cos_mid,
+        sin_mid,
+        cos_half,
+        elbow_axis: c.elbow_axis[leg],
+        elbow_cos,
+        platform_axis: c.platform_axis[leg],
+        platform_cos,
+        tiny: 4.0 * f64::EPSILON * f.a,
+    }
+}
+
+/// One leg over one point, branch-free: whether it is reached within the limits, the unit
+/// forearm (row of J_p, base frame) and J_theta_ii.
+#[inline(always)]
+fn lean_leg_point(l: &LeanLeg, p: [f64; 3]) -> (bool, [f64; 3], f64) {
+    let x = p[0] * l.x[0] + p[1] * l.x[1] + p[2] * l.x[2] + l.offset[0];
+    let y = p[0] * l.y[0] + p[1] * l.y[1] + p[2] * l.y[2] + l.offset[1];
+    let z = p[0] * l.z[0] + p[1] * l.z[1] + p[2] * l.z[2] + l.offset[2];
+    // rho^2 = b^2 - y^2; K = (x^2 + y^2 + z^2 + a^2 - b^2) / 2a; S^2 = d^2 - K^2.
+    let rho2_raw = l.b2 - y * y;
+    let d2 = x * x + z * z;
+    let k = (d2 + y * y + l.a2_minus_b2) * l.inv_2a;
+    let s2_raw = d2 - k * k;
+    let s = l.sign * sqrt(s2_raw.max(0.0));
+    // (cos theta1, sin theta1) = (x K - z S, z K + x S) / d^2, without atan2.
+    let inv_d2 = 1.0 / d2;
+    let cos1 = (x * k - z * s) * inv_d2;
+    let sin1 = (z * k + x * s) * inv_d2;
+    // The forearm C_i - B_i in the leg frame.
+    let fx = x - l.a * cos1;
+    let fz = z - l.a * sin1;
+    let in_range = cos1 * l.cos_mid + sin1 * l.sin_mid >= l.cos_half;
+    let [ae, ay, an] = l.elbow_axis;
+    let elbow = (fx * (ae * cos1 - an * sin1) + y * ay + fz * (ae * sin1 + an * cos1)) * l.inv_b;
+    let [px, py, pz] = l.platform_axis;
+    let platform = -(fx * px + y * py + fz * pz) * l.inv_b;
+    let ok = (rho2_raw >= -l.tol_across)
+        & (s2_raw >= -l.tol_plane)
+        & (d2 >= f64::MIN_POSITIVE)
+        & in_range
+        & (elbow >= l.elbow_cos)
+        & (platform >= l.platform_cos);
+    let u = [
+        l.inv_b * (fx * l.x[0] + y * l.y[0] + fz * l.z[0]),
+        l.inv_b * (fx * l.x[1] + y * l.y[1] + fz * l.z[1]),
+        l.inv_b * (fx * l.x[2] + y * l.y[2] + fz * l.z[2]),
+    ];
+    (ok, u, l.coef * s)
+}
+
+/// Below this 1 + r (see [`extremes`]) the two largest eigenvalues nearly coincide.
+const CLOSE_TOP: f64 = 1e-3;
+
+/// Below this lambda_mid - lambda_min, relative to lambda_max (see [`extremes`]), the two
+/// smallest eigenvalues nearly coincide.
+const CLOSE_BOTTOM: f64 = 1e-6;
+
+/// The largest and the smallest eigenvalue of a symmetric positive semi-definite 3x3 matrix `m`
+/// (`[m00, m11, m22, m01, m02, m12]`) whose determinant is `det`, branch-free, without
+/// iteration, and whether they are accurate.
+///
+/// With q = tr(m)/3, p = |m - q I|_F / sqrt 6 and r = det(m - q I) / (2 p^3), lambda_max =
+/// q + 2 p cos(2/3 acos sqrt((1 + r)/2)) (the polynomial [`linalg::cos_two_thirds_acos`]),
+/// accurate to a few ulps except where the two largest nearly coincide (1 + r < [`CLOSE_TOP`]:
+/// an error of eps in r moves it by about eps p / sqrt(2 (1 + r))). The other two are the
+/// roots of x^2 - (tr m - lambda_max) x + det / lambda_max: lambda_mid the larger,
+/// lambda_min = det / (lambda_max lambda_mid). The absolute error of their sum, about
+/// eps lambda_max, moves lambda_mid by about 2 eps lambda_max / (lambda_mid - lambda_min)
+/// relative: within 2e-10 unless lambda_mid - lambda_min < [`CLOSE_BOTTOM`] lambda_max. Where
+/// either pair is that close (or p = 0, or an entry is not finite) the flag is false and the
+/// caller takes the accurate route of [`linalg`] (Jacobi where needed). Returns
+/// (lambda_max, lambda_min, accurate).
+#[inline(always)]
+fn extremes(m: &[f64; 6], det: f64) -> (f64, f64, bool) {
+    const THIRD: f64 = 1.0 / 3.0;
+    const SIXTH: f64 = 1.0 / 6.0;
+    let [s00, s11, s22, s01, s02, s12] = *m;
+    let trace = s00 + s11 + s22;
+    let q = trace * THIRD;
+    let (d0, d1, d2) = (s00 - q, s11 - q, s22 - q);
+    let off = s01 * s01 + s02 * s02 + s12 * s12;
+    let p2 = (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off) * SIXTH;
+    let p = sqrt(p2);
+    let dq =
+        d0 * (d1 * d2 - s12 * s12) - s01 * (s01 * d2 - s12 * s02) + s02 * (s01 * s12 - d1 * s02);
+    // p = 0 (m = q I) gives NaN: flagged below.
+    let r = (0.5 * dq / (p * p2)).clamp(-1.0, 1.0);
+    let top = q + 2.0 * p * linalg::cos_two_thirds_acos(sqrt((1.0 + r) * 0.5));
+    let rest = trace - top;
+    let product = det / top;
+    let gap = sqrt((rest * rest - 4.0 * product).max(0.0));
+    let mid = 0.5 * (rest + gap);
+    let low = det / (top * mid);
+    // NaN fails the comparisons: flagged.
+    let accurate = (1.0 + r >= CLOSE_TOP) & (gap >= CLOSE_BOTTOM * top) & low.is_finite();
+    (top, low, accurate)
+}
+
+/// Screens design `g` over the points (`x`, `y`, `z`: N each, m, base frame) with the lean
+/// kernel: the same metrics as [`screen`] without the full analysis. Per point, branch-free and
+/// in chunks of [`LEAN_CHUNK`] lanes the compiler vectorises:
+///
+/// * the inverse kinematics of each leg in closed form through the elbow's (cos, sin) theta1
+///   (no atan2: the actuator range is tested as cos(theta1 - mid) >= cos(half width), the cones
+///   as in [`crate::limits`]), with the reach tolerances of [`crate::ik`] applied to
+///   b^2 - y^2 and d^2 - K^2 (the reach test of the full kernel is on the two margins
+///   (a +- rho)^2 - d^2, whose product is 4 a^2 (d^2 - K^2): the two agree except within
+///   about 1e-12 reach of the boundary);
+/// * the 2-norm condition number of J = J_theta^-1 J_p exactly, from the eigenvalues of
+///   A = J J^T = D^-1 (J_p J_p^T) D^-1 (D = diag J_theta): lambda_max in closed form, then
+///   lambda_mid from the quadratic of the other two (their sum tr A - lambda_max, their
+///   product det(J)^2 / lambda_max), kappa = lambda_max sqrt(lambda_mid) / |det J|; infinite
+///   where |J_theta_ii| <= 4 eps a_i, as in [`crate::batch::analyse`];
+/// * the singularity measure min(min_i |sin theta2_i sin theta3_i|, sigma_min(J_p), 1) of
+///   [`crate::jacobian::measure`], sigma_min(J_p) = |det J_p| / sqrt(lambda_max lambda_mid) of
+///   J_p J_p^T the same way.
+///
+/// No fallback iteration: where the two largest eigenvalues nearly coincide (on a symmetric
+/// robot's axis) the closed-form lambda_max keeps about 8 digits, and where lambda_mid <<
+/// lambda_max the quadratic loses about eps lambda_max / lambda_mid relative; tests/design
+/// compare with [`crate::batch::analyse`] point by point (kappa and the measure within 1e-6
+/// relative for kappa <= 1e4). Points are reduced in their order into lane-wise partial sums, so
+/// the result depends only on the points, not on how a caller splits the designs.
+// Always inlined, so that a caller compiled for a wider instruction set widens it.
+#[inline(always)]
+pub fn screen_lean(
+    g: &Geometry,
+    settings: &ScreenSettings,
+    x: &[f64],
+    y: &[f64],
+    z: &[f64],
+) -> Screen {
+    let legs = [0, 1, 2].map(|leg| lean_leg(g, leg, settings.branch));
+    let n = x.len().min(y.len()).min(z.len());
+    let (inv_cmax, mmin) = (1.0 / settings.condition_max, settings.measure_min);
+    let inv_a = [1.0 / legs[0].a, 1.0 / legs[1].a, 1.0 / legs[2].a];
+    const W: usize = 8;
+    let mut reach_acc = [0.0f64; W];
+    let mut usable_acc = [0.0f64; W];
+    let mut clear_acc = [0.0f64; W];
+    let mut inv_acc = [0.0f64; W];
+    // The smallest 1/kappa (the worst kappa's reciprocal).
+    let mut worst_acc = [f64::INFINITY; W];
+    let mut min_acc = [f64::INFINITY; W];
+    let (mut reach, mut inv, mut kap, mut mu): (Lane, Lane, Lane, Lane) = (
+        [0.0; LEAN_CHUNK],
+        [0.0; LEAN_CHUNK],
+        [0.0; LEAN_CHUNK],
+        [0.0; LEAN_CHUNK],
+    );
+    let mut start = 0;
+    while start < n {
+        let m = LEAN_CHUNK.min(n - start);
+        // The tail of the last chunk is NaN: unreachable, so it adds nothing.
+        let (mut px, mut py, mut pz): (Lane, Lane, Lane) = (
+            [f64::NAN; LEAN_CHUNK],
+            [f64::NAN; LEAN_CHUNK],
+            [f64::NAN; LEAN_CHUNK],
+        );
+        px[..m].copy_from_slice(&x[start..start + m]);
+        py[..m].copy_from_slice(&y[start..start + m]);
+        pz[..m].copy_from_slice(&z[start..start + m]);
+        // In stages, each a short loop over the chunk's lanes: the processor overlaps the
+        // lanes of a short loop body, not those of one long chain of square roots and divisions.
+        let mut ok = [true; LEAN_CHUNK];
+        let mut u = [[[0.0; LEAN_CHUNK]; 3]; 3];
+        let mut jt = [[0.0; LEAN_CHUNK]; 3];
+        for (leg, l) in legs.iter().enumerate() {
+            for i in 0..LEAN_CHUNK {
+                let (good, v, j) = lean_leg_point(l, [px[i], py[i], pz[i]]);
+                ok[i] &= good;
+                u[leg][0][i] = v[0];
+                u[leg][1][i] = v[1];
+                u[leg][2][i] = v[2];
+                jt[leg][i] = j;
+            }
+        }
+        // B = J_p J_p^T, det J_p, A = D^-1 B D^-1, det J.
+        let mut bm = [[0.0; LEAN_CHUNK]; 6];
+        let mut am = [[0.0; LEAN_CHUNK]; 6];
+        let (mut det_p, mut det_j) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+        for i in 0..LEAN_CHUNK {
+            let u0 = [u[0][0][i], u[0][1][i], u[0][2][i]];
+            let u1 = [u[1][0][i], u[1][1][i], u[1][2][i]];
+            let u2 = [u[2][0][i], u[2][1][i], u[2][2][i]];
+            let b = [
+                u0[0] * u0[0] + u0[1] * u0[1] + u0[2] * u0[2],
+                u1[0] * u1[0] + u1[1] * u1[1] + u1[2] * u1[2],
+                u2[0] * u2[0] + u2[1] * u2[1] + u2[2] * u2[2],
+                u0[0] * u1[0] + u0[1] * u1[1] + u0[2] * u1[2],
+                u0[0] * u2[0] + u0[1] * u2[1] + u0[2] * u2[2],
+                u1[0] * u2[0] + u1[1] * u2[1] + u1[2] * u2[2],
+            ];
+            let c = [
+                u1[1] * u2[2] - u1[2] * u2[1],
+                u1[2] * u2[0] - u1[0] * u2[2],
+                u1[0] * u2[1] - u1[1] * u2[0],
+            ];
+            let dp = u0[0] * c[0] + u0[1] * c[1] + u0[2] * c[2];
+            // The three 1/J_theta_ii from one division.
+            let (j0, j1, j2) = (jt[0][i], jt[1][i], jt[2][i]);
+            let j01 = j0 * j1;
+            let inv_all = 1.0 / (j01 * j2);
+            let inv01 = inv_all * j2;
+            let (i0, i1, i2) = (inv01 * j1, inv01 * j0, inv_all * j01);
+            let a = [
+                b[0] * (i0 * i0),
+                b[1] * (i1 * i1),
+                b[2] * (i2 * i2),
+                b[3] * (i0 * i1),
+                b[4] * (i0 * i2),
+                b[5] * (i1 * i2),
+            ];
+            for k in 0..6 {
+                bm[k][i] = b[k];
+                am[k][i] = a[k];
+            }
+            det_p[i] = dp;
+            det_j[i] = dp * inv_all;
+        }
+        // The extreme eigenvalues of B and of A.
+        let (mut top_b, mut low_b) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+        let (mut top_a, mut low_a) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+        let (mut redo_b, mut redo_a) = ([false; LEAN_CHUNK], [false; LEAN_CHUNK]);
+        let mut any_redo = false;
+        for i in 0..LEAN_CHUNK {
+            let m = [bm[0][i], bm[1][i], bm[2][i], bm[3][i], bm[4][i], bm[5][i]];
+            let (t, l, good) = extremes(&m, det_p[i] * det_p[i]);
+            (top_b[i], low_b[i], redo_b[i]) = (t, l, !good);
+            any_redo |= !good;
+        }
+        for i in 0..LEAN_CHUNK {
+            let m = [am[0][i], am[1][i], am[2][i], am[3][i], am[4][i], am[5][i]];
+            let (t, l, good) = extremes(&m, det_j[i] * det_j[i]);
+            (top_a[i], low_a[i], redo_a[i]) = (t, l, !good);
+            any_redo |= !good;
+        }
+        let (mut sig, mut ik, mut legmin) =
+            ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+        for i in 0..LEAN_CHUNK {
+            let dp = det_p[i];
+            let sigma = sqrt(low_b[i].max(0.0));
+            let sigma = if dp == 0.0 { 0.0 } else { sigma };
+            sig[i] = sigma;
+            let (j0, j1, j2) = (jt[0][i], jt[1][i], jt[2][i]);
+            let legm = (j0.abs() * inv_a[0])
+                .min(j1.abs() * inv_a[1])
+                .min(j2.abs() * inv_a[2]);
+            legmin[i] = legm;
+            let singular = (j0.abs() <= legs[0].tiny)
+                | (j1.abs() <= legs[1].tiny)
+                | (j2.abs() <= legs[2].tiny)
+                | (dp == 0.0);
+            let inverse_kappa = sqrt(low_a[i] / top_a[i]);
+            let inverse_kappa = if singular { 0.0 } else { inverse_kappa };
+            ik[i] = inverse_kappa;
+            redo_a[i] &= !singular;
+        }
+        if any_redo {
+            // The rare lanes where the closed form is not accurate: the core's accurate route
+            // (the closed form of linalg, or Jacobi), as batch::analyse takes it.
+            for i in 0..LEAN_CHUNK {
+                if (redo_a[i] || redo_b[i]) && ok[i] {
+                    let rows = [0, 1, 2].map(|leg| [u[leg][0][i], u[leg][1][i], u[leg][2][i]]);
+                    if redo_b[i] {
+                        sig[i] = linalg::smallest_singular_value(&rows);
+                    }
+                    if redo_a[i] {
+                        let d = [jt[0][i], jt[1][i], jt[2][i]];
+                        ik[i] = 1.0 / linalg::row_scaled_condition(&rows, d);
+                    }
+                }
+            }
+        }
+        for i in 0..LEAN_CHUNK {
+            let good = ok[i];
+            let measure = legmin[i].min(sig[i]).min(1.0);
+            reach[i] = if good { 1.0 } else { 0.0 };
+            inv[i] = if good { ik[i] } else { 0.0 };
+            // 1/kappa for the extrema and the bound: kappa <= cmax is 1/kappa >= 1/cmax.
+            kap[i] = if good { ik[i] } else { f64::INFINITY };
+            mu[i] = if good { measure } else { f64::INFINITY };
+        }
+        for j in 0..LEAN_CHUNK / W {
+            for l in 0..W {
+                let i = j * W + l;
+                reach_acc[l] += reach[i];
+                usable_acc[l] += if kap[i] >= inv_cmax && reach[i] > 0.0 {
+                    1.0
+                } else {
+                    0.0
+                };
+                clear_acc[l] += if mu[i] >= mmin && reach[i] > 0.0 {
+                    1.0
+                } else {
+                    0.0
+                };
+                inv_acc[l] += inv[i];
+                worst_acc[l] = if kap[i] < worst_acc[l] {
+                    kap[i]
+                } else {
+                    worst_acc[l]
+                };
+                min_acc[l] = if mu[i] < min_acc[l] {
+                    mu[i]
+                } else {
+                    min_acc[l]
+                };
+            }
+        }
+        start += m;
+    }
+    let mut out = Screen::new();
+    out.count = n as u64;
+    let mut inverse_worst = f64::INFINITY;
+    for l in 0..W {
+        out.reachable += reach_acc[l] as u64;
+        out.usable += usable_acc[l] as u64;
+        out.clear += clear_acc[l] as u64;
+        out.inverse_condition_sum += inv_acc[l];
+        inverse_worst = inverse_worst.min(worst_acc[l]);
+        out.measure_min = out.measure_min.min(min_acc[l]);
+    }
+    if out.reachable > 0 {
+        out.condition_worst = 1.0 / inverse_worst;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::jacobian::Jacobians;
+    use crate::Limits;
 
     #[test]
     fn screen_matches_the_pose_by_pose_analysis() {
@@ -174,5 +583,185 @@ mod tests {
         assert!(reach > 20 && reach < 150);
         assert!((out.inverse_condition_sum - sum).abs() <= 1e-12 * sum);
         assert!((out.condition_worst - worst).abs() <= 1e-12 * worst);
+    }
+
+    /// The full analysis of one point: (status, kappa, measure).
+    fn analysed(g: &Geometry, branch: Branch, q: [f64; 3]) -> (u8, f64, f64) {
+        let (mut t1, mut t2, mut t3) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+        let (mut dp, mut dt, mut c, mut lm, mut mu) = ([0.0], [0.0], [0.0], [0.0], [0.0]);
+        let (mut kind, mut st) = ([0u8], [0u8]);
+        batch::analyse(
+            g,
+            branch,
+            crate::DEFAULT_TOLERANCE,
+            &q,
+            Analysis {
+                theta: [&mut t1, &mut t2, &mut t3],
+                det_direct: &mut dp,
+                det_inverse: &mut dt,
+                condition: &mut c,
+                leg_measure_min: &mut lm,
+                measure: &mut mu,
+                kind: &mut kind,
+                status: &mut st,
+            },
+        );
+        (st[0], c[0], mu[0])
+    }
+
+    /// A deterministic generator of numbers in [0, 1).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The lean kernel, point by point (each point screened alone), against the full
+    /// analysis of `batch::analyse`: the same reachability except within 1e-9 m of the
+    /// boundary (some point 1e-9 m away along an axis has the other status), kappa and the
+    /// measure within 1e-6 relative where kappa <= 1e4, 1/kappa within 1e-9 absolute everywhere.
+    #[test]
+    fn lean_kernel_matches_the_full_analysis_point_by_point() {
+        let d2r = core::f64::consts::PI / 180.0;
+        let angles = [0.0, 120.0 * d2r, 240.0 * d2r];
+        let mut limited = Limits::NONE;
+        limited.actuator = [[-60.0 * d2r, 90.0 * d2r]; 3];
+        let mut cones = limited;
+        cones.elbow_cone = [50.0 * d2r; 3];
+        cones.platform_cone = [55.0 * d2r; 3];
+        // Odd per-leg ranges, one wider than 2 pi, one beyond pi.
+        let mut odd = Limits::NONE;
+        odd.actuator = [[-0.3, 7.0], [2.0, 4.5], [-3.0, -0.5]];
+        let cases = [
+            (
+                Geometry::new(0.20, 0.05, 0.30, 0.80, angles).unwrap(),
+                Branch::OUT,
+            ),
+            (
+                Geometry::new(0.15, 0.04, 0.25, 0.60, angles)
+                    .unwrap()
+                    .with_limits(limited)
+                    .unwrap(),
+                Branch::OUT,
+            ),
+            (
+                Geometry::new(0.12, 0.03, 0.35, 0.70, angles)
+                    .unwrap()
+                    .with_limits(cones)
+                    .unwrap(),
+                Branch::OUT,
+            ),
+            (
+                Geometry::new(0.20, 0.06, 0.30, 0.90, angles)
+                    .unwrap()
+                    .with_limits(odd)
+                    .unwrap(),
+                Branch::IN,
+            ),
+        ];
+        let s = ScreenSettings {
+            branch: Branch::OUT,
+            tol: crate::DEFAULT_TOLERANCE,
+            condition_max: 5.0,
+            measure_min: 0.05,
+        };
+        let mut rng = Lcg(20);
+        let (mut reached, mut boundary) = (0, 0);
+        for (g, branch) in cases {
+            let s = ScreenSettings { branch, ..s };
+            for k in 0..20000 {
+                let q = if k == 0 {
+                    [0.0, 0.0, -0.7] // on the axis: the two largest eigenvalues coincide
+                } else {
+                    [
+                        1.6 * rng.next() - 0.8,
+                        1.6 * rng.next() - 0.8,
+                        0.3 - 1.4 * rng.next(),
+                    ]
+                };
+                let lean = screen_lean(&g, &s, &[q[0]], &[q[1]], &[q[2]]);
+                let (status, kappa, measure) = analysed(&g, branch, q);
+                assert_eq!(lean.count, 1);
+                if (lean.reachable == 1) != (status == 0) {
+                    let near = (0..6).any(|j| {
+                        let mut r = q;
+                        r[j / 2] += if j % 2 == 0 { 1e-9 } else { -1e-9 };
+                        (analysed(&g, branch, r).0 == 0) == (lean.reachable == 1)
+                    });
+                    assert!(near, "reachability differs at {q:?} (status {status})");
+                    boundary += 1;
+                    continue;
+                }
+                if status != 0 {
+                    continue;
+                }
+                reached += 1;
+                let inv = lean.inverse_condition_sum;
+                assert!(
+                    (inv - 1.0 / kappa).abs() <= 1e-9,
+                    "1/kappa {inv} vs {} at {q:?}",
+                    1.0 / kappa
+                );
+                if kappa <= 1e4 {
+                    let rel = (lean.condition_worst - kappa).abs() / kappa;
+                    assert!(
+                        rel <= 1e-6,
+                        "kappa {} vs {kappa} at {q:?}",
+                        lean.condition_worst
+                    );
+                    let rel = (lean.measure_min - measure).abs() / measure;
+                    assert!(
+                        rel <= 1e-6,
+                        "measure {} vs {measure} at {q:?}",
+                        lean.measure_min
+                    );
+                    assert_eq!(lean.usable, u64::from(kappa <= s.condition_max));
+                    assert_eq!(lean.clear, u64::from(measure >= s.measure_min));
+                }
+            }
+        }
+        assert!(reached > 4000, "{reached} points reached");
+        assert!(boundary < 10, "{boundary} points on the boundary");
+    }
+
+    /// The lean kernel over many points at once equals the full kernel's reduction.
+    #[test]
+    fn lean_kernel_reduces_as_the_full_one() {
+        let g = Geometry::with_default_legs(0.20, 0.05, 0.30, 0.80).unwrap();
+        let mut rng = Lcg(7);
+        let n = 1001; // not a whole number of chunks
+        let (mut x, mut y, mut z, mut p) = ([0.0; 1001], [0.0; 1001], [0.0; 1001], [0.0; 3 * 1001]);
+        for k in 0..n {
+            x[k] = 0.8 * rng.next() - 0.4;
+            y[k] = 0.8 * rng.next() - 0.4;
+            z[k] = -0.3 - 0.8 * rng.next();
+            p[3 * k..3 * k + 3].copy_from_slice(&[x[k], y[k], z[k]]);
+        }
+        let s = ScreenSettings {
+            branch: Branch::OUT,
+            tol: crate::DEFAULT_TOLERANCE,
+            condition_max: 5.0,
+            measure_min: 0.05,
+        };
+        let full = screen(&g, &s, &p);
+        let lean = screen_lean(&g, &s, &x, &y, &z);
+        assert_eq!(lean.count, full.count);
+        assert_eq!(lean.reachable, full.reachable);
+        assert_eq!(lean.usable, full.usable);
+        assert_eq!(lean.clear, full.clear);
+        assert!(full.reachable > 100 && full.reachable < 1001);
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        assert!(rel(lean.inverse_condition_sum, full.inverse_condition_sum) <= 1e-9);
+        assert!(rel(lean.condition_worst, full.condition_worst) <= 1e-6);
+        assert!(rel(lean.measure_min, full.measure_min) <= 1e-6);
+        // No point: nothing reached.
+        let none = screen_lean(&g, &s, &[], &[], &[]);
+        assert_eq!((none.count, none.reachable), (0, 0));
+        assert_eq!(none.condition_worst, f64::NEG_INFINITY);
     }
 }

@@ -21,27 +21,45 @@ use crate::pool::pool;
 /// platform cone, platform axis (those of `Geometry.with_limits`).
 type LimitsTuple = ([[f64; 2]; 3], [f64; 3], [Vec3; 3], [f64; 3], [Vec3; 3]);
 
+/// The points as the lean kernel reads them: x, y, z apart.
+struct Soa {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+}
+
+/// The kernel of one design: the lean one (`design::screen_lean`) or the full analysis
+/// (`design::screen`).
+#[inline(always)]
+fn kernel(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, full: bool) -> Screen {
+    if full {
+        core::design::screen(g, s, p)
+    } else {
+        core::design::screen_lean(g, s, &soa.x, &soa.y, &soa.z)
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn screen_avx2(g: &Geometry, s: &ScreenSettings, p: &[f64]) -> Screen {
-    core::design::screen(g, s, p)
+#[target_feature(enable = "avx2,fma")]
+fn screen_avx2(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, full: bool) -> Screen {
+    kernel(g, s, p, soa, full)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
-fn screen_avx512(g: &Geometry, s: &ScreenSettings, p: &[f64]) -> Screen {
-    core::design::screen(g, s, p)
+fn screen_avx512(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, full: bool) -> Screen {
+    kernel(g, s, p, soa, full)
 }
 
-fn screen(g: &Geometry, s: &ScreenSettings, p: &[f64]) -> Screen {
+fn screen(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, full: bool) -> Screen {
     match kernels::current() {
         // SAFETY: `current` is a path the processor supports (checked by `Simd::best`, and
         // `set_simd` refuses the others).
         #[cfg(target_arch = "x86_64")]
-        Simd::Avx512 => unsafe { screen_avx512(g, s, p) },
+        Simd::Avx512 => unsafe { screen_avx512(g, s, p, soa, full) },
         #[cfg(target_arch = "x86_64")]
-        Simd::Avx2 => unsafe { screen_avx2(g, s, p) },
-        _ => core::design::screen(g, s, p),
+        Simd::Avx2 => unsafe { screen_avx2(g, s, p, soa, full) },
+        _ => kernel(g, s, p, soa, full),
     }
 }
 
@@ -55,8 +73,13 @@ const DESIGNS_PER_TASK: usize = 16;
 /// 1/kappa over the reachable points, NaN if none), `condition_worst`, `measure_min` (over the
 /// reachable points; -inf / +inf if none), `geometry_ok` (uint8: 0 where the dimensions are not
 /// a Delta robot, whose other values are then 0 / NaN).
+///
+/// `full` false (the default): the lean kernel `design::screen_lean` (closed-form IK through
+/// cos/sin theta1, kappa from the eigenvalues of J J^T in closed form); true: the full analysis
+/// per point (`design::screen` over `batch::analyse`), the reference the lean kernel is tested
+/// against.
 #[pyfunction]
-#[pyo3(signature = (designs, points, leg_angles, limits, branch, tol, condition_max, measure_min))]
+#[pyo3(signature = (designs, points, leg_angles, limits, branch, tol, condition_max, measure_min, full=false))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn design_screen<'py>(
     py: Python<'py>,
@@ -68,6 +91,7 @@ pub(crate) fn design_screen<'py>(
     tol: f64,
     condition_max: f64,
     measure_min: f64,
+    full: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (d, p) = (slice(&designs)?, slice(&points)?);
     if d.len() % 4 != 0 || p.len() % 3 != 0 {
@@ -91,6 +115,12 @@ pub(crate) fn design_screen<'py>(
         },
     );
     let n = d.len() / 4;
+    let soa = Soa {
+        x: p.chunks_exact(3).map(|q| q[0]).collect(),
+        y: p.chunks_exact(3).map(|q| q[1]).collect(),
+        z: p.chunks_exact(3).map(|q| q[2]).collect(),
+    };
+    let soa = &soa;
     let pool = pool()?;
     let results: Vec<Option<Screen>> = py.detach(|| {
         pool.install(|| {
@@ -104,7 +134,7 @@ pub(crate) fn design_screen<'py>(
                         Some(l) => g.with_limits(l).ok()?,
                         None => g,
                     };
-                    Some(screen(&g, &settings, p))
+                    Some(screen(&g, &settings, p, soa, full))
                 })
                 .collect()
         })
