@@ -9,13 +9,15 @@ import pathlib
 import numpy as np
 
 from clavel import DEFAULT_TOLERANCE, _core
+from clavel.robot import branch_index
 from clavel.design import load_problem, region_points
-from clavel.design.objectives import branch_index, problem_limits
+from clavel.design.objectives import problem_limits
+from clavel.design.problem import Problem
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-def _screen(problem, designs, point, full):  # type: ignore[no-untyped-def]
+def _screen(problem: Problem, designs: np.ndarray, point: np.ndarray, full: bool) -> _core.ScreenDict:
     limits = problem_limits(problem)
     return _core.design_screen(np.ascontiguousarray(designs).ravel(), np.ascontiguousarray(point, dtype=float),
                                list(problem.leg_angles), None if limits is None else limits._core,
@@ -31,7 +33,7 @@ def test_lean_kernel_equals_the_full_analysis_point_by_point() -> None:
     pts = np.vstack([region_points(problem.region, 150, seed=3),
                      rng.uniform([-0.6, -0.6, -1.4], [0.6, 0.6, -0.1], (150, 3)), [[0.0, 0.0, -0.7]]])
     reached = 0
-    for p in pts:
+    for p in pts:  # one point per call
         lean, full = _screen(problem, designs, p, False), _screen(problem, designs, p, True)
         np.testing.assert_array_equal(lean["geometry_ok"], full["geometry_ok"])
         np.testing.assert_array_equal(lean["reachable"], full["reachable"])
