@@ -2,9 +2,10 @@
 
 Measures, in one run on this machine:
 
-1. point evaluations per second per core of the screening kernel (clavel.design.screen, the
-   core's design::screen: IK within the limits, the condition number of d theta1/d p, the
-   singularity measure, reduced per design), on one thread and on all threads;
+1. point evaluations per CPU second of the screening kernel on one thread (clavel.design.screen,
+   the core's lean kernel design::screen_lean: IK within the limits, the condition number of
+   d theta1/d p, the singularity measure, reduced per design), against the former kernel (the
+   full analysis per point, design::screen) in the same run; and on all threads;
 2. the same metrics computed by numpy the way a Python user writes them (per design, the
    points vectorised: IK by the circle-sphere closed form, the rows b_i / (b_i . t_i) of
    d theta1/d p, np.linalg.cond and np.linalg.svd), on a subset of the designs; the ratio;
@@ -13,8 +14,11 @@ Measures, in one run on this machine:
 4. with --dask, the throughput of the Dask engine (clavel.design.engine) on 1 and on 2 local
    workers (one thread each; the cluster's start not timed), and their ratio.
 
-The processor is named from /proc/cpuinfo. No assertion on times: the numbers are printed and
-written to --json (default bench/design-results.json).
+Rates are per CPU second of this process (time.process_time, all threads), so that they
+measure the code and not the load of a shared machine; the sweep and Dask times are wall
+times (bench/design_sweep.py and bench/design_dask.py run those alone). The processor is named
+from /proc/cpuinfo. No assertion on times: the numbers are printed and written to --json
+(default bench/design-results.json).
 
     python bench/design.py                      # the full run (the sweep takes minutes)
     python bench/design.py --sweep-designs 100000 --dask
@@ -53,12 +57,25 @@ def processor() -> str:
 
 
 def best(f: Callable[[], Any], reps: int) -> float:
+    """The best of ``reps`` runs of f, in CPU seconds of this process (all its threads): on a
+    machine others share, the wall time of a run measures their load, its CPU time the code."""
     times = []
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         f()
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
     return min(times)
+
+
+def old_screen(problem: Any, designs: np.ndarray, points: np.ndarray) -> dict[str, Any]:
+    """The former kernel: the full analysis per point (design::screen over batch::analyse)."""
+    from clavel.design.objectives import problem_limits
+    from clavel.robot import branch_index
+    limits = problem_limits(problem)
+    return _core.design_screen(np.ascontiguousarray(designs).ravel(), np.ascontiguousarray(points).ravel(),
+                               list(problem.leg_angles), None if limits is None else limits._core,
+                               branch_index("out"), clavel.DEFAULT_TOLERANCE, problem.condition_max,
+                               problem.measure_min, full=True)
 
 
 def numpy_screen(design: np.ndarray, p: np.ndarray, phis: np.ndarray, lo: float, hi: float,
@@ -130,7 +147,8 @@ def main() -> int:
     ap.add_argument("--designs", type=int, default=2000, help="designs of the per-core measurement (default 2000)")
     ap.add_argument("--points", type=int, default=1000, help="points per design (default 1000)")
     ap.add_argument("--numpy-designs", type=int, default=20, help="designs the numpy baseline screens (default 20)")
-    ap.add_argument("--sweep-designs", type=int, default=1_000_000, help="designs of the sweep (default 10^6)")
+    ap.add_argument("--sweep-designs", type=int, default=100_000,
+                    help="designs of the in-process sweep (default 10^5; bench/design_sweep.py runs 10^6 on Dask)")
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--dask", action="store_true", help="also 1 vs 2 Dask workers")
     ap.add_argument("--dask-designs", type=int, default=200_000)
@@ -157,11 +175,17 @@ def main() -> int:
         t = best(lambda: screen(problem, d, pts), args.reps)
         rate = args.designs * args.points / t
         key = "threads_1" if threads == 1 else "threads_all"
-        res[key] = {"seconds": t, "points_per_second": rate, "threads": clavel.get_num_threads()}
-        print(f"clavel screen, {clavel.get_num_threads()} thread(s): {rate:.3g} point evaluations/s "
-              f"({1e9 / rate:.1f} ns per point)")
+        res[key] = {"cpu_seconds": t, "points_per_cpu_second": rate, "threads": clavel.get_num_threads()}
+        print(f"clavel screen (lean kernel), {clavel.get_num_threads()} thread(s): {rate:.3g} point evaluations "
+              f"per CPU second ({1e9 / rate:.1f} ns per point)")
+        if threads == 1:
+            t_old = best(lambda: old_screen(problem, d, pts), args.reps)
+            old_rate = args.designs * args.points / t_old
+            res["old_kernel"] = {"cpu_seconds": t_old, "points_per_cpu_second": old_rate}
+            print(f"former kernel (full analysis per point), 1 thread: {old_rate:.3g} per CPU second; "
+                  f"lean / former = {rate / old_rate:.1f}x")
     clavel.set_num_threads(None)
-    per_core = res["threads_1"]["points_per_second"]
+    per_core = res["threads_1"]["points_per_cpu_second"]
     res["target_points_per_second_per_core"] = 5e7
     # numpy, same run.
     lim = problem.actuator or (-np.inf, np.inf)
@@ -175,8 +199,8 @@ def main() -> int:
                      for x in dn])
     agree = bool(np.allclose(mine[:, 0], ref["reach_fraction"], atol=2 / args.points)
                  and np.allclose(mine[:, 1], ref["gci"], rtol=1e-6, equal_nan=True))
-    res["numpy"] = {"points_per_second": np_rate, "designs": len(dn), "agrees_with_clavel": agree}
-    print(f"numpy baseline: {np_rate:.3g} point evaluations/s; clavel/numpy (one thread) = {per_core / np_rate:.1f}x; "
+    res["numpy"] = {"points_per_cpu_second": np_rate, "designs": len(dn), "agrees_with_clavel": agree}
+    print(f"numpy baseline: {np_rate:.3g} point evaluations per CPU second; clavel/numpy (one thread) = {per_core / np_rate:.1f}x; "
           f"results agree: {agree}")
     # The sweep.
     ds = sample(args.sweep_designs, 2)

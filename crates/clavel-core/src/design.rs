@@ -392,6 +392,11 @@ pub fn screen_lean(
                 jt[leg][i] = j;
             }
         }
+        if !ok.iter().any(|&o| o) {
+            // No point of the chunk reached: it adds nothing.
+            start += m;
+            continue;
+        }
         // B = J_p J_p^T, det J_p, A = D^-1 B D^-1, det J.
         let mut bm = [[0.0; LEAN_CHUNK]; 6];
         let mut am = [[0.0; LEAN_CHUNK]; 6];

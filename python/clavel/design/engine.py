@@ -5,7 +5,7 @@
 default, or the scheduler at ``scheduler`` (``"tcp://host:8786"``) to run the same job on an
 existing cluster. The designs are numbered 0..N-1 and cut into tasks of ``designs_per_task``
 designs (each task a single call of the core's batch kernel, which releases the GIL: with the
-defaults, 4096 designs x 1000 points, a few seconds of work, so the scheduler's overhead of a
+defaults, 32768 designs x 1000 points, 3e7 point evaluations, about a second of work per core, so the scheduler's overhead of a
 few milliseconds per task is lost in it). Results stream to a Parquet dataset (a directory of
 one file per task, written by the client as tasks finish, each file written under a temporary
 name and renamed, so an interrupted run leaves only whole files); the dataset holds every

@@ -160,7 +160,7 @@ class Search:
     promote: int = 8
     slabs: int = 24
     sectors: int = 24
-    designs_per_task: int = 4096
+    designs_per_task: int = 32768
 
 
 @dataclass(frozen=True)
