@@ -119,3 +119,52 @@ def test_design_bad_spec_exit_2(tmp_path: pathlib.Path) -> None:
     assert code == 2 and "job.toml:6: region.radius" in err
     code, _, err = _run(["design", "--spec", str(spec), "--workers", "0"])
     assert code == 2 and "--workers" in err
+
+
+def test_design_report_page(tmp_path: pathlib.Path) -> None:
+    """--report writes the page: the design section with the Pareto front, the promoted designs
+    and the chosen (first feasible) design's full report."""
+    spec = tmp_path / "job.toml"
+    spec.write_text(JOB)
+    page = tmp_path / "designs.html"
+    code, out, err = _run(["design", "--spec", str(spec), "--output", str(tmp_path / "d.parquet"), "--workers", "1",
+                           "--format", "json", "--report", str(page), "--report-quick"])
+    assert code == 0, err
+    rows = json.loads(out)
+    chosen = next(r for r in rows if r["feasible"])
+    text = page.read_text()
+    from clavel.design.report import SECTION_TITLE
+    assert SECTION_TITLE in text and "data:image/svg+xml;base64," in text
+    assert "small cell, design" in text  # the chosen design's report
+    # The chosen design's upper arm, as the robot section of the report prints it (mm).
+    assert f"{chosen['upper_arm'] * 1e3:.6g}"[:5] in text
+
+
+def test_front_points_are_the_non_dominated_ones() -> None:
+    """front_points against a brute-force dominance check in the plane of the two objectives."""
+    from clavel.design.optimise import Evaluated
+    from clavel.design.problem import loads_problem
+    from clavel.design.report import front_points
+    problem = loads_problem(JOB)
+    rng = np.random.default_rng(4)
+    n = 300
+    metrics = {"gci": rng.random(n), "size": rng.random(n) + 0.5, "feasible": (rng.random(n) > 0.3).astype(float)}
+    (x, y), vals, front = front_points(problem, Evaluated(rng.random((n, 4)), metrics))
+    assert (x, y) == ("gci", "size")
+    feas = metrics["feasible"] > 0
+    np.testing.assert_array_equal(vals[:, 0], metrics["gci"][feas])
+    for k, (g, s) in enumerate(vals):
+        # gci larger is better, size smaller is better.
+        dominated = np.any((vals[:, 0] >= g) & (vals[:, 1] <= s) & ((vals[:, 0] > g) | (vals[:, 1] < s)))
+        assert front[k] == (not dominated)
+    assert 2 <= front.sum() < len(vals)
+
+
+def test_design_report_options_exit_2(tmp_path: pathlib.Path) -> None:
+    spec = tmp_path / "job.toml"
+    spec.write_text(JOB)
+    code, _, err = _run(["design", "--spec", str(spec), "--output", str(tmp_path / "d.parquet"), "--report-quick"])
+    assert code == 2 and "--report-quick needs --report" in err
+    code, _, err = _run(["design", "--spec", str(spec), "--output", str(tmp_path / "d.parquet"), "--report",
+                         str(tmp_path)])
+    assert code == 2 and "a directory" in err

@@ -112,6 +112,10 @@ def add_design_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     d.add_argument("--designs", type=int, metavar="N", help="designs to screen or evaluate (default: the file's)")
     d.add_argument("--seed", type=int, metavar="S", help="the search's seed (default: the file's)")
     d.add_argument("--format", choices=("table", "json"), default="table", help="how to print the designs")
+    d.add_argument("--report", metavar="PAGE.html",
+                   help="also write the report page: the Pareto front (SVG), the promoted designs and the first "
+                        "feasible design's full report (docs/DESIGN.md, \"The report page\")")
+    d.add_argument("--report-quick", action="store_true", help="the report's coarser grids (a faster page)")
     d.set_defaults(_parser=d)
 
 
@@ -131,6 +135,10 @@ def _run_design(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
     if args.workers is not None and args.scheduler is not None:
         raise UsageError("--workers starts a local cluster; --scheduler names an existing one: give one of them")
+    if args.report_quick and not args.report:
+        raise UsageError("--report-quick needs --report PAGE.html")
+    if args.report and os.path.isdir(args.report):
+        raise UsageError(f"--report {args.report}: a directory; name the HTML file to write")
     problem = load_problem(args.spec)
     changes: dict[str, Any] = {}
     if args.designs is not None:
@@ -164,6 +172,14 @@ def _run_design(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         out.write(_json.dumps(_json_safe(rows), indent=2, allow_nan=False) + "\n")
     else:
         out.write(_design_table(problem, rows, len(evaluated)))
+    if args.report:
+        if written:
+            from ..design.report import design_report
+            say("writing the report page")
+            design_report(problem, evaluated, promoted, quick=args.report_quick).write(args.report)
+            err.write(f"clavel: wrote the report page {args.report}\n")
+        else:
+            err.write("clavel: no report page: no design passes every check\n")
     if written:
         err.write(f"clavel: wrote {written} robot file(s) to {robots_dir}\n")
         return EXIT_OK
