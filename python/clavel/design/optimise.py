@@ -68,6 +68,17 @@ class Evaluator:
     def __call__(self, designs: F64) -> dict[str, F64]:
         d = np.asarray(designs, dtype=float).reshape(-1, 4)
         m = screen(self.problem, d, self.points)
+        # The objectives computed design by design, for the designs that pass the screening.
+        from .cycle import per_design_metrics
+        slow = per_design_metrics(self.problem, d, m["feasible"] > 0)
+        if slow:
+            m.update(slow)
+            # A design the screening passes but that cannot do the cycle is infeasible too.
+            bad = np.zeros(len(d), dtype=bool)
+            for v in slow.values():
+                bad |= (m["feasible"] > 0) & ~np.isfinite(v)
+            m["violation"] = np.where(bad, 1.0, m["violation"])
+            m["feasible"] = np.where(bad, 0.0, m["feasible"])
         self.parts.append(Evaluated(d.copy(), m))
         return m
 

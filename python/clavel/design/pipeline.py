@@ -74,6 +74,13 @@ class Promoted:
         out["certified"] = self.certified
         for k in ("cycle_time", "peak_torque", "rms_torque", "motor_peak_torque", "motor_rms_torque"):
             out[k] = None if self.motion is None else self.motion.get(k)
+        # The per-design objectives the optimiser computed (clavel.design.cycle): the certified
+        # usable volume, and the time-optimal cycle under the motors' torque as
+        # "fastest_cycle_time" (the motion stage's "cycle_time" is the jerk-limited law's).
+        for k, name in (("usable_volume", "usable_volume"), ("cycle_time", "fastest_cycle_time")):
+            v = self.screen.get(k)
+            if v is not None:
+                out[name] = v if math.isfinite(v) else None
         out["feasible"] = self.feasible
         out["reason"] = self.reason
         return out

@@ -42,12 +42,13 @@ OBJECTIVES: dict[str, str] = {
     "measure_min": "max",      # the smallest singularity measure over the required region
     "size": "min",             # a + b, m
     "footprint": "min",        # R + a: the radius of the circle the arms sweep at the base, m
-    "usable_volume": "max",    # certified usable volume, m^3 (promoted designs only)
-    "peak_torque": "min",      # peak arm torque over the motion cycle, N m (promoted designs only)
-    "rms_torque": "min",       # RMS arm torque over the motion cycle, N m (promoted designs only)
-    "cycle_time": "min",       # the cycle's time, s (promoted designs only)
+    "usable_volume": "max",    # certified usable volume, m^3 (design by design: clavel.design.cycle)
+    "peak_torque": "min",      # peak arm torque over the motion cycle, N m (design by design)
+    "rms_torque": "min",       # RMS arm torque over the motion cycle, N m (design by design)
+    "cycle_time": "min",       # the cycle's time, s (design by design; time-optimal under the motor torque)
 }
-#: Objectives the screening kernel computes for every design (the others: promoted designs only).
+#: Objectives the screening kernel computes for every design (the others: design by design, for the
+#: designs that pass the screening, by the optimisers; clavel.design.cycle).
 SCREEN_OBJECTIVES = ("gci", "worst_condition", "measure_min", "size", "footprint")
 SHAPES = ("cylinder", "box", "bed")
 METHODS = ("sweep", "nsga2", "cmaes")
@@ -450,11 +451,12 @@ def loads_problem(text: str, path: str = "<string>") -> Problem:
     search = Search(**skw)
     if search.method == "cmaes" and len(names) != 1:
         raise rd.fail("cmaes optimises one objective; name one, or use nsga2", "search", "method")
-    if search.method in ("nsga2", "cmaes"):
+    if search.method == "sweep":
         slow = [o for o in names if o not in SCREEN_OBJECTIVES]
         if slow:
-            raise rd.fail(f"{', '.join(slow)} are computed for promoted designs only; the optimisers use "
-                          f"{', '.join(SCREEN_OBJECTIVES)}", "objectives", "list")
+            raise rd.fail(f"{', '.join(slow)} are computed design by design (NSGA-II and CMA-ES compute them for "
+                          f"the designs that pass the screening); a sweep ranks by {', '.join(SCREEN_OBJECTIVES)}",
+                          "objectives", "list")
     return Problem(name=name, region=region, variables=(variables[0], variables[1], variables[2], variables[3]),
                    objectives=tuple(names), condition_max=cmax, measure_min=mmin, certified=certified,
                    footprint_max=fmax, margin=margin, leg_angles=(leg_angles[0], leg_angles[1], leg_angles[2]), actuator=actuator,

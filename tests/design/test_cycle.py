@@ -1,0 +1,124 @@
+"""The per-design objectives (clavel.design.cycle): the certified usable volume, the peak and RMS
+torque over the cycle and the cycle time, as the optimisers see them."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from clavel import analysis as an
+from clavel.design.cycle import cycle_params, design_metrics, per_design_metrics
+from clavel.design.objectives import robot_of
+from clavel.design.optimise import Evaluator
+from clavel.design.problem import loads_problem
+from clavel.design.problem import ProblemFileError
+from clavel.motion import inverse_dynamics
+
+JOB = """\
+name = "torque job"
+units = { length = "mm", angle = "deg" }
+
+[region]
+shape = "cylinder"
+radius = 100.0
+height = 80.0
+z_top = -600.0
+
+[requirements]
+condition_max = 5.0
+measure_min = 0.05
+
+[variables]
+base_radius = [120.0, 220.0]
+platform_radius = 40.0
+upper_arm = [250.0, 400.0]
+forearm = [600.0, 900.0]
+
+[limits]
+actuator = [-80.0, 90.0]
+
+[motion]
+payload = 1.0
+platform_mass = 0.5
+arm_density = 1.0
+gear_ratio = 10.0
+motor_peak_torque = 6.0
+
+[objectives]
+list = ["peak_torque", "cycle_time"]
+
+[search]
+method = "nsga2"
+population = 8
+generations = 2
+seed = 1
+screen_points = 256
+slabs = 8
+sectors = 8
+"""
+
+DESIGN = np.array([0.17, 0.04, 0.32, 0.75])
+
+
+def test_torques_match_the_inverse_dynamics_of_the_cycle() -> None:
+    """peak and RMS torque against the inverse dynamics of the same cycle, reduced here."""
+    from clavel.design.cycle import _cycle_path
+    from clavel.motion import JerkLimited, timed
+    problem = loads_problem(JOB)
+    m = design_metrics(problem, DESIGN, ("peak_torque", "rms_torque"))
+    robot = robot_of(problem, DESIGN)
+    mo = problem.motion
+    assert mo is not None
+    tr = timed(_cycle_path(problem), JerkLimited(mo.speed, mo.acceleration, mo.jerk), 1e-3)
+    d = inverse_dynamics(robot, cycle_params(problem, robot), tr.p, tr.v, tr.a)
+    tau = d.torque
+    assert m["peak_torque"] == pytest.approx(float(np.abs(tau).max()), rel=1e-12)
+    # RMS by the rectangle rule on the 1 ms samples: within 1 % of the trapezoidal one.
+    rms = float(np.sqrt((tau ** 2).mean(axis=0)).max())
+    assert m["rms_torque"] == pytest.approx(rms, rel=1e-2)
+    # A heavier payload needs more torque.
+    heavier = loads_problem(JOB.replace("payload = 1.0", "payload = 3.0"))
+    assert design_metrics(heavier, DESIGN, ("peak_torque",))["peak_torque"] > m["peak_torque"]
+
+
+def test_cycle_time_is_time_optimal_under_the_motor_torque() -> None:
+    """More motor torque gives a shorter cycle, never longer; without a motor limit the cycle is
+    the jerk-limited law's, the same for every design."""
+    problem = loads_problem(JOB)
+    t = design_metrics(problem, DESIGN, ("cycle_time",))["cycle_time"]
+    stronger = loads_problem(JOB.replace("motor_peak_torque = 6.0", "motor_peak_torque = 12.0"))
+    t2 = design_metrics(stronger, DESIGN, ("cycle_time",))["cycle_time"]
+    assert 0 < t2 <= t
+    free = loads_problem(JOB.replace("motor_peak_torque = 6.0\n", ""))
+    other = np.array([0.15, 0.04, 0.28, 0.85])
+    a = design_metrics(free, DESIGN, ("cycle_time",))["cycle_time"]
+    b = design_metrics(free, other, ("cycle_time",))["cycle_time"]
+    assert a == b and a >= t2
+
+
+def test_usable_volume_is_the_certified_envelope_volume() -> None:
+    problem = loads_problem(JOB.replace('list = ["peak_torque", "cycle_time"]', 'list = ["usable_volume"]'))
+    v = design_metrics(problem, DESIGN, ("usable_volume",))["usable_volume"]
+    env = an.envelope(robot_of(problem, DESIGN), condition_max=5.0, measure_min=0.05, slabs=8, sectors=8)
+    assert v == env.volume and v > 0
+
+
+def test_the_optimiser_sees_them_for_the_feasible_designs_only() -> None:
+    problem = loads_problem(JOB)
+    rng = np.random.default_rng(0)
+    d = problem.lower + (problem.upper - problem.lower) * rng.random((12, 4))
+    d[::3, 3] = 0.30  # forearms too short to reach the region: these fail the screening
+    m = Evaluator(problem)(d)
+    assert {"peak_torque", "cycle_time"} <= set(m)
+    ok = m["feasible"] > 0
+    assert ok.any() and (~ok).any()
+    assert np.all(np.isfinite(m["peak_torque"][ok])) and np.all(np.isnan(m["peak_torque"][~ok]))
+    for k in np.flatnonzero(ok)[:2]:
+        assert m["peak_torque"][k] == design_metrics(problem, d[k], ("peak_torque",))["peak_torque"]
+    none = per_design_metrics(problem, d, np.zeros(12, dtype=bool))
+    assert all(np.isnan(v).all() for v in none.values())
+
+
+def test_a_sweep_refuses_per_design_objectives() -> None:
+    with pytest.raises(ProblemFileError, match="design by design"):
+        loads_problem(JOB.replace('method = "nsga2"', 'method = "sweep"'))
