@@ -71,7 +71,8 @@ def _problem(**kw: object) -> Problem:
 
 
 def test_screen_equals_the_per_robot_analysis() -> None:
-    """Each design's screening metrics are the reduction of Delta.analyse over the same points,
+    """Each design's screening metrics are the reduction of Delta.analyse over the same points
+    (the same counts; the values within the lean kernel's stated tolerance),
     for designs that reach all, part or none of the region, and an impossible one."""
     prob = _problem(actuator=(-1.0, 1.5))
     pts = region_points(prob.region, 500, seed=1)
@@ -84,9 +85,11 @@ def test_screen_equals_the_per_robot_analysis() -> None:
         ok = a.status == 0
         assert s["reach_fraction"][k] == ok.mean()
         if ok.any():
-            assert s["gci"][k] == pytest.approx(np.mean(1 / a.condition[ok]), rel=1e-13)
-            assert s["worst_condition"][k] == a.condition[ok].max()
-            assert s["measure_min"][k] == a.measure[ok].min()
+            # The lean kernel's stated agreement with the full analysis (docs/DESIGN.md, "The
+            # screening kernel"): 1/kappa within 1e-9, kappa and the measure within 1e-6 relative.
+            assert s["gci"][k] == pytest.approx(np.mean(1 / a.condition[ok]), rel=1e-9)
+            assert s["worst_condition"][k] == pytest.approx(a.condition[ok].max(), rel=1e-6)
+            assert s["measure_min"][k] == pytest.approx(a.measure[ok].min(), rel=1e-6)
             assert s["usable_fraction"][k] == np.mean(ok & (a.condition <= 5.0))
         else:
             assert math.isnan(s["gci"][k])
