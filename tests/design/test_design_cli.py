@@ -106,10 +106,20 @@ def test_design_reports_only_feasible_designs(tmp_path: pathlib.Path) -> None:
     t = read_results(out_dir)
     assert t.num_rows == 256 and {"forearm", "gci", "violation", "feasible"} <= set(t.column_names)
     assert (out_dir / "promoted.json").exists()
-    # A second run resumes: nothing is screened again, the same designs come out.
-    code2, out2, _ = _run(["design", "--spec", str(spec), "--output", str(out_dir), "--workers", "1",
-                           "--format", "json"])
-    assert code2 == code and json.loads(out2) == rows
+    # A second run resumes: nothing is screened again, the same designs come out; it also writes
+    # the report page (--report): the design section with the Pareto front, the promoted designs
+    # and the chosen (first feasible) design's full report.
+    page = tmp_path / "designs.html"
+    code2, out2, err2 = _run(["design", "--spec", str(spec), "--output", str(out_dir), "--workers", "1",
+                              "--format", "json", "--report", str(page), "--report-quick"])
+    assert code2 == code and json.loads(out2) == rows, err2
+    text = page.read_text()
+    from clavel.design.report import SECTION_TITLE
+    assert SECTION_TITLE in text and 'data-figure="design_front" src="data:image/svg+xml;base64,' in text
+    k = next(i for i, r in enumerate(rows) if r["feasible"])
+    assert f"clavel report: small cell, design {k + 1}" in text  # the chosen design's report
+    # The chosen design's upper arm as the robot section prints it (mm, 6 significant digits).
+    assert f"{rows[k]['upper_arm'] * 1e3:.6g} mm" in text
 
 
 def test_design_bad_spec_exit_2(tmp_path: pathlib.Path) -> None:
@@ -119,25 +129,6 @@ def test_design_bad_spec_exit_2(tmp_path: pathlib.Path) -> None:
     assert code == 2 and "job.toml:6: region.radius" in err
     code, _, err = _run(["design", "--spec", str(spec), "--workers", "0"])
     assert code == 2 and "--workers" in err
-
-
-def test_design_report_page(tmp_path: pathlib.Path) -> None:
-    """--report writes the page: the design section with the Pareto front, the promoted designs
-    and the chosen (first feasible) design's full report."""
-    spec = tmp_path / "job.toml"
-    spec.write_text(JOB)
-    page = tmp_path / "designs.html"
-    code, out, err = _run(["design", "--spec", str(spec), "--output", str(tmp_path / "d.parquet"), "--workers", "1",
-                           "--format", "json", "--report", str(page), "--report-quick"])
-    assert code == 0, err
-    rows = json.loads(out)
-    chosen = next(r for r in rows if r["feasible"])
-    text = page.read_text()
-    from clavel.design.report import SECTION_TITLE
-    assert SECTION_TITLE in text and "data:image/svg+xml;base64," in text
-    assert "small cell, design" in text  # the chosen design's report
-    # The chosen design's upper arm, as the robot section of the report prints it (mm).
-    assert f"{chosen['upper_arm'] * 1e3:.6g}"[:5] in text
 
 
 def test_front_points_are_the_non_dominated_ones() -> None:
