@@ -106,10 +106,20 @@ def test_design_reports_only_feasible_designs(tmp_path: pathlib.Path) -> None:
     t = read_results(out_dir)
     assert t.num_rows == 256 and {"forearm", "gci", "violation", "feasible"} <= set(t.column_names)
     assert (out_dir / "promoted.json").exists()
-    # A second run resumes: nothing is screened again, the same designs come out.
-    code2, out2, _ = _run(["design", "--spec", str(spec), "--output", str(out_dir), "--workers", "1",
-                           "--format", "json"])
-    assert code2 == code and json.loads(out2) == rows
+    # A second run resumes: nothing is screened again, the same designs come out; it also writes
+    # the report page (--report): the design section with the Pareto front, the promoted designs
+    # and the chosen (first feasible) design's full report.
+    page = tmp_path / "designs.html"
+    code2, out2, err2 = _run(["design", "--spec", str(spec), "--output", str(out_dir), "--workers", "1",
+                              "--format", "json", "--report", str(page), "--report-quick"])
+    assert code2 == code and json.loads(out2) == rows, err2
+    text = page.read_text()
+    from clavel.design.report import SECTION_TITLE
+    assert SECTION_TITLE in text and 'data-figure="design_front" src="data:image/svg+xml;base64,' in text
+    k = next(i for i, r in enumerate(rows) if r["feasible"])
+    assert f"clavel report: small cell, design {k + 1}" in text  # the chosen design's report
+    # The chosen design's upper arm as the robot section prints it (mm, 6 significant digits).
+    assert f"{rows[k]['upper_arm'] * 1e3:.6g} mm" in text
 
 
 def test_design_bad_spec_exit_2(tmp_path: pathlib.Path) -> None:
@@ -119,3 +129,33 @@ def test_design_bad_spec_exit_2(tmp_path: pathlib.Path) -> None:
     assert code == 2 and "job.toml:6: region.radius" in err
     code, _, err = _run(["design", "--spec", str(spec), "--workers", "0"])
     assert code == 2 and "--workers" in err
+
+
+def test_front_points_are_the_non_dominated_ones() -> None:
+    """front_points against a brute-force dominance check in the plane of the two objectives."""
+    from clavel.design.optimise import Evaluated
+    from clavel.design.problem import loads_problem
+    from clavel.design.report import front_points
+    problem = loads_problem(JOB)
+    rng = np.random.default_rng(4)
+    n = 300
+    metrics = {"gci": rng.random(n), "size": rng.random(n) + 0.5, "feasible": (rng.random(n) > 0.3).astype(float)}
+    (x, y), vals, front = front_points(problem, Evaluated(rng.random((n, 4)), metrics))
+    assert (x, y) == ("gci", "size")
+    feas = metrics["feasible"] > 0
+    np.testing.assert_array_equal(vals[:, 0], metrics["gci"][feas])
+    for k, (g, s) in enumerate(vals):
+        # gci larger is better, size smaller is better.
+        dominated = np.any((vals[:, 0] >= g) & (vals[:, 1] <= s) & ((vals[:, 0] > g) | (vals[:, 1] < s)))
+        assert front[k] == (not dominated)
+    assert 2 <= front.sum() < len(vals)
+
+
+def test_design_report_options_exit_2(tmp_path: pathlib.Path) -> None:
+    spec = tmp_path / "job.toml"
+    spec.write_text(JOB)
+    code, _, err = _run(["design", "--spec", str(spec), "--output", str(tmp_path / "d.parquet"), "--report-quick"])
+    assert code == 2 and "--report-quick needs --report" in err
+    code, _, err = _run(["design", "--spec", str(spec), "--output", str(tmp_path / "d.parquet"), "--report",
+                         str(tmp_path)])
+    assert code == 2 and "a directory" in err
