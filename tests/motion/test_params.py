@@ -56,3 +56,34 @@ def test_constructor_errors():
         DynamicParams(gear_ratio=(1, 0, 1))
     with pytest.raises(clavel.InputError, match="gravity"):
         DynamicParams(gravity=(0, 0))
+
+
+def test_rigid_rods_and_the_arm_com_vector_in_a_file():
+    text = ('[dynamics]\nunits = { length = "mm", mass = "kg" }\nupper_arm_mass = 2.0\n'
+            'upper_arm_com = [[140.0, 27.0, 5.0], [140.0, 27.0, 5.0], [150.0, -20.0, 0.0]]\n'
+            'upper_arm_inertia = 60000.0\nforearm_mass = 0.6\nforearm_com = 0.5\nforearm_inertia = 40500.0\n')
+    p = loads_dynamics(text, "d.toml")
+    assert p.rigid_rods and p.forearm_com.tolist() == [0.5] * 3
+    assert np.allclose(p.forearm_inertia, 0.6 * 0.9 ** 2 / 12)          # a uniform 900 mm pair, kg m^2
+    assert np.allclose(p.upper_arm_com_vector, [[0.14, 0.027, 0.005]] * 2 + [[0.15, -0.02, 0.0]])
+    for units in (("mm", "kg"), ("m", "g")):
+        back = loads_dynamics(dumps_dynamics(p, *units))
+        for k, v in p.as_dict().items():
+            assert np.allclose(getattr(back, k), v, rtol=1e-13, atol=0), k
+        assert back.rigid_rods
+    # Without the rod keys, the two-point model, and a written file has no rod keys.
+    assert "forearm_com" not in dumps_dynamics(preset_params("industrial"))
+    assert "forearm_split =" not in dumps_dynamics(p)
+
+
+@pytest.mark.parametrize("body, message", [
+    ("forearm_split = 0.5\nforearm_com = 0.5\nforearm_inertia = 1000", r"d.toml:3: dynamics.forearm_split: give "
+                                                                      r"forearm_split .* not both"),
+    ("forearm_com = 0.5", r"d.toml:3: dynamics.forearm_com: needs forearm_inertia"),
+    ("forearm_inertia = 10", r"dynamics.forearm_inertia: needs forearm_com"),
+    ("forearm_com = 1.5\nforearm_inertia = 10", r"dynamics.forearm_com: forearm_com of leg 1 must be in \[0, 1\]"),
+    ("upper_arm_com = [[1, 2, 3], [1, 2]]", r"dynamics.upper_arm_com: as vectors, must be three 3-vectors"),
+])
+def test_rod_errors_name_the_line_and_the_key(body, message):
+    with pytest.raises(clavel.RobotFileError, match=message):
+        loads_dynamics('[dynamics]\nunits = { length = "mm", mass = "kg" }\n' + body + "\n", "d.toml")

@@ -232,15 +232,37 @@ def _kernel(L: _Legs, theta: NDArray[np.float64], p: NDArray[np.float64], v: NDA
             g = params.gravity
             M = params.moving_mass
             F = [M * (accel[k] - g[k]) for k in range(3)]   # the force the forearms apply to the moving mass
-            I = params.arm_inertia(L.a)
+            rods = params.rigid_rods
+            if rods:
+                # Rigid rods: the platform's inertial mass M_k (beta) differs from the weight it
+                # carries (M), and the coupling G_i = gamma_i m_i adds G_i a_i (theta1_ddot_i n_i -
+                # theta1_dot_i^2 e_i) to the platform's force and G_i a_i (n_i . a) to arm i's torque.
+                Mk = params.moving_inertial_mass(L.b)
+                G = params.forearm_coupling(L.b)
+                F = [Mk * accel[k] - M * g[k] for k in range(3)]
+                for i in range(3):
+                    ga = G[i] * L.a[i]
+                    for k in range(3):
+                        n_k = ct[i] * L.z[i][k] - st[i] * L.x[i][k]
+                        e_k = ct[i] * L.x[i][k] + st[i] * L.z[i][k]
+                        F[k] = F[k] + ga * (thdd[i] * n_k - thd[i] * thd[i] * e_k)
+            I = params.arm_inertia(L.a, L.b)
             K = params.arm_moment(L.a)
+            Kn = params.arm_moment_across
+            across = bool(np.any(Kn != 0))
             torque, gravity_torque, force = (np.empty((3, n_pts)) for _ in range(3))
             for i in range(3):
                 gi = (F[0] * q[i, 0] + F[1] * q[i, 1] + F[2] * q[i, 2]) / det          # f_i / b_i
                 gg = -M * (g[0] * q[i, 0] + g[1] * q[i, 1] + g[2] * q[i, 2]) / det
                 gn = ct[i] * float(g @ L.z[i]) - st[i] * float(g @ L.x[i])            # g . n_i
                 tau_g = -K[i] * gn
+                if across:  # the arm's centre of mass off its line: + m_a r_n (g . e_i)
+                    tau_g = tau_g + Kn[i] * (ct[i] * float(g @ L.x[i]) + st[i] * float(g @ L.z[i]))
                 torque[i] = I[i] * thdd[i] + tau_g + ad[i] * gi
+                if rods:
+                    na = ct[i] * (L.z[i][0] * accel[0] + L.z[i][1] * accel[1] + L.z[i][2] * accel[2]) \
+                        - st[i] * (L.x[i][0] * accel[0] + L.x[i][1] * accel[1] + L.x[i][2] * accel[2])
+                    torque[i] = torque[i] + G[i] * L.a[i] * na
                 gravity_torque[i] = tau_g + ad[i] * gg
                 force[i] = gi * L.b[i]
             out["torque"][:] = torque.T
@@ -443,13 +465,23 @@ def energy(robot: Delta, params: DynamicParams, theta1: ArrayLike, theta1_dot: A
     vv = np.asarray(v, dtype=float)
     g = params.gravity
     e = np.cos(th)[..., None] * L.x + np.sin(th)[..., None] * L.z
+    n = np.cos(th)[..., None] * L.z - np.sin(th)[..., None] * L.x
+    k = np.cross(L.x, L.z)  # -y_i, the actuator axis
     com = L.A + params.upper_arm_com[:, None] * e
+    if params.upper_arm_com_across.any() or params.upper_arm_com_axial.any():
+        com = com + params.upper_arm_com_across[:, None] * n + params.upper_arm_com_axial[:, None] * k
     elbow = L.A + L.a[:, None] * e
-    kinetic = 0.5 * np.sum(params.arm_inertia(L.a) * thd ** 2, axis=-1) + 0.5 * params.moving_mass * np.sum(vv * vv,
-                                                                                                        axis=-1)
+    if params.rigid_rods:
+        # T of the rods: 1/2 m (alpha |B'|^2 + beta |v|^2 + 2 gamma B' . v), B' = a theta1_dot n.
+        kinetic = 0.5 * np.sum(params.arm_inertia(L.a, L.b) * thd ** 2, axis=-1) \
+            + 0.5 * params.moving_inertial_mass(L.b) * np.sum(vv * vv, axis=-1) \
+            + np.sum(params.forearm_coupling(L.b) * L.a * thd * np.sum(n * vv[..., None, :], axis=-1), axis=-1)
+    else:
+        kinetic = 0.5 * np.sum(params.arm_inertia(L.a) * thd ** 2, axis=-1) \
+            + 0.5 * params.moving_mass * np.sum(vv * vv, axis=-1)
     potential = -(np.sum(params.upper_arm_mass * (com @ g), axis=-1)
                   + np.sum(params.elbow_point_mass * (elbow @ g), axis=-1)
                   + params.moving_mass * (pp @ g))
     # The platform shares of the forearms sit at the platform joints C_i = p + c_i, not at p.
-    potential = potential - np.sum((1 - params.forearm_split) * params.forearm_mass * (L.c @ g))
+    potential = potential - np.sum((1 - params.forearm_elbow_share) * params.forearm_mass * (L.c @ g))
     return Energy(kinetic=kinetic, potential=potential)

@@ -3,19 +3,24 @@
 
 :class:`DynamicParams` holds, in SI units, what the classic simplified model of the rotary Delta
 needs: per leg the upper arm (mass, centre of mass, inertia about the actuator axis), an elbow
-point mass, the forearm pair's mass and the share of it lumped at the elbow; the platform and the
-payload; the motor rotor, the gearbox and its ratio; and the gravity vector.
+point mass, the forearm pair (its mass and either the share of it lumped at the elbow, the
+two-point model, or its centre of mass and transverse inertia, the rigid-rod model); the platform
+and the payload; the motor rotor, the gearbox and its ratio; and the gravity vector.
 
 A dynamics file is a TOML table ``[dynamics]`` with its own units::
 
     [dynamics]
     units = { length = "mm", mass = "kg" }   # inertias are in mass x length^2 (here kg mm^2)
     upper_arm_mass = 0.9                     # one value for every leg, or three (one per leg)
-    upper_arm_com = 160.0                    # distance from the shoulder along the arm
+    upper_arm_com = 160.0                    # distance from the shoulder along the arm, or per leg a
+                                             # 3-vector in the arm frame: [[160, 27, 0], [..], [..]]
     upper_arm_inertia = 32000.0              # about the actuator axis (through the shoulder)
     elbow_mass = 0.05
     forearm_mass = 0.35                      # the pair of rods of one leg
     forearm_split = 0.5                      # share of the forearm mass lumped at the elbow
+    # or, instead of forearm_split, the rigid rods (here a uniform pair: com 0.5, m b^2 / 12):
+    # forearm_com = 0.5                      # centre of mass, fraction of b from the elbow
+    # forearm_inertia = 18900.0              # transverse inertia about that centre (kg mm^2)
     platform_mass = 0.6
     payload_mass = 1.0
     motor_inertia = 1500.0                   # rotor, motor side
@@ -34,7 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields, replace
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence, Union
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -61,11 +66,15 @@ PerLeg = Union[float, Sequence[float], NDArray[np.float64]]
 #: The per-leg fields, their kind (how they scale with the units) and their meaning.
 PER_LEG_FIELDS: dict[str, tuple[str, str]] = {
     "upper_arm_mass": ("mass", "upper arm mass"),
-    "upper_arm_com": ("length", "distance from the shoulder to the upper arm's centre of mass, along the arm"),
+    "upper_arm_com": ("length", "distance from the shoulder to the upper arm's centre of mass, along the arm "
+                                "(or per leg [along, across, axial] in the arm frame)"),
     "upper_arm_inertia": ("inertia", "upper arm inertia about the actuator axis (through the shoulder)"),
     "elbow_mass": ("mass", "point mass at the elbow (joints, bar)"),
     "forearm_mass": ("mass", "mass of the forearm pair (both rods) of one leg"),
     "forearm_split": ("ratio", "share of the forearm mass lumped at the elbow, 0..1 (the rest at the platform)"),
+    "forearm_com": ("ratio", "the rigid rods' centre of mass, fraction of b from the elbow, 0..1 (with "
+                             "forearm_inertia, instead of forearm_split)"),
+    "forearm_inertia": ("inertia", "the rigid rods' transverse inertia about their centre of mass (both rods)"),
     "motor_inertia": ("inertia", "motor rotor inertia, motor side"),
     "gearbox_inertia": ("inertia", "gearbox inertia, motor side"),
     "gear_ratio": ("ratio", "gear ratio n: motor turns per arm turn (> 0)"),
@@ -95,13 +104,22 @@ class DynamicParams:
     """The simplified model's parameters, SI units (docs/DYNAMICS.md).
 
     Per leg (each a number for every leg, or three; stored as arrays of shape (3,)):
-    ``upper_arm_mass`` (kg), ``upper_arm_com`` (m, from the shoulder along the arm),
+    ``upper_arm_mass`` (kg), ``upper_arm_com`` (m, from the shoulder along the arm; or, shape
+    (3, 3), per leg (row) the centre of mass in the arm frame (along e_i, along n_i, along the
+    actuator axis k_i), which sets ``upper_arm_com_across`` and ``upper_arm_com_axial`` too),
     ``upper_arm_inertia`` (kg m^2, about the actuator axis through the shoulder, so at least
-    mass * com^2), ``elbow_mass`` (kg, a point mass at the elbow), ``forearm_mass`` (kg, the
-    pair of rods), ``forearm_split`` (the share of the forearm mass lumped at the elbow, 0..1),
-    ``motor_inertia`` and ``gearbox_inertia`` (kg m^2, motor side), ``gear_ratio`` n (motor turns
-    per arm turn). Per robot: ``platform_mass``, ``payload_mass`` (kg), ``gravity`` (m/s^2, base
-    frame, shape (3,)).
+    mass * (along^2 + across^2)), ``elbow_mass`` (kg, a point mass at the elbow),
+    ``forearm_mass`` (kg, the pair of rods), ``forearm_split`` (the two-point model: the share of
+    the forearm mass lumped at the elbow, 0..1), ``motor_inertia`` and ``gearbox_inertia``
+    (kg m^2, motor side), ``gear_ratio`` n (motor turns per arm turn). Per robot:
+    ``platform_mass``, ``payload_mass`` (kg), ``gravity`` (m/s^2, base frame, shape (3,)).
+
+    The rigid-rod model, instead of the two-point split (then ``forearm_split`` is not used):
+    ``forearm_com`` (the rods' centre of mass as a fraction c of b from the elbow, 0..1) and
+    ``forearm_inertia`` (kg m^2, their transverse moment of inertia about that centre), both
+    given or neither (None: the two-point model). A uniform pair is c = 1/2,
+    I = forearm_mass b^2 / 12. ``upper_arm_com_across`` (m, along n_i) and
+    ``upper_arm_com_axial`` (m, along k_i): the arm's centre of mass off the arm's line.
     """
 
     # The fields' types are what they hold: __post_init__ makes the per-leg fields and gravity arrays
@@ -119,6 +137,10 @@ class DynamicParams:
     gearbox_inertia: NDArray[np.float64] = 0.0  # type: ignore[assignment]  # a number, made an array
     gear_ratio: NDArray[np.float64] = 1.0  # type: ignore[assignment]  # a number, made an array
     gravity: NDArray[np.float64] = (0.0, 0.0, -STANDARD_GRAVITY)  # type: ignore[assignment]  # a tuple, made an array
+    forearm_com: Optional[NDArray[np.float64]] = None
+    forearm_inertia: Optional[NDArray[np.float64]] = None
+    upper_arm_com_across: NDArray[np.float64] = 0.0  # type: ignore[assignment]  # a number, made an array
+    upper_arm_com_axial: NDArray[np.float64] = 0.0  # type: ignore[assignment]  # a number, made an array
     _frozen: bool = field(default=False, repr=False, compare=False)
 
     if TYPE_CHECKING:
@@ -126,10 +148,28 @@ class DynamicParams:
                      upper_arm_inertia: PerLeg = 0.0, elbow_mass: PerLeg = 0.0, forearm_mass: PerLeg = 0.0,
                      forearm_split: PerLeg = 0.5, platform_mass: float = 0.0, payload_mass: float = 0.0,
                      motor_inertia: PerLeg = 0.0, gearbox_inertia: PerLeg = 0.0, gear_ratio: PerLeg = 1.0,
-                     gravity: ArrayLike = (0.0, 0.0, -STANDARD_GRAVITY), _frozen: bool = False) -> None: ...
+                     gravity: ArrayLike = (0.0, 0.0, -STANDARD_GRAVITY), forearm_com: Optional[PerLeg] = None,
+                     forearm_inertia: Optional[PerLeg] = None, upper_arm_com_across: PerLeg = 0.0,
+                     upper_arm_com_axial: PerLeg = 0.0, _frozen: bool = False) -> None: ...
 
     def __post_init__(self) -> None:
-        for name in PER_LEG_FIELDS:
+        com: object = self.upper_arm_com
+        vec = np.asarray(com, dtype=float) if not isinstance(com, (str, bool)) and com is not None else None
+        if vec is not None and vec.shape == (3, 3):  # per leg the arm-frame vector
+            object.__setattr__(self, "upper_arm_com", vec[:, 0].copy())
+            object.__setattr__(self, "upper_arm_com_across", vec[:, 1].copy())
+            object.__setattr__(self, "upper_arm_com_axial", vec[:, 2].copy())
+        elif vec is not None and vec.ndim == 2:
+            raise InputError(f"upper_arm_com must be a number, three (one per leg) or three 3-vectors (one per "
+                             f"leg, in the arm frame), got shape {vec.shape}")
+        given = [name for name in ("forearm_com", "forearm_inertia") if getattr(self, name) is not None]
+        if len(given) == 1:
+            other = "forearm_inertia" if given[0] == "forearm_com" else "forearm_com"
+            raise InputError(f"{given[0]} needs {other}: the rigid-rod model takes both (a uniform pair: "
+                             f"forearm_com = 0.5, forearm_inertia = forearm_mass * b^2 / 12)")
+        for name in (*PER_LEG_FIELDS, "upper_arm_com_across", "upper_arm_com_axial"):
+            if name in ("forearm_com", "forearm_inertia") and not given:
+                continue
             object.__setattr__(self, name, _three(getattr(self, name), name))
         for name in ("platform_mass", "payload_mass"):
             v = getattr(self, name)
@@ -152,48 +192,128 @@ class DynamicParams:
         bad = np.flatnonzero((self.forearm_split < 0) | (self.forearm_split > 1))
         if bad.size:
             raise InputError(f"forearm_split of leg {bad[0] + 1} must be in [0, 1], got {float(self.forearm_split[bad[0]]):g}")
+        if self.forearm_com is not None and self.forearm_inertia is not None:
+            bad = np.flatnonzero((self.forearm_com < 0) | (self.forearm_com > 1))
+            if bad.size:
+                raise InputError(f"forearm_com of leg {bad[0] + 1} must be in [0, 1] (a fraction of b from the "
+                                 f"elbow), got {float(self.forearm_com[bad[0]]):g}")
+            bad = np.flatnonzero(self.forearm_inertia < 0)
+            if bad.size:
+                raise InputError(f"forearm_inertia of leg {bad[0] + 1} must be >= 0, "
+                                 f"got {float(self.forearm_inertia[bad[0]]):g}")
         bad = np.flatnonzero(self.gear_ratio <= 0)
         if bad.size:
             raise InputError(f"gear_ratio of leg {bad[0] + 1} must be > 0, got {float(self.gear_ratio[bad[0]]):g}")
         # The parallel-axis theorem: the inertia about the axis is at least m d^2 (d the distance
         # of the centre of mass from the axis, here com along the arm).
-        floor = self.upper_arm_mass * self.upper_arm_com ** 2
+        floor = self.upper_arm_mass * (self.upper_arm_com ** 2 + self.upper_arm_com_across ** 2)
         bad = np.flatnonzero(self.upper_arm_inertia < floor * (1 - 1e-12))
         if bad.size:
             i = bad[0]
             raise InputError(f"upper_arm_inertia of leg {i + 1} ({self.upper_arm_inertia[i]:.6g} kg m^2) is below "
                              f"upper_arm_mass * upper_arm_com^2 = {floor[i]:.6g} kg m^2: the inertia is about the "
                              f"actuator axis, not about the centre of mass")
-        for name in PER_LEG_FIELDS:
-            getattr(self, name).setflags(write=False)
+        for name in (*PER_LEG_FIELDS, "upper_arm_com_across", "upper_arm_com_axial"):
+            value = getattr(self, name)
+            if value is not None:
+                value.setflags(write=False)
         self.gravity.setflags(write=False)
 
-    # -- the lumped model ----------------------------------------------------------------------
+    # -- the model ---------------------------------------------------------------------------
+    @property
+    def rigid_rods(self) -> bool:
+        """True for the rigid-rod model (``forearm_com`` and ``forearm_inertia`` given), False for
+        the two-point split."""
+        return self.forearm_com is not None
+
+    def forearm_coefficients(self, forearm: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                                                                NDArray[np.float64]]:
+        """(alpha, beta, gamma), each (3,), for forearms of length b_i (m, (3,)): the forearm
+        pair's kinetic energy is 1/2 m (alpha |B'|^2 + beta |C'|^2 + 2 gamma B' . C') with B the
+        elbow and C the platform joint. Rigid rods, with k = I_c / (m b^2): alpha = (1 - c)^2 + k,
+        beta = c^2 + k, gamma = c (1 - c) - k; the two-point split s: alpha = s, beta = 1 - s,
+        gamma = 0."""
+        if self.forearm_com is None or self.forearm_inertia is None:
+            return self.forearm_split, 1 - self.forearm_split, np.zeros(3)
+        b = np.asarray(forearm, dtype=np.float64)
+        c = self.forearm_com
+        with np.errstate(divide="ignore", invalid="ignore"):
+            k = np.where(self.forearm_mass > 0, self.forearm_inertia / (self.forearm_mass * b * b), 0.0)
+        return (1 - c) ** 2 + k, c * c + k, c * (1 - c) - k
+
+    @property
+    def forearm_elbow_share(self) -> NDArray[np.float64]:
+        """The share of each forearm's weight carried at the elbow, (3,): ``forearm_split`` in the
+        two-point model, 1 - ``forearm_com`` for rigid rods."""
+        return self.forearm_split if self.forearm_com is None else 1 - self.forearm_com
+
     @property
     def elbow_point_mass(self) -> NDArray[np.float64]:
-        """The point mass at each elbow, kg, (3,): elbow_mass + forearm_split * forearm_mass."""
-        return self.elbow_mass + self.forearm_split * self.forearm_mass
+        """The mass whose weight each elbow carries, kg, (3,): elbow_mass + the forearm's elbow
+        share (:attr:`forearm_elbow_share`) times forearm_mass. In the two-point model also the
+        elbow's inertial mass."""
+        if self.forearm_com is None:
+            return self.elbow_mass + self.forearm_split * self.forearm_mass
+        return self.elbow_mass + (1 - self.forearm_com) * self.forearm_mass
+
+    def elbow_inertial_mass(self, forearm: ArrayLike) -> NDArray[np.float64]:
+        """The elbow's inertial mass, kg, (3,): elbow_mass + alpha forearm_mass (forearms of
+        length b_i, m)."""
+        if self.forearm_com is None:
+            return self.elbow_point_mass
+        return self.elbow_mass + self.forearm_coefficients(forearm)[0] * self.forearm_mass
 
     @property
     def moving_mass(self) -> float:
-        """The translating mass M, kg: platform + payload + the forearms' platform shares."""
-        return float(self.platform_mass + self.payload_mass + np.sum((1 - self.forearm_split) * self.forearm_mass))
+        """The translating mass M whose weight the platform carries, kg: platform + payload +
+        the forearms' platform shares (1 - :attr:`forearm_elbow_share`). In the two-point model
+        also its inertial mass."""
+        return float(self.platform_mass + self.payload_mass + np.sum((1 - self.forearm_elbow_share) * self.forearm_mass))
+
+    def moving_inertial_mass(self, forearm: ArrayLike) -> float:
+        """The platform's inertial mass, kg: platform + payload + sum beta forearm_mass."""
+        if self.forearm_com is None:
+            return self.moving_mass
+        beta = self.forearm_coefficients(forearm)[1]
+        return float(self.platform_mass + self.payload_mass + np.sum(beta * self.forearm_mass))
+
+    def forearm_coupling(self, forearm: ArrayLike) -> NDArray[np.float64]:
+        """gamma m, kg, (3,): the coupling of each elbow with the platform in the rods' kinetic
+        energy (zero in the two-point model)."""
+        return self.forearm_coefficients(forearm)[2] * self.forearm_mass
+
+    @property
+    def upper_arm_com_vector(self) -> NDArray[np.float64]:
+        """Each arm's centre of mass in its arm frame, m, (3 legs, 3): (along e_i, along n_i,
+        along k_i), from the shoulder."""
+        return np.stack([self.upper_arm_com, self.upper_arm_com_across, self.upper_arm_com_axial], axis=1)
 
     @property
     def reflected_inertia(self) -> NDArray[np.float64]:
         """n^2 (motor + gearbox inertia), kg m^2, (3,): the drive's inertia seen at the arm."""
         return self.gear_ratio ** 2 * (self.motor_inertia + self.gearbox_inertia)
 
-    def arm_inertia(self, upper_arm: ArrayLike) -> NDArray[np.float64]:
-        """The inertia about each actuator axis, kg m^2, (3,): upper arm + elbow point mass at
-        a_i + the reflected drive inertia. ``upper_arm``: a_i, m, (3,)."""
+    def arm_inertia(self, upper_arm: ArrayLike, forearm: Optional[ArrayLike] = None) -> NDArray[np.float64]:
+        """The inertia about each actuator axis, kg m^2, (3,): upper arm + the elbow's inertial
+        mass at a_i + the reflected drive inertia. ``upper_arm``: a_i, m, (3,); ``forearm``: b_i,
+        m, (3,), needed by the rigid-rod model."""
         a = np.asarray(upper_arm, dtype=np.float64)
-        return self.upper_arm_inertia + self.elbow_point_mass * a ** 2 + self.reflected_inertia
+        if self.forearm_com is None:
+            return self.upper_arm_inertia + self.elbow_point_mass * a ** 2 + self.reflected_inertia
+        if forearm is None:
+            raise InputError("the rigid-rod model's arm inertia needs the forearm lengths: arm_inertia(a, b)")
+        return self.upper_arm_inertia + self.elbow_inertial_mass(forearm) * a ** 2 + self.reflected_inertia
 
     def arm_moment(self, upper_arm: ArrayLike) -> NDArray[np.float64]:
-        """The first moment of each arm about its axis, kg m, (3,): m_a com + m_elbow a_i."""
+        """The first moment of each arm along its line, kg m, (3,): m_a com + m_elbow a_i (the
+        elbow's weight, :attr:`elbow_point_mass`)."""
         a = np.asarray(upper_arm, dtype=np.float64)
         return self.upper_arm_mass * self.upper_arm_com + self.elbow_point_mass * a
+
+    @property
+    def arm_moment_across(self) -> NDArray[np.float64]:
+        """The first moment of each arm across its line (along n_i), kg m, (3,): m_a com_across."""
+        return self.upper_arm_mass * self.upper_arm_com_across
 
     def replace(self, **changes: Any) -> "DynamicParams":
         """A copy with some fields changed (e.g. ``params.replace(payload_mass=2.0)``)."""
@@ -206,6 +326,8 @@ class DynamicParams:
             if f.name.startswith("_"):
                 continue
             v = getattr(self, f.name)
+            if v is None:
+                continue
             out[f.name] = v.tolist() if isinstance(v, np.ndarray) else v
         return out
 
@@ -273,11 +395,24 @@ def dynamics_from_table(table: Mapping[str, Any], path: str = "<string>",
             raise fail(f"must be finite (got {shown})", *keys)
         return x
 
+    if "forearm_split" in table and ("forearm_com" in table or "forearm_inertia" in table):
+        raise fail("give forearm_split (the two-point model) or forearm_com and forearm_inertia (rigid rods), "
+                   "not both", "forearm_split")
+    for a_key, b_key in (("forearm_com", "forearm_inertia"), ("forearm_inertia", "forearm_com")):
+        if a_key in table and b_key not in table:
+            raise fail(f"needs {b_key}: the rigid-rod model takes both (a uniform pair: forearm_com = 0.5, "
+                       f"forearm_inertia = forearm_mass * b^2 / 12)", a_key)
     kwargs: dict[str, Any] = {}
     for key, (kind, _meaning) in {**PER_LEG_FIELDS, **ROBOT_FIELDS}.items():
         if key not in table:
             continue
         v = table[key]
+        if key == "upper_arm_com" and isinstance(v, list) and any(isinstance(x, list) for x in v):
+            if len(v) != 3 or not all(isinstance(x, list) and len(x) == 3 for x in v):
+                raise fail("as vectors, must be three 3-vectors (one per leg: along, across, axial in the arm "
+                           "frame)", key)
+            kwargs[key] = tuple(tuple(number(c, key) * scale[kind] for c in x) for x in v)
+            continue
         if key == "gravity":
             if not isinstance(v, list) or len(v) != 3:
                 raise fail(f"must be an array of three numbers in m/s^2 (got {_describe(v)})", key)
@@ -348,6 +483,17 @@ def dynamics_table_text(params: DynamicParams, length: str = "mm", mass: str = "
     rows = [f'units = {{ length = "{length}", mass = "{mass}" }}', ]
     comments = [f"inertias in {inertia_unit}"]
     for key, (kind, meaning) in {**PER_LEG_FIELDS, **ROBOT_FIELDS}.items():
+        if key in ("forearm_com", "forearm_inertia") and not params.rigid_rods:
+            continue
+        if key == "forearm_split" and params.rigid_rods:
+            continue
+        if key == "upper_arm_com" and (np.any(params.upper_arm_com_across != 0)
+                                       or np.any(params.upper_arm_com_axial != 0)):
+            vec = params.upper_arm_com_vector / scale[kind]
+            rows.append(f"{key} = [" + ", ".join("[" + ", ".join(_text(x) for x in row) + "]" for row in vec) + "]")
+            comments.append("per leg the upper arm's centre of mass in the arm frame (along the arm, across it "
+                            f"along n, along the actuator axis), {unit_of[kind]}")
+            continue
         v = np.asarray(getattr(params, key), dtype=float) / scale[kind]
         if key == "gravity" or (v.ndim == 1 and not np.all(v == v[0])):
             value = "[" + ", ".join(_text(x) for x in v) + "]"
