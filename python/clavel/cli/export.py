@@ -37,10 +37,11 @@ def add_export_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     p.add_argument("--branch", type=_branch, default="out", help="knees at home (default: out)")
     p.add_argument("--spacing", type=float, default=None, help="half the distance between a forearm's two rods")
     p.add_argument("--timestep", type=float, default=2e-4, help="the simulation step, s (default 2e-4)")
-    p.add_argument("--rods", type=_choice("rod model", ("dumbbell", "uniform")), default="dumbbell",
-                   metavar="{dumbbell,uniform}",
-                   help="the forearm mass at the rods' ends as forearm_split says (clavel's model, the default) "
-                        "or spread uniformly along each rod")
+    p.add_argument("--rods", type=_choice("rod model", ("model", "dumbbell", "uniform")), default="model",
+                   metavar="{model,dumbbell,uniform}",
+                   help="the rods of the dynamic parameters (rigid rods with forearm_com and forearm_inertia, "
+                        "else dumbbells as forearm_split says: clavel's model, the default), dumbbells, or "
+                        "uniform rods")
     p.add_argument("--output", metavar="FILE", help="write to FILE instead of stdout")
     p.set_defaults(_parser=p)
 

@@ -8,9 +8,11 @@ The model (built at a home pose where every loop closes exactly, by clavel's IK)
   reflected drive inertia n^2 (motor + gearbox) is the joint's ``armature``;
 * per leg two rods (the parallelogram), each on a universal joint at the elbow bar, B_i +- h y_i:
   a hinge about y_i and one about y_i x (the rod at home); each rod carries half the forearm
-  mass as a dumbbell, the share ``forearm_split`` at its elbow end and the rest at its platform
-  end (its centre of mass between them and its inertia s (1 - s) m b^2 about it): a dumbbell's
-  kinetic energy is that of its two end masses, so the lumped model is exact for it;
+  mass and half its transverse inertia: with the rigid-rod parameters (``forearm_com`` c,
+  ``forearm_inertia`` I_c) its centre of mass at c b from the elbow with I_c / 2 about it, the
+  same rods as clavel's model; with the two-point split s a dumbbell (its centre of mass at
+  (1 - s) b, its inertia s (1 - s) m b^2 about it), whose kinetic energy is that of its two end
+  masses, so the two-point model is exact for it;
 * the platform: a free body (six degrees of freedom) with the platform and payload masses;
 * six ``connect`` equality constraints close the loops (each rod's end to the platform at
   C_i +- h y_i): the parallelograms keep the platform's orientation, as on the real robot;
@@ -66,7 +68,7 @@ def _rod_inertia(direction: NDArray[np.float64], perpendicular: float, along: fl
 def to_mjcf(robot: Delta, params: DynamicParams, *, home: Optional[ArrayLike] = None,
             branch: BranchLike = "out", spacing: Optional[float] = None, timestep: float = 2e-4,
             integrator: str = "RK4", solref: Sequence[float] | None = None,
-            solimp: Sequence[float] = (0.9999, 0.9999, 0.001, 0.5, 2), rods: str = "dumbbell",
+            solimp: Sequence[float] = (0.9999, 0.9999, 0.001, 0.5, 2), rods: str = "model",
             name: str = "clavel-delta") -> str:
     """The MJCF text of ``robot`` with ``params`` (SI units throughout).
 
@@ -74,17 +76,19 @@ def to_mjcf(robot: Delta, params: DynamicParams, *, home: Optional[ArrayLike] = 
     reachable stretch of the z axis below the base); ``branch``: its knees; ``spacing``: half the
     distance between a parallelogram's two rods, h (m; default 0.3 r, at least 0.01 b);
     ``timestep`` (s), ``integrator`` (``RK4``, ``implicitfast``, ``Euler``); ``solref`` of the
-    equality constraints (default (2 timestep, 1)); ``solimp``. ``rods``: ``"dumbbell"`` (the
-    forearm mass at the rods' ends as ``forearm_split`` says: clavel's model exactly) or
-    ``"uniform"`` (each rod a uniform bar, its mass at its middle with m L^2 / 12 about it; what
-    the simplified model approximates, for measuring the approximation).
+    equality constraints (default (2 timestep, 1)); ``solimp``. ``rods``: ``"model"`` (the
+    default: the rods of ``params``, rigid rods with ``forearm_com`` and ``forearm_inertia`` or
+    dumbbells as ``forearm_split`` says: clavel's model exactly either way), ``"dumbbell"`` (the
+    forearm mass at the rods' ends, the elbow's share being ``forearm_split``, or 1 -
+    ``forearm_com`` for rigid rods) or ``"uniform"`` (each rod a uniform bar, its mass at its
+    middle with m L^2 / 12 about it).
     """
     if not isinstance(robot, Delta):
         raise InputError(f"robot must be a clavel.Delta, got {robot!r}")
     if not isinstance(params, DynamicParams):
         raise InputError(f"params must be a clavel.motion.DynamicParams, got {params!r}")
-    if rods not in ("dumbbell", "uniform"):
-        raise InputError(f"rods must be 'dumbbell' or 'uniform', got {rods!r}")
+    if rods not in ("model", "dumbbell", "uniform"):
+        raise InputError(f"rods must be 'model', 'dumbbell' or 'uniform', got {rods!r}")
     if integrator not in ("RK4", "implicitfast", "implicit", "Euler"):
         raise InputError(f"integrator must be RK4, implicitfast, implicit or Euler, got {integrator!r}")
     if not (timestep > 0 and math.isfinite(timestep)):
@@ -130,8 +134,8 @@ def to_mjcf(robot: Delta, params: DynamicParams, *, home: Optional[ArrayLike] = 
                   rgba="0.5 0.5 0.5 0.4")
     equality = ET.SubElement(root, "equality")
     actuator = ET.SubElement(root, "actuator")
-    m_elbow_rod = params.forearm_split * params.forearm_mass / 2     # per rod
-    m_plat_rod = (1 - params.forearm_split) * params.forearm_mass / 2
+    m_elbow_rod = params.forearm_elbow_share * params.forearm_mass / 2     # per rod
+    m_plat_rod = (1 - params.forearm_elbow_share) * params.forearm_mass / 2
     reflected = params.reflected_inertia
     connects = []
     for i, leg in enumerate(legs):
@@ -144,14 +148,18 @@ def to_mjcf(robot: Delta, params: DynamicParams, *, home: Optional[ArrayLike] = 
         # The arm: its own mass at com along e, and the elbow point mass at a e.
         ma, me = float(params.upper_arm_mass[i]), float(params.elbow_mass[i])
         mass = ma + me
-        rg = float(params.upper_arm_com[i])
+        n = -math.sin(theta[i]) * x + math.cos(theta[i]) * z
+        # The arm's centre of mass in the arm frame (e_i, n_i, k_i) at home.
+        rg_along, rg_across, rg_axial = (float(v) for v in params.upper_arm_com_vector[i])
+        rg = rg_along * e + rg_across * n + rg_axial * k
         if mass <= 0:
             mass, com, I = MIN_MASS, 0.5 * a[i] * e, MIN_MASS * a[i] ** 2 * np.eye(3)
         else:
-            com = (ma * rg + me * a[i]) / mass * e
-            ic = max(float(params.upper_arm_inertia[i]) - ma * rg ** 2, 0.0)   # about the arm's own CoM
+            com = (ma * rg + me * a[i] * e) / mass
+            # about the arm's own centre of mass (and the actuator axis through it)
+            ic = max(float(params.upper_arm_inertia[i]) - ma * (rg_along ** 2 + rg_across ** 2), 0.0)
             I = _rod_inertia(e, ic, 1e-6 * max(ic, MIN_MASS * a[i] ** 2))
-            for m_k, r_k in ((ma, rg * e - com), (me, a[i] * e - com)):
+            for m_k, r_k in ((ma, rg - com), (me, a[i] * e - com)):
                 I = I + m_k * (np.dot(r_k, r_k) * np.eye(3) - np.outer(r_k, r_k))
             I = I + MIN_MASS * a[i] ** 2 * np.eye(3) * 1e-3
         arm = ET.SubElement(world, "body", name=f"arm_{i + 1}", pos=_v(A))
@@ -171,6 +179,9 @@ def to_mjcf(robot: Delta, params: DynamicParams, *, home: Optional[ArrayLike] = 
             if rods == "uniform":
                 s = 0.5
                 perp = m_rod * L ** 2 / 12
+            elif rods == "model" and params.forearm_inertia is not None and params.forearm_com is not None:
+                s = 1 - float(params.forearm_com[i])   # the centre of mass at c b from the elbow
+                perp = max(float(params.forearm_inertia[i]) / 2, 1e-6 * m_rod * L ** 2)
             else:
                 perp = max(s * (1 - s) * m_rod * L ** 2, 1e-6 * m_rod * L ** 2)
             rod = ET.SubElement(arm, "body", name=f"rod_{i + 1}_{j + 1}", pos=_v(start - A))
