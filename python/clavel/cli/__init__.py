@@ -35,6 +35,7 @@ from .calibrate import _run_calibrate, add_calibrate_parser
 from .convert import _run_convert, add_convert_parser
 from .design import _run_compare, _run_design, add_compare_parser, add_design_parser
 from .export import _run_export, add_export_parser
+from .identify import _run_identify, add_identify_parser
 from .motion import _run_motion, add_motion_parser
 from .poses import _run_poses, add_pose_parsers
 from .report import _run_report, add_report_parser
@@ -76,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_export_parser(sub)
     add_compare_parser(sub)
     add_design_parser(sub)
+    add_identify_parser(sub)
     return parser
 
 
@@ -130,6 +132,8 @@ def _dispatch(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Te
             return _run_compare(args, out, err)
         if args.command == "design":
             return _run_design(args, out, err)
+        if args.command == "identify":
+            return _run_identify(args, out, err)
         return _run_poses(args, out, err)
     except UsageError as e:
         sub = getattr(args, "_parser", parser)

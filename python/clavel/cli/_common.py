@@ -35,7 +35,7 @@ PROGRESS_THRESHOLD = 100_000
 CHUNK = 65_536
 FORMATS = ("table", "csv", "json", "npy")
 COMMANDS = ("demo", "ik", "fk", "jacobian", "singularity", "convert", "workspace", "report", "calibrate",
-            "tolerance", "motion", "export", "view", "compare", "design")
+            "tolerance", "motion", "export", "view", "compare", "design", "identify")
 ANGLES = ("deg", "rad")
 ASSEMBLIES = ("below", "above")
 SOURCES = ("robot", "toml", "tutorial", "williams", "klipper", "rrf", "fluidnc", "grblhal")

@@ -83,7 +83,8 @@ def base_parameters(robot: Delta, params: DynamicParams) -> NDArray[np.float64]:
 
 
 def _gravity(gravity: ArrayLike) -> NDArray[np.float64]:
-    g = np.asarray(gravity, dtype=float) if not isinstance(gravity, str) else None
+    given: object = gravity
+    g = np.asarray(given, dtype=float) if not isinstance(given, str) else None
     if g is None or g.shape != (3,) or not np.isfinite(g).all():
         raise InputError(f"gravity must be three finite numbers (m/s^2, base frame), got {gravity!r}")
     return g
@@ -221,7 +222,12 @@ def identify(robot: Delta, theta1: ArrayLike, theta1_dot: ArrayLike, theta1_ddot
     if sigma is None:
         weights = np.ones(3)
     else:
-        sg = np.broadcast_to(np.asarray(sigma, dtype=float), (3,)) if not isinstance(sigma, str) else None
+        sigma_given: object = sigma
+        try:
+            sg = np.broadcast_to(np.asarray(sigma_given, dtype=float), (3,)) if not isinstance(sigma_given, str) \
+                else None
+        except ValueError:
+            sg = None
         if sg is None or not (np.isfinite(sg).all() and (sg > 0).all()):
             raise InputError(f"sigma must be one or three positive numbers (N m), got {sigma!r}")
         weights = 1.0 / sg
