@@ -87,3 +87,22 @@ def test_rigid_rods_and_the_arm_com_vector_in_a_file():
 def test_rod_errors_name_the_line_and_the_key(body, message):
     with pytest.raises(clavel.RobotFileError, match=message):
         loads_dynamics('[dynamics]\nunits = { length = "mm", mass = "kg" }\n' + body + "\n", "d.toml")
+
+
+def test_the_rods_example_file():
+    from pathlib import Path
+
+    from clavel.motion import load_dynamics
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "industrial-rods-dynamics.toml"
+    p = load_dynamics(path)
+    base = preset_params("industrial")
+    b = np.array([leg.forearm for leg in clavel.preset("industrial").legs])
+    assert b.tolist() == [0.9] * 3
+    assert p.rigid_rods and np.allclose(p.forearm_com, 0.5)
+    # as its comments say: 1.5 times a uniform pair's inertia, the arm 27 mm off its line
+    assert np.allclose(p.forearm_inertia, 1.5 * p.forearm_mass * b ** 2 / 12, rtol=1e-12)
+    assert np.allclose(p.upper_arm_com_vector, [[0.14, 0.027, 0.0]] * 3)
+    for k in ("upper_arm_mass", "upper_arm_inertia", "elbow_mass", "forearm_mass", "platform_mass", "payload_mass",
+              "motor_inertia", "gearbox_inertia", "gear_ratio", "gravity"):
+        assert np.allclose(getattr(p, k), getattr(base, k)), k
