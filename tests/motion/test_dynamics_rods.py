@@ -217,6 +217,8 @@ def test_rod_parameters_are_checked():
         DynamicParams(forearm_mass=0.5, forearm_com=(0.5, 1.2, 0.5), forearm_inertia=0.01)
     with pytest.raises(clavel.InputError, match="forearm_inertia of leg 1 must be >= 0"):
         DynamicParams(forearm_mass=0.5, forearm_com=0.5, forearm_inertia=-1.0)
+    with pytest.raises(clavel.InputError, match="an inertia needs a mass"):
+        DynamicParams(forearm_mass=(0.5, 0.0, 0.5), forearm_com=0.5, forearm_inertia=0.01)
     with pytest.raises(clavel.InputError, match="upper_arm_inertia of leg 1"):
         # the floor counts the offset across the arm: 1 * (0.1^2 + 0.1^2) = 0.02 > 0.015
         DynamicParams(upper_arm_mass=1.0, upper_arm_com=[[0.1, 0.1, 0.0]] * 3, upper_arm_inertia=0.015)

@@ -201,6 +201,10 @@ class DynamicParams:
             if bad.size:
                 raise InputError(f"forearm_inertia of leg {bad[0] + 1} must be >= 0, "
                                  f"got {float(self.forearm_inertia[bad[0]]):g}")
+            bad = np.flatnonzero((self.forearm_inertia > 0) & (self.forearm_mass <= 0))
+            if bad.size:
+                raise InputError(f"forearm_inertia of leg {bad[0] + 1} is {float(self.forearm_inertia[bad[0]]):g} "
+                                 f"with a forearm_mass of 0: an inertia needs a mass")
         bad = np.flatnonzero(self.gear_ratio <= 0)
         if bad.size:
             raise InputError(f"gear_ratio of leg {bad[0] + 1} must be > 0, got {float(self.gear_ratio[bad[0]]):g}")
