@@ -193,7 +193,7 @@ def _motion_section(robot: Delta, params: DynamicParams, summary: list[tuple[str
     path = pick_and_place(centre, corner_radius=corner_radius)
     tr = timed(path, JerkLimited(speed, acceleration, jerk), dt)
     parts = [f"<p>The simplified dynamic model (docs/DYNAMICS.md): translating mass {params.moving_mass:.4g} kg, "
-             f"inertia about each actuator axis {', '.join(f'{x:.4g}' for x in params.arm_inertia(np.array([leg.upper_arm for leg in robot.legs])))} "
+             f"inertia about each actuator axis {', '.join(f'{x:.4g}' for x in params.arm_inertia(np.array([leg.upper_arm for leg in robot.legs]), np.array([leg.forearm for leg in robot.legs])))} "
              f"kg m<sup>2</sup> (of which the drives {', '.join(f'{x:.4g}' for x in params.reflected_inertia)}), "
              f"gear ratio {', '.join(f'{x:g}' for x in params.gear_ratio)}.</p>"]
     try:
