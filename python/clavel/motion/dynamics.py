@@ -17,10 +17,13 @@ n_i = -sin theta1 x_i + cos theta1 z_i = de_i/dtheta1, d_i = C_i - B_i = p + c_i
   J_p_dot v - J_theta_dot theta1_dot with the Jacobians' time derivatives of
   :func:`jacobian_rates`): with w_i = v - a_i theta1_dot_i n_i (= d_i's rate),
   a_i (d_i . n_i) theta1_ddot_i = d_i . a + a_i theta1_dot_i^2 (d_i . e_i) + |w_i|^2;
-* dynamics (virtual work on the lumped model): with M the translating mass and F = M (a - g)
-  the force the forearms apply to it, the forearm forces f = J_p^-T F (compression positive) and
-  tau_i = I_i theta1_ddot_i - K_i (g . n_i) + J_theta_ii f_i, I_i the inertia about axis i and
-  K_i the arm's first moment (:class:`~clavel.motion.params.DynamicParams`).
+* dynamics (virtual work; docs/DYNAMICS.md, "The dynamic model"): with F = M_k a - M_g g +
+  sum_i G_i a_i (theta1_ddot_i n_i - theta1_dot_i^2 e_i) the force the forearms apply to the
+  platform (M_k its inertial mass, M_g the mass whose weight it carries, G_i = gamma_i m_f,i the
+  rods' coupling; M_k = M_g and G_i = 0 in the two-point model), the forearm forces
+  f = J_p^-T F (compression positive) and tau_i = I_i theta1_ddot_i - K_i (g . n_i) +
+  Kn_i (g . e_i) + G_i a_i (n_i . a) + J_theta_ii f_i, I_i the inertia about axis i, K_i and Kn_i
+  the arm's first moments along and across its line (:class:`~clavel.motion.params.DynamicParams`).
 """
 
 from __future__ import annotations
@@ -80,7 +83,7 @@ class JointMotion:
 
 @dataclass(frozen=True)
 class InverseDynamics(JointMotion):
-    """:class:`JointMotion` with the actuator torques of the simplified model.
+    """:class:`JointMotion` with the actuator torques of the dynamic model.
 
     ``torque``: tau (N m) at each arm joint, ``(..., 3)`` (the gearbox output; the motor gives
     tau / gear_ratio); ``forearm_force``: f = J_p^-T F (N, compression positive) ``(..., 3)``;
@@ -101,7 +104,7 @@ class InverseDynamics(JointMotion):
 
 @dataclass(frozen=True)
 class Energy:
-    """Kinetic and potential energy of the lumped model, J, ``(...)`` each."""
+    """Kinetic and potential energy of the model (two-point or rigid rods), J, ``(...)`` each."""
 
     kinetic: NDArray[np.float64]
     potential: NDArray[np.float64]
@@ -378,7 +381,7 @@ def joint_motion(robot: Delta, p: ArrayLike, v: ArrayLike | None = None, a: Arra
 def inverse_dynamics(robot: Delta, params: DynamicParams, p: ArrayLike, v: ArrayLike | None = None,
                      a: ArrayLike | None = None, branch: BranchLike = "out", *, tol: float = DEFAULT_TOLERANCE,
                      chunk: int = CHUNK) -> InverseDynamics:
-    """Actuator torques (N m) of the simplified model along samples ``p``, ``v``, ``a``
+    """Actuator torques (N m) of the dynamic model (two-point or rigid rods) along samples ``p``, ``v``, ``a``
     ``(..., 3)`` (m, m/s, m/s^2; v and a broadcast, default zero) on ``branch``, with the joint
     motion (:class:`InverseDynamics`). 10^6 samples take a fraction of a second."""
     _check_params(params)
@@ -453,10 +456,11 @@ def jacobian_rates(robot: Delta, p: ArrayLike, v: ArrayLike, branch: BranchLike 
 
 def energy(robot: Delta, params: DynamicParams, theta1: ArrayLike, theta1_dot: ArrayLike, p: ArrayLike,
            v: ArrayLike) -> Energy:
-    """Kinetic and potential energy (J) of the lumped model at joint angles and rates ``(..., 3)``
+    """Kinetic and potential energy (J) of the model at joint angles and rates ``(..., 3)``
     (rad, rad/s) with the platform at ``p`` moving at ``v`` (m, m/s): T = 1/2 sum I_i
-    theta1_dot_i^2 + 1/2 M |v|^2, V = -sum (m g . x) over the arms' centres of mass, the elbow
-    masses and the translating mass (an independent route for the energy-balance identity)."""
+    theta1_dot_i^2 + 1/2 M_k |v|^2 (+ sum G_i a_i theta1_dot_i (n_i . v) for rigid rods),
+    V = -sum (m g . x) over the arms' centres of mass, the elbows' and the platform's weights (an
+    independent route for the energy-balance identity)."""
     _check_params(params)
     L = _legs(robot)
     th = np.asarray(theta1, dtype=float)
