@@ -100,3 +100,19 @@ def test_b_the_two_point_model_drifts_on_uniform_rods(industrial):
     robot, base = industrial
     path = pick_and_place((0.0, 0.0, -0.9))
     assert _open_loop(robot, _rods(robot, base, "uniform"), base, path, path.start) > 1e-2
+
+
+def test_the_export_writes_the_rods_mass_centre_and_inertia(industrial):
+    # In MuJoCo's compiled model each rod body carries half the pair's mass, its centre of mass
+    # at c b from the elbow end (the body's origin) and half the transverse inertia I_c.
+    robot, base = industrial
+    params = _rods(robot, base, "cad")
+    m = mujoco.MjModel.from_xml_string(to_mjcf(robot, params, home=np.array([0.0, 0.0, -0.9])))
+    for i in range(3):
+        for j in (1, 2):
+            k = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"rod_{i + 1}_{j}")
+            assert m.body_mass[k] == pytest.approx(params.forearm_mass[i] / 2, rel=1e-12)
+            assert np.linalg.norm(m.body_ipos[k]) == pytest.approx(params.forearm_com[i] * 0.9, rel=1e-9)
+            principal = np.sort(m.body_inertia[k])
+            assert principal[1:] == pytest.approx([params.forearm_inertia[i] / 2] * 2, rel=1e-9)
+            assert principal[0] < 1e-5 * principal[2]
