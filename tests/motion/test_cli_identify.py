@@ -45,6 +45,10 @@ def test_identify_recovers_the_presets_parameters(tmp_path, industrial):
     code, out, _ = _run("identify", "--preset", "industrial", str(tmp_path / "m.csv"),
                         "--known", "G_1=0,G_2=0,G_3=0")
     assert code == 0 and "held" in out and "Mk" in out
+    code, out, _ = _run("identify", "--preset", "industrial", str(tmp_path / "m.csv"), "--friction",
+                        "--format", "json")
+    rows = {r["name"]: r for r in json.loads(out)["parameters"]}
+    assert code == 0 and abs(rows["Fv_1"]["value"]) < 1e-8 and rows["Fv_1"]["given"] is None
 
 
 def test_identify_errors(tmp_path, industrial):

@@ -157,3 +157,30 @@ def test_the_csv_reads_back_and_bad_input_is_named(industrial):
         identify(robot, d.theta1, d.theta1_dot, d.theta1_ddot, d.torque[:-1])
     with pytest.raises(clavel.InputError, match="known: unknown parameter 'I_4'"):
         identify(robot, d.theta1, d.theta1_dot, d.theta1_ddot, d.torque, known={"I_4": 1.0})
+
+
+def test_friction_is_identified_with_the_rest(industrial):
+    # Viscous and Coulomb friction added to the model's torques (with noise) come back within
+    # their standard errors, beside the 14 base parameters.
+    from clavel.motion.identify import FRICTION_NAMES
+
+    robot, base = industrial
+    params = _cad(robot, base)
+    p, v, a = _motion(400)
+    d = inverse_dynamics(robot, params, p, v, a)
+    fv, fc = np.array([0.8, 1.0, 1.2]), np.array([1.5, 2.0, 1.0])
+    tau = d.torque + fv * d.theta1_dot + fc * np.sign(d.theta1_dot)
+    rng = np.random.default_rng(7)
+    noisy = tau + rng.normal(0.0, 0.05, tau.shape)
+    result = identify(robot, d.theta1, d.theta1_dot, d.theta1_ddot, noisy, gravity=params.gravity, friction=True)
+    assert result.names == PARAMETER_NAMES + FRICTION_NAMES
+    truth = np.concatenate([base_parameters(robot, params), fv, fc])
+    err = result.values - truth
+    assert np.abs(err / result.standard_errors).max() < 3
+    stat = float(err @ np.linalg.solve(result.covariance, err))
+    assert chi2.ppf(0.001, 20) < stat < chi2.ppf(0.999, 20), stat
+    assert np.allclose(result.residual_rms, 0.05, rtol=0.15)
+    # Without the friction columns the residuals are the friction's, and the fit is biased.
+    plain = identify(robot, d.theta1, d.theta1_dot, d.theta1_ddot, noisy, gravity=params.gravity)
+    assert plain.residual_rms.min() > 10 * 0.05
+    assert np.abs((plain.values - truth[:14]) / plain.standard_errors).max() > 5

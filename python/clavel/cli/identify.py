@@ -19,7 +19,8 @@ examples:
   clavel identify --robot my.toml --dynamics masses.toml measured.csv --known G_1=0,G_2=0,G_3=0
 The CSV: a header naming theta_1..3 (rad), theta_dot_1..3 (rad/s), theta_ddot_1..3 (rad/s^2)
 and tau_1..3 (N m at the arm joints); other columns (t, ...) are ignored. The base parameters:
-I_i (kg m^2), K_i, Kn_i (kg m), G_i, Mk, Mg (kg), docs/DYNAMICS.md, "Identification". With
+I_i (kg m^2), K_i, Kn_i (kg m), G_i, Mk, Mg (kg), with --friction also Fv_i (N m s) and Fc_i
+(N m), docs/DYNAMICS.md, "Identification". With
 dynamic parameters (the preset's, the robot file's or --dynamics) their values are shown beside
 the estimates, with the difference in standard errors.
 exit status: 0 identified, 1 the data do not determine some combination (named), 2 usage or
@@ -41,6 +42,8 @@ def add_identify_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                    help="the torque noise, N m (default: estimated per joint from the residuals)")
     p.add_argument("--known", default=None, metavar="NAME=VALUE,...",
                    help="base parameters held at given values (SI), e.g. G_1=0,G_2=0,G_3=0")
+    p.add_argument("--friction", action="store_true",
+                   help="also fit viscous (Fv_i, N m s) and Coulomb (Fc_i, N m) friction per joint")
     p.add_argument("--assembly", type=_choice("assembly", ("below", "above")), default="below",
                    metavar="{below,above}", help="the platform's assembly mode (default: below)")
     p.add_argument("--format", type=_choice("format", IDENTIFY_FORMATS), default="table",
@@ -79,7 +82,7 @@ def _run_identify(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     theta, theta_dot, theta_ddot, tau = read_identification_csv(args.data)
     try:
         result = identify(robot, theta, theta_dot, theta_ddot, tau, gravity=gravity, known=known,
-                          sigma=args.sigma, assembly=args.assembly)
+                          sigma=args.sigma, assembly=args.assembly, friction=args.friction)
     except IdentifiabilityError as e:
         err.write(f"clavel: no: {e}\n")
         return EXIT_NO
@@ -89,8 +92,9 @@ def _run_identify(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         row: dict[str, object] = {"name": name, "value": value, "standard_error": se, "unit": unit,
                                   "fitted": bool(result.fitted[k])}
         if given is not None:
-            row["given"] = float(given[k])
-            row["z"] = float((value - given[k]) / se) if se > 0 else None
+            model = float(given[k]) if k < len(given) else None     # the model has no friction
+            row["given"] = model
+            row["z"] = float((value - model) / se) if se > 0 and model is not None else None
         rows.append(row)
     if args.format == "json":
         text = json.dumps({"samples": result.samples, "dof": result.dof, "sigma_n_m": result.sigma.tolist(),
@@ -106,8 +110,9 @@ def _run_identify(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         for r in rows:
             line = f"{r['name']:<10} {r['value']:>14.6g} {r['standard_error']:>12.3g} {r['unit']:<7}"
             if given is not None:
-                z = r["z"]
-                line += f" {r['given']:>14.6g} {('held' if z is None else f'{z:.2f}'):>17}"
+                z, shown_given = r["z"], r["given"]
+                shown = f"{shown_given:>14.6g}" if isinstance(shown_given, float) else f"{'-':>14}"
+                line += f" {shown} {('held' if not r['fitted'] else '' if z is None else f'{z:.2f}'):>17}"
             lines.append(line)
         text = "\n".join(lines) + "\n"
     _emit(text, args.output, out)

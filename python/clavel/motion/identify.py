@@ -54,17 +54,21 @@ from ..robot import DEFAULT_TOLERANCE, ArrayLike, Delta
 from .dynamics import _legs, platform_motion
 from .params import STANDARD_GRAVITY, DynamicParams
 
-__all__ = ["PARAMETER_NAMES", "PARAMETER_UNITS", "Identification", "IdentifiabilityError", "base_parameters",
+__all__ = ["PARAMETER_NAMES", "FRICTION_NAMES", "PARAMETER_UNITS", "Identification", "IdentifiabilityError", "base_parameters",
            "regressor", "identify", "read_identification_csv", "parse_identification_csv", "CSV_COLUMNS"]
 
 #: The base parameters' names, in the order of the regressor's columns.
 PARAMETER_NAMES: tuple[str, ...] = tuple(
     [f"I_{i}" for i in (1, 2, 3)] + [f"K_{i}" for i in (1, 2, 3)] + [f"Kn_{i}" for i in (1, 2, 3)]
     + [f"G_{i}" for i in (1, 2, 3)] + ["Mk", "Mg"])
+#: The friction parameters :func:`identify` adds with ``friction=True``: per joint viscous
+#: (tau = Fv_i theta1_dot_i) and Coulomb (tau = Fc_i sign(theta1_dot_i)) friction at the arm joint.
+FRICTION_NAMES: tuple[str, ...] = tuple([f"Fv_{i}" for i in (1, 2, 3)] + [f"Fc_{i}" for i in (1, 2, 3)])
 #: Their units.
 PARAMETER_UNITS: dict[str, str] = {**{f"I_{i}": "kg m^2" for i in (1, 2, 3)}, **{f"K_{i}": "kg m" for i in (1, 2, 3)},
                                    **{f"Kn_{i}": "kg m" for i in (1, 2, 3)}, **{f"G_{i}": "kg" for i in (1, 2, 3)},
-                                   "Mk": "kg", "Mg": "kg"}
+                                   "Mk": "kg", "Mg": "kg", **{f"Fv_{i}": "N m s" for i in (1, 2, 3)},
+                                   **{f"Fc_{i}": "N m" for i in (1, 2, 3)}}
 #: The CSV's columns (rad, rad/s, rad/s^2, N m).
 CSV_COLUMNS: tuple[str, ...] = tuple(f"{q}_{i}" for q in ("theta", "theta_dot", "theta_ddot", "tau") for i in (1, 2, 3))
 #: The default bound on s_k / s_max (of the column-scaled regressor) below which a combination
@@ -137,9 +141,9 @@ def regressor(robot: Delta, theta1: ArrayLike, theta1_dot: ArrayLike, theta1_ddo
 class Identification:
     """The result of :func:`identify`.
 
-    ``names`` (the 14 base parameters, :data:`PARAMETER_NAMES`), ``values`` and
-    ``standard_errors`` ``(14,)`` (SI; a parameter given in ``known`` has its value and error 0),
-    ``covariance`` ``(14, 14)``; ``fitted``: which were estimated; ``sigma``: the torque noise
+    ``names`` (the 14 base parameters, :data:`PARAMETER_NAMES`, then with ``friction=True`` the
+    six of :data:`FRICTION_NAMES`), ``values`` and ``standard_errors`` ``(P,)`` (SI; a parameter
+    given in ``known`` has its value and error 0), ``covariance`` ``(P, P)``; ``fitted``: which were estimated; ``sigma``: the torque noise
     used for the errors (N m, per joint ``(3,)``; estimated from the residuals unless given);
     ``residual_rms`` ``(3,)`` (N m per joint); ``samples`` (the samples used), ``dof`` (rows
     minus fitted parameters); ``singular_values`` of the column-scaled regressor (descending).
@@ -183,14 +187,16 @@ def _data(x: ArrayLike, name: str, n: Optional[int]) -> NDArray[np.float64]:
 def identify(robot: Delta, theta1: ArrayLike, theta1_dot: ArrayLike, theta1_ddot: ArrayLike, tau: ArrayLike, *,
              gravity: ArrayLike = (0.0, 0.0, -STANDARD_GRAVITY), known: Optional[Mapping[str, float]] = None,
              sigma: Optional[Union[float, Sequence[float]]] = None, assembly: str = "below",
-             rcond: float = DEFAULT_RCOND) -> Identification:
+             rcond: float = DEFAULT_RCOND, friction: bool = False) -> Identification:
     """The base parameters by least squares from samples ``(N, 3)`` of the joint motion (rad,
     rad/s, rad/s^2) and the arm torques ``tau`` (N m), with ``gravity`` (m/s^2, base frame).
 
     ``known``: base parameters held at given values (name -> SI value), e.g. ``{"G_1": 0.0,
     "G_2": 0.0, "G_3": 0.0}`` for the two-point model; ``sigma``: the torque noise (N m, one or
     one per joint) for the standard errors and weights (default: estimated from the residuals,
-    per joint); ``rcond``: the bound on s_k / s_max below which a combination is undetermined.
+    per joint); ``rcond``: the bound on s_k / s_max below which a combination is undetermined;
+    ``friction``: also fit viscous and Coulomb friction per joint (:data:`FRICTION_NAMES`;
+    sign(0) = 0, so samples at rest carry no Coulomb term).
     Raises :class:`~clavel.calibration.identifiability.IdentifiabilityError` naming the
     undetermined combinations, and :class:`~clavel.errors.InputError` for bad data (shapes,
     non-finite values, too few samples, samples without an assembly or at a singularity).
@@ -201,20 +207,27 @@ def identify(robot: Delta, theta1: ArrayLike, theta1_dot: ArrayLike, theta1_ddot
                                                           (tau, "tau")))
     if not (isinstance(rcond, (int, float)) and not isinstance(rcond, bool) and 0 < rcond < 1):
         raise InputError(f"rcond must be a number in (0, 1), got {rcond!r}")
+    all_names = PARAMETER_NAMES + (FRICTION_NAMES if friction else ())
     held = dict(known or {})
     for k, v in held.items():
-        if k not in PARAMETER_NAMES:
-            raise InputError(f"known: unknown parameter {k!r}; the base parameters are {', '.join(PARAMETER_NAMES)}")
+        if k not in all_names:
+            raise InputError(f"known: unknown parameter {k!r}; the parameters are {', '.join(all_names)}")
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise InputError(f"known: {k} must be a finite number, got {v!r}")
     Y, status = regressor(robot, th, thd, thdd, gravity, assembly)
+    if friction:
+        Yf_ = np.zeros((n_s, 3, 6))
+        legs = np.arange(3)
+        Yf_[:, legs, legs] = thd
+        Yf_[:, legs, 3 + legs] = np.sign(thd)
+        Y = np.concatenate([Y, Yf_], axis=2)
     bad = np.flatnonzero(status != 0)
     if bad.size:
         from ..status import describe
         raise InputError(f"sample {int(bad[0])} of {n_s} cannot be used: {describe(int(status[bad[0]]))} "
                          f"({bad.size} such samples); remove them")
-    fitted = np.array([k not in held for k in PARAMETER_NAMES])
-    pi_known = np.array([float(held.get(k, 0.0)) for k in PARAMETER_NAMES])
+    fitted = np.array([k not in held for k in all_names])
+    pi_known = np.array([float(held.get(k, 0.0)) for k in all_names])
     n_fit = int(fitted.sum())
     rows = 3 * n_s
     if rows <= n_fit:
@@ -246,7 +259,7 @@ def identify(robot: Delta, theta1: ArrayLike, theta1_dot: ArrayLike, theta1_ddot
         _, s, vt = np.linalg.svd(As, full_matrices=False)
         weak = s <= rcond * s[0]
         if weak.any():
-            names = [k for k, f in zip(PARAMETER_NAMES, fitted) if f]
+            names = [k for k, f in zip(all_names, fitted) if f]
             words = [name_combination(v / scale, names) for v in vt[weak]]
             raise IdentifiabilityError(
                 f"the data do not determine {len(words)} combination(s) of the base parameters: "
@@ -260,9 +273,9 @@ def identify(robot: Delta, theta1: ArrayLike, theta1_dot: ArrayLike, theta1_ddot
     cov_fit = (vt.T / s ** 2) @ vt / np.outer(scale, scale)   # (A^T A)^-1 of the weighted problem
     values = pi_known.copy()
     values[fitted] = x
-    cov = np.zeros((14, 14))
+    cov = np.zeros((len(all_names), len(all_names)))
     cov[np.ix_(fitted, fitted)] = cov_fit
-    return Identification(names=PARAMETER_NAMES, values=values, standard_errors=np.sqrt(np.diag(cov)),
+    return Identification(names=all_names, values=values, standard_errors=np.sqrt(np.diag(cov)),
                           covariance=cov, fitted=fitted, sigma=1.0 / weights,
                           residual_rms=np.sqrt(np.mean(resid ** 2, axis=0)), samples=n_s, dof=dof,
                           singular_values=s)
