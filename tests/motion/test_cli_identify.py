@@ -66,3 +66,25 @@ def test_identify_errors(tmp_path, industrial):
     _csv(tmp_path / "rest.csv", rest)
     code, _, err = _run("identify", "--preset", "industrial", str(tmp_path / "rest.csv"))
     assert code == 1 and "do not determine" in err and "I_1" in err
+
+
+def test_the_help_examples_run_on_the_shipped_measurements(monkeypatch):
+    # From the repository's root, as the examples are written; the shipped CSV is MuJoCo's torques
+    # on the rods of examples/industrial-rods-dynamics.toml (examples/motion/identify_data.py), so
+    # against those parameters every estimate lies within 3 standard errors.
+    import re
+    import shlex
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    monkeypatch.chdir(root)
+    code, out, _ = _run("identify", "--help")
+    examples = [m.group(1) for m in (re.match(r"^  (clavel identify .*)$", line) for line in out.splitlines()) if m]
+    assert len(examples) == 2
+    code, out, err = _run(*shlex.split(examples[0])[1:], "--format", "json")
+    assert code == 0, err
+    rows = json.loads(out)["parameters"]
+    assert max(abs(r["z"]) for r in rows) < 3
+    code, out, err = _run(*shlex.split(examples[1])[1:])
+    assert code == 0, err
+    assert [r["value"] for r in json.loads(out)["parameters"] if r["name"].startswith("G_")] == [0.0] * 3

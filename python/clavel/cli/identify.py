@@ -15,8 +15,8 @@ IDENTIFY_FORMATS = ("table", "json")
 
 _EPILOG = """\
 examples:
-  clavel identify --preset industrial measured.csv
-  clavel identify --robot my.toml --dynamics masses.toml measured.csv --known G_1=0,G_2=0,G_3=0
+  clavel identify --robot examples/industrial.toml --dynamics examples/industrial-rods-dynamics.toml examples/motion/identify-industrial.csv
+  clavel identify --preset industrial examples/motion/identify-industrial.csv --known G_1=0,G_2=0,G_3=0 --format json
 The CSV: a header naming theta_1..3 (rad), theta_dot_1..3 (rad/s), theta_ddot_1..3 (rad/s^2)
 and tau_1..3 (N m at the arm joints); other columns (t, ...) are ignored. The base parameters:
 I_i (kg m^2), K_i, Kn_i (kg m), G_i, Mk, Mg (kg), with --friction also Fv_i (N m s) and Fc_i
