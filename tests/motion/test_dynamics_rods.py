@@ -222,3 +222,16 @@ def test_rod_parameters_are_checked():
     with pytest.raises(clavel.InputError, match="upper_arm_inertia of leg 1"):
         # the floor counts the offset across the arm: 1 * (0.1^2 + 0.1^2) = 0.02 > 0.015
         DynamicParams(upper_arm_mass=1.0, upper_arm_com=[[0.1, 0.1, 0.0]] * 3, upper_arm_inertia=0.015)
+
+
+def test_a_single_sample_and_any_chunking_give_the_batchs_numbers(industrial, as_built):
+    # Batch first: one sample is a batch of one, bit for bit, and the chunk size changes nothing.
+    robot, params, centre = _cases(industrial, as_built)["cad"]
+    p, v, a = _samples(centre)
+    whole = inverse_dynamics(robot, params, p, v, a)
+    chunked = inverse_dynamics(robot, params, p, v, a, chunk=5)
+    assert np.array_equal(whole.torque, chunked.torque) and np.array_equal(whole.forearm_force, chunked.forearm_force)
+    for k in (0, 7, 26):
+        one = inverse_dynamics(robot, params, p[k], v[k], a[k])
+        assert np.array_equal(one.torque, whole.torque[k]) and np.array_equal(one.gravity_torque,
+                                                                               whole.gravity_torque[k])
