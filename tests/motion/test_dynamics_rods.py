@@ -14,10 +14,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 import clavel
 from clavel.motion import DynamicParams, energy, gravity_torques, inverse_dynamics, joint_motion
-from motion_helpers import wobble
+from motion_helpers import preset_params, wobble
 
 
 def _legs(robot):
@@ -235,3 +236,22 @@ def test_a_single_sample_and_any_chunking_give_the_batchs_numbers(industrial, as
         one = inverse_dynamics(robot, params, p[k], v[k], a[k])
         assert np.array_equal(one.torque, whole.torque[k]) and np.array_equal(one.gravity_torque,
                                                                                whole.gravity_torque[k])
+
+
+@settings(derandomize=True, max_examples=15, deadline=None)
+@given(c=st.floats(0.05, 0.95), k_frac=st.floats(0.0, 1.0), across=st.floats(-0.05, 0.05),
+       axial=st.floats(-0.05, 0.05), t0=st.floats(0.0, 2.0))
+def test_newton_euler_agrees_for_any_rigid_rod(c, k_frac, across, axial, t0):
+    # Any rod whose mass lies between its ends (0 <= I_c <= c (1 - c) m b^2) and any arm centre of
+    # mass; a few samples of a fast 3D motion on the industrial robot.
+    robot = clavel.preset("industrial")
+    base = preset_params("industrial")
+    b = _b(robot)
+    params = base.replace(forearm_com=c, forearm_inertia=k_frac * c * (1 - c) * base.forearm_mass * b ** 2,
+                          upper_arm_com=[[0.14, across, axial]] * 3,
+                          upper_arm_inertia=0.06 + base.upper_arm_mass * across ** 2)
+    t = t0 + np.linspace(0.0, 0.3, 4)
+    p, v, a = wobble(t, centre=(0.0, 0.0, -0.9), amp=(0.15, 0.1, 0.07), freq=(5.0, 7.0, 11.0))
+    tau = inverse_dynamics(robot, params, p, v, a).torque
+    ref = newton_euler(robot, params, params.forearm_com, params.forearm_inertia, p, v, a)
+    assert np.abs(tau - ref).max() < 1e-12 * np.abs(ref).max()
