@@ -17,10 +17,13 @@ n_i = -sin theta1 x_i + cos theta1 z_i = de_i/dtheta1, d_i = C_i - B_i = p + c_i
   J_p_dot v - J_theta_dot theta1_dot with the Jacobians' time derivatives of
   :func:`jacobian_rates`): with w_i = v - a_i theta1_dot_i n_i (= d_i's rate),
   a_i (d_i . n_i) theta1_ddot_i = d_i . a + a_i theta1_dot_i^2 (d_i . e_i) + |w_i|^2;
-* dynamics (virtual work on the lumped model): with M the translating mass and F = M (a - g)
-  the force the forearms apply to it, the forearm forces f = J_p^-T F (compression positive) and
-  tau_i = I_i theta1_ddot_i - K_i (g . n_i) + J_theta_ii f_i, I_i the inertia about axis i and
-  K_i the arm's first moment (:class:`~clavel.motion.params.DynamicParams`).
+* dynamics (virtual work; docs/DYNAMICS.md, "The dynamic model"): with F = M_k a - M_g g +
+  sum_i G_i a_i (theta1_ddot_i n_i - theta1_dot_i^2 e_i) the force the forearms apply to the
+  platform (M_k its inertial mass, M_g the mass whose weight it carries, G_i = gamma_i m_f,i the
+  rods' coupling; M_k = M_g and G_i = 0 in the two-point model), the forearm forces
+  f = J_p^-T F (compression positive) and tau_i = I_i theta1_ddot_i - K_i (g . n_i) +
+  Kn_i (g . e_i) + G_i a_i (n_i . a) + J_theta_ii f_i, I_i the inertia about axis i, K_i and Kn_i
+  the arm's first moments along and across its line (:class:`~clavel.motion.params.DynamicParams`).
 """
 
 from __future__ import annotations
@@ -80,7 +83,7 @@ class JointMotion:
 
 @dataclass(frozen=True)
 class InverseDynamics(JointMotion):
-    """:class:`JointMotion` with the actuator torques of the simplified model.
+    """:class:`JointMotion` with the actuator torques of the dynamic model.
 
     ``torque``: tau (N m) at each arm joint, ``(..., 3)`` (the gearbox output; the motor gives
     tau / gear_ratio); ``forearm_force``: f = J_p^-T F (N, compression positive) ``(..., 3)``;
@@ -101,7 +104,7 @@ class InverseDynamics(JointMotion):
 
 @dataclass(frozen=True)
 class Energy:
-    """Kinetic and potential energy of the lumped model, J, ``(...)`` each."""
+    """Kinetic and potential energy of the model (two-point or rigid rods), J, ``(...)`` each."""
 
     kinetic: NDArray[np.float64]
     potential: NDArray[np.float64]
@@ -232,15 +235,37 @@ def _kernel(L: _Legs, theta: NDArray[np.float64], p: NDArray[np.float64], v: NDA
             g = params.gravity
             M = params.moving_mass
             F = [M * (accel[k] - g[k]) for k in range(3)]   # the force the forearms apply to the moving mass
-            I = params.arm_inertia(L.a)
+            rods = params.rigid_rods
+            if rods:
+                # Rigid rods: the platform's inertial mass M_k (beta) differs from the weight it
+                # carries (M), and the coupling G_i = gamma_i m_i adds G_i a_i (theta1_ddot_i n_i -
+                # theta1_dot_i^2 e_i) to the platform's force and G_i a_i (n_i . a) to arm i's torque.
+                Mk = params.moving_inertial_mass(L.b)
+                G = params.forearm_coupling(L.b)
+                F = [Mk * accel[k] - M * g[k] for k in range(3)]
+                for i in range(3):
+                    ga = G[i] * L.a[i]
+                    for k in range(3):
+                        n_k = ct[i] * L.z[i][k] - st[i] * L.x[i][k]
+                        e_k = ct[i] * L.x[i][k] + st[i] * L.z[i][k]
+                        F[k] = F[k] + ga * (thdd[i] * n_k - thd[i] * thd[i] * e_k)
+            I = params.arm_inertia(L.a, L.b)
             K = params.arm_moment(L.a)
+            Kn = params.arm_moment_across
+            across = bool(np.any(Kn != 0))
             torque, gravity_torque, force = (np.empty((3, n_pts)) for _ in range(3))
             for i in range(3):
                 gi = (F[0] * q[i, 0] + F[1] * q[i, 1] + F[2] * q[i, 2]) / det          # f_i / b_i
                 gg = -M * (g[0] * q[i, 0] + g[1] * q[i, 1] + g[2] * q[i, 2]) / det
                 gn = ct[i] * float(g @ L.z[i]) - st[i] * float(g @ L.x[i])            # g . n_i
                 tau_g = -K[i] * gn
+                if across:  # the arm's centre of mass off its line: + m_a r_n (g . e_i)
+                    tau_g = tau_g + Kn[i] * (ct[i] * float(g @ L.x[i]) + st[i] * float(g @ L.z[i]))
                 torque[i] = I[i] * thdd[i] + tau_g + ad[i] * gi
+                if rods:
+                    na = ct[i] * (L.z[i][0] * accel[0] + L.z[i][1] * accel[1] + L.z[i][2] * accel[2]) \
+                        - st[i] * (L.x[i][0] * accel[0] + L.x[i][1] * accel[1] + L.x[i][2] * accel[2])
+                    torque[i] = torque[i] + G[i] * L.a[i] * na
                 gravity_torque[i] = tau_g + ad[i] * gg
                 force[i] = gi * L.b[i]
             out["torque"][:] = torque.T
@@ -356,7 +381,7 @@ def joint_motion(robot: Delta, p: ArrayLike, v: ArrayLike | None = None, a: Arra
 def inverse_dynamics(robot: Delta, params: DynamicParams, p: ArrayLike, v: ArrayLike | None = None,
                      a: ArrayLike | None = None, branch: BranchLike = "out", *, tol: float = DEFAULT_TOLERANCE,
                      chunk: int = CHUNK) -> InverseDynamics:
-    """Actuator torques (N m) of the simplified model along samples ``p``, ``v``, ``a``
+    """Actuator torques (N m) of the dynamic model (two-point or rigid rods) along samples ``p``, ``v``, ``a``
     ``(..., 3)`` (m, m/s, m/s^2; v and a broadcast, default zero) on ``branch``, with the joint
     motion (:class:`InverseDynamics`). 10^6 samples take a fraction of a second."""
     _check_params(params)
@@ -431,10 +456,11 @@ def jacobian_rates(robot: Delta, p: ArrayLike, v: ArrayLike, branch: BranchLike 
 
 def energy(robot: Delta, params: DynamicParams, theta1: ArrayLike, theta1_dot: ArrayLike, p: ArrayLike,
            v: ArrayLike) -> Energy:
-    """Kinetic and potential energy (J) of the lumped model at joint angles and rates ``(..., 3)``
+    """Kinetic and potential energy (J) of the model at joint angles and rates ``(..., 3)``
     (rad, rad/s) with the platform at ``p`` moving at ``v`` (m, m/s): T = 1/2 sum I_i
-    theta1_dot_i^2 + 1/2 M |v|^2, V = -sum (m g . x) over the arms' centres of mass, the elbow
-    masses and the translating mass (an independent route for the energy-balance identity)."""
+    theta1_dot_i^2 + 1/2 M_k |v|^2 (+ sum G_i a_i theta1_dot_i (n_i . v) for rigid rods),
+    V = -sum (m g . x) over the arms' centres of mass, the elbows' and the platform's weights (an
+    independent route for the energy-balance identity)."""
     _check_params(params)
     L = _legs(robot)
     th = np.asarray(theta1, dtype=float)
@@ -443,13 +469,23 @@ def energy(robot: Delta, params: DynamicParams, theta1: ArrayLike, theta1_dot: A
     vv = np.asarray(v, dtype=float)
     g = params.gravity
     e = np.cos(th)[..., None] * L.x + np.sin(th)[..., None] * L.z
+    n = np.cos(th)[..., None] * L.z - np.sin(th)[..., None] * L.x
+    k = np.cross(L.x, L.z)  # -y_i, the actuator axis
     com = L.A + params.upper_arm_com[:, None] * e
+    if params.upper_arm_com_across.any() or params.upper_arm_com_axial.any():
+        com = com + params.upper_arm_com_across[:, None] * n + params.upper_arm_com_axial[:, None] * k
     elbow = L.A + L.a[:, None] * e
-    kinetic = 0.5 * np.sum(params.arm_inertia(L.a) * thd ** 2, axis=-1) + 0.5 * params.moving_mass * np.sum(vv * vv,
-                                                                                                        axis=-1)
+    if params.rigid_rods:
+        # T of the rods: 1/2 m (alpha |B'|^2 + beta |v|^2 + 2 gamma B' . v), B' = a theta1_dot n.
+        kinetic = 0.5 * np.sum(params.arm_inertia(L.a, L.b) * thd ** 2, axis=-1) \
+            + 0.5 * params.moving_inertial_mass(L.b) * np.sum(vv * vv, axis=-1) \
+            + np.sum(params.forearm_coupling(L.b) * L.a * thd * np.sum(n * vv[..., None, :], axis=-1), axis=-1)
+    else:
+        kinetic = 0.5 * np.sum(params.arm_inertia(L.a) * thd ** 2, axis=-1) \
+            + 0.5 * params.moving_mass * np.sum(vv * vv, axis=-1)
     potential = -(np.sum(params.upper_arm_mass * (com @ g), axis=-1)
                   + np.sum(params.elbow_point_mass * (elbow @ g), axis=-1)
                   + params.moving_mass * (pp @ g))
     # The platform shares of the forearms sit at the platform joints C_i = p + c_i, not at p.
-    potential = potential - np.sum((1 - params.forearm_split) * params.forearm_mass * (L.c @ g))
+    potential = potential - np.sum((1 - params.forearm_elbow_share) * params.forearm_mass * (L.c @ g))
     return Energy(kinetic=kinetic, potential=potential)
