@@ -88,6 +88,15 @@ CORPUS: dict[str, dict[str, bytes]] = {
                "issue-header-50000-parts.toml": DESIGN + b"\n[" + b"a." * 49_999 + b"a]\n",
                "issue-100000-blank-lines.toml": DESIGN + b"\n" * 100_000,
                "issue-5000-digits.toml": DESIGN + b"\nx = " + DIGITS + b"\n"},
+    "identification": {"identify-industrial-head.csv": b"".join(
+                           example("examples", "motion", "identify-industrial.csv").splitlines(True)[:40]),
+                       "issue-100000-blank-lines.csv": b"".join(
+                           example("examples", "motion", "identify-industrial.csv").splitlines(True)[:5])
+                       + b"\n" * 100_000,
+                       "issue-long-field.csv": b"t,theta_1\n\"" + b"a" * 200_000 + b"\"\n",
+                       "issue-5000-digits.csv": b"".join(
+                           example("examples", "motion", "identify-industrial.csv").splitlines(True)[:4])
+                       + b"0," + DIGITS + b"\n"},
     "gcode": {"pick-place.gcode": example("examples", "motion", "pick-place.gcode"),
               "issue-200000-parentheses.gcode": b"G1 X1 F600 " + b"(" * 200_000 + b"\n",
               "issue-slow-feed.gcode": b"G1 X10 F0.0001\n", "issue-long-dwell.gcode": b"G4 P1e7\nG1 X1 F600\n"},

@@ -72,6 +72,12 @@ def _design(data: bytes) -> None:
     loads_problem(_text(data, "job.toml"), "job.toml")
 
 
+def _identification(data: bytes) -> None:
+    from clavel.motion.identify import parse_identification_csv
+
+    parse_identification_csv(_text(data, "identify.csv"), "identify.csv")
+
+
 def _gcode(data: bytes) -> None:
     from clavel.motion.sources import parse_gcode
 
@@ -120,6 +126,7 @@ READERS: dict[str, Callable[[bytes], None]] = {
     "tolerances": _tolerances,
     "motors": _motors,
     "design": _design,
+    "identification": _identification,
     "gcode": _gcode,
     "waypoints": _waypoints,
     "calibration": _calibration,

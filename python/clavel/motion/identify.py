@@ -48,8 +48,10 @@ from typing import Mapping, Optional, Sequence, Union
 import numpy as np
 from numpy.typing import NDArray
 
+from .._files import read_text
 from ..calibration.identifiability import IdentifiabilityError, name_combination
 from ..errors import InputError
+from ..limits import check_text
 from ..robot import DEFAULT_TOLERANCE, ArrayLike, Delta
 from .dynamics import _legs, platform_motion
 from .params import STANDARD_GRAVITY, DynamicParams
@@ -285,12 +287,20 @@ def identify(robot: Delta, theta1: ArrayLike, theta1_dot: ArrayLike, theta1_ddot
 def parse_identification_csv(text: str, path: str = "<string>") -> tuple[NDArray[np.float64], ...]:
     """``(theta1, theta1_dot, theta1_ddot, tau)``, each ``(N, 3)``, from CSV text with a header
     naming :data:`CSV_COLUMNS` (rad, rad/s, rad/s^2, N m; other columns ignored). Errors name the
-    file, the line and the column."""
+    file, the line and the column. The text is held to :mod:`clavel.limits` (its size, lines and
+    digits) first, as every reader's is."""
+    check_text(text, path, "data")
     reader = csv.reader(io.StringIO(text))
     header: Optional[list[str]] = None
     line = 0
     rows: list[list[float]] = []
-    for row in reader:
+    while True:
+        try:
+            row = next(reader)
+        except StopIteration:
+            break
+        except csv.Error as e:
+            raise InputError(f"{path}:{reader.line_num}: malformed CSV: {e}") from None
         line = reader.line_num
         if not row or all(not c.strip() for c in row) or row[0].lstrip().startswith("#"):
             continue
@@ -325,10 +335,7 @@ def parse_identification_csv(text: str, path: str = "<string>") -> tuple[NDArray
 def read_identification_csv(path: Union[str, "os.PathLike[str]"]) -> tuple[NDArray[np.float64], ...]:
     """:func:`parse_identification_csv` of a file."""
     try:
-        with open(path, encoding="utf-8", newline="") as f:
-            text = f.read()
+        text = read_text(path, kind="data")  # clavel.limits: the size before it is read
     except OSError as e:
         raise InputError(f"{os.fspath(path)}: cannot read: {e.strerror or e}") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{os.fspath(path)}: not a UTF-8 text file") from None
     return parse_identification_csv(text, os.fspath(path))
