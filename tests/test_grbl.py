@@ -19,6 +19,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import clavel
+import clavel.analysis
 from clavel import cli
 from clavel import conventions as cv
 from clavel import firmware as fw
@@ -110,7 +111,9 @@ def run(argv, capsys):
 
 # -- each firmware's own kinematics -------------------------------------------------------------------
 def test_fluidncs_own_kinematics_through_its_convention():
-    robot = clavel.load_robot(EXAMPLES / "fluidnc-config.yaml")
+    # FluidNC 3's code (0.57735; FluidNC 4's: tests/firmware/test_fluidnc_generations.py).
+    with pytest.warns(fw.FirmwareWarning):
+        robot = clavel.load_robot(EXAMPLES / "fluidnc3-config.yaml")
     conv = cv.convention("fluidnc")
     f, e, rf, re_ = 179.437, 86.603, 70.0, 133.5
     rng = np.random.default_rng(11)
@@ -213,8 +216,13 @@ def test_the_examples_read_as_their_firmwares_and_keep_their_settings():
     assert file_format((EXAMPLES / "klipper-printer.cfg").read_text()) == "klipper"
     assert file_format((EXAMPLES / "default.toml").read_text()) == "toml"
     fl = load_robot_file(EXAMPLES / "fluidnc-config.yaml")
-    assert (fl.format, fl.units, fl.shoulder_height) == ("fluidnc", ("mm", "rad"), None)
+    assert (fl.format, fl.units, fl.shoulder_height) == ("fluidnc", ("mm", "deg"), None)  # FluidNC 4: degrees
     cfg = fw.fluidnc.read_fluidnc(FLUIDNC_YAML)
+    assert (cfg.generation, cfg.up_degrees) == ("4", Decimal("-30.0"))
+    with pytest.warns(fw.FirmwareWarning, match="FluidNC 3"):
+        fl3 = load_robot_file(EXAMPLES / "fluidnc3-config.yaml")
+    assert (fl3.format, fl3.units, fl3.shoulder_height) == ("fluidnc", ("mm", "rad"), None)
+    cfg = fw.fluidnc.read_fluidnc(EXAMPLES / "fluidnc3-config.yaml")
     assert (cfg.max_z_mm, cfg.soft_limits) == (Decimal("-110.0"), True)
     gh = load_robot_file(EXAMPLES / "grblhal-settings.txt")
     assert (gh.format, gh.units, gh.shoulder_height) == ("grblhal", ("mm", "deg"), 0.4)
@@ -285,9 +293,9 @@ def test_exporters_refuse_what_their_readers_would_refuse():
         with pytest.raises(clavel.InputError, match="base_to_floor_mm must be a finite number > 0"):
             fw.grblhal.to_grblhal(robot, bad)
     with pytest.raises(clavel.InputError, match="max_z_mm must be a finite number"):
-        fw.fluidnc.to_fluidnc(robot, max_z_mm=float("nan"))
+        fw.fluidnc.to_fluidnc(robot, max_z_mm=float("nan"), generation="3")
     with pytest.raises(clavel.InputError, match="max_z_mm from -10000 to 0 mm; 5 mm is outside"):
-        fw.fluidnc.to_fluidnc(robot, max_z_mm=5.0)
+        fw.fluidnc.to_fluidnc(robot, max_z_mm=5.0, generation="3")
     from types import SimpleNamespace
     empty = SimpleNamespace(radius=float("nan"), z_min=float("nan"), z_max=float("nan"), half_widths=[math.nan] * 2)
     for target in ("fluidnc", "grblhal", "klipper"):
@@ -344,7 +352,7 @@ def test_a_bad_firmware_file_is_an_input_error_on_the_command_line(tmp_path, cap
 
 # -- the command line --------------------------------------------------------------------------------
 def test_ik_on_a_fluidnc_config_in_its_frame_and_units(capsys):
-    code, out, err = run(["ik", "--robot", EXAMPLES / "fluidnc-config.yaml", "--convention", "fluidnc",
+    code, out, err = run(["ik", "--robot", EXAMPLES / "fluidnc3-config.yaml", "--convention", "fluidnc",
                           "--format", "csv", "10", "20", "-120"], capsys)
     assert code == 0, err
     header, row = out.strip().splitlines()
@@ -366,7 +374,8 @@ def test_convert_between_grblhal_toml_and_fluidnc(tmp_path, capsys):
                        "646": "-30.0", "648": "80.0"}
     code, out, err = run(["convert", "--robot", tmp_path / "r.toml", "--to", "fluidnc"], capsys)
     assert code == 0
-    assert "clavel: warning: FluidNC's parallel_delta: every leg's limits.actuator_range" in err
+    assert "clavel: warning: FluidNC 4's parallel_delta: the lower end of limits.actuator_range (-80.0 deg)" in err
+    assert "up_degrees: -30.0" in out  # grblHAL's $646 home angle, FluidNC 4's up_degrees
     assert fw.fluidnc.read_fluidnc(out).base_triangle_mm == Decimal("75.0")
     code, out, err = run(["convert", "--preset", "default", "--to", "fluidnc"], capsys)
     assert (code, out) == (2, "")
@@ -392,15 +401,14 @@ def test_workspace_limits_as_grblhals_settings_lie_in_the_reachable_box(capsys):
 
 
 def test_workspace_limits_as_fluidncs_settings(capsys):
-    code, out, err = run(["workspace", "--slabs", "16", "--sectors", "16", "--robot", EXAMPLES / "fluidnc-config.yaml", "--convention", "fluidnc",
-                          "--cells", "16", "--format", "json"], capsys)
-    assert code == 0, err
-    import json
-    doc = json.loads(out)
-    top = doc["cylinder"]["fluidnc_z_max_mm"]
-    max_z = float(re.search(r"max_z_mm: (\S+)", doc["settings"]).group(1))
+    # FluidNC 3's settings (FluidNC 4's: tests/firmware/test_fluidnc_generations.py).
+    robot = clavel.load_robot(EXAMPLES / "fluidnc-config.yaml").without_limits()
+    cylinder = clavel.analysis.inscribed_cylinder(robot, slabs=16, sectors=16)
+    settings = fw.fluidnc.workspace_settings(cylinder, "3")
+    top = cylinder.z_max * 1000.0
+    max_z = float(re.search(r"max_z_mm: (\S+)", settings).group(1))
     assert max_z <= min(top, 0.0) and max_z > top - 1e-3
-    assert fw.fluidnc.read_fluidnc(doc["settings"]).soft_limits
+    assert fw.fluidnc.read_fluidnc(settings).soft_limits
 
 
 def test_format_detection_does_not_mistake_klipper_for_fluidnc():
@@ -425,7 +433,7 @@ def test_workspace_settings_for_grblhal_are_cut_by_its_floor_and_turn_the_cuboid
 
 
 def test_convert_keeps_a_fluidnc_configs_own_limits(capsys):
-    code, out, err = run(["convert", "--robot", EXAMPLES / "fluidnc-config.yaml", "--to", "fluidnc"], capsys)
+    code, out, err = run(["convert", "--robot", EXAMPLES / "fluidnc3-config.yaml", "--to", "fluidnc"], capsys)
     assert code == 0, err
     cfg = fw.fluidnc.read_fluidnc(out)
     assert (cfg.max_z_mm, cfg.soft_limits, cfg.base_triangle_mm) == (Decimal("-110.0"), True, Decimal("179.437"))

@@ -93,6 +93,9 @@ def add_convert_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     c.add_argument("--shoulder-height", type=float, metavar="MM",
                    help="klipper, rrf target: the shoulders' height above the bed (mm); grblhal target: $645, "
                         "base to floor (mm); default: the source's")
+    c.add_argument("--fluidnc-generation", choices=fluidnc.GENERATIONS, default=None,
+                   help="fluidnc target: FluidNC 4's settings (up_degrees; motors in degrees) or FluidNC 3's "
+                        "(max_z_mm, soft_limits; radians); default: the source config's, else 4")
     c.add_argument("--name", help="the name written in a toml or json target")
     c.add_argument("--output", metavar="FILE", help="write to FILE instead of stdout")
     c.set_defaults(_parser=c)
@@ -177,12 +180,13 @@ def _run_convert(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                 "rf upper arm, re parallelogram length\n"
                 + "".join(f"{k} = {decimal_text(Decimal(repr(v)))}\n" for k, v in t.items()))
     elif target == "fluidnc":
-        max_z, soft = None, True
-        if f.format == "fluidnc":  # a FluidNC config's own limits are kept
+        max_z, soft, generation = None, True, args.fluidnc_generation
+        if f.format == "fluidnc":  # a FluidNC config's own limits and generation are kept
             cfg = fluidnc.read_fluidnc(args.source or args.robot)
+            generation = generation or cfg.generation
             if "max_z_mm" in cfg.given:
                 max_z, soft = float(cfg.max_z_mm), cfg.soft_limits
-        text = fluidnc.to_fluidnc(robot, max_z, soft)
+        text = fluidnc.to_fluidnc(robot, max_z, soft, generation=generation or fluidnc.GENERATIONS[-1])
     elif target == "grblhal":
         h = args.shoulder_height if args.shoulder_height is not None else shoulder_height
         text = grblhal.to_grblhal(robot, h)

@@ -13,6 +13,7 @@ from typing import TextIO
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import firmware
 from ..robot import DEFAULT_TOLERANCE, MEASURE_MIN, Delta, Singularity
 from ..status import describe
 from ..conventions import Convention, convention
@@ -128,6 +129,7 @@ def _compute(command: str, robot: Delta, args: argparse.Namespace, si: NDArray[n
     none = np.zeros(len(si), dtype=bool)
     if command == "ik":
         theta, status = robot.ik(si, branch, return_status=True)
+        firmware.pose_warnings(conv.name, robot, theta)  # where the firmware computes these otherwise
         # The measure by the analysis kernel (its theta1 and status are ik's, bit for bit).
         measure = robot.analyse(si, branch).measure
         t = conv.theta1_to_angles(theta)
@@ -138,6 +140,7 @@ def _compute(command: str, robot: Delta, args: argparse.Namespace, si: NDArray[n
         return cols, status, status != 0, near
     if command == "fk":
         p, status = robot.fk(si, args.assembly, return_status=True)
+        firmware.pose_warnings(conv.name, robot, si)
         q = conv.p_to_position(p, height) if conv.bed_frame else conv.p_to_position(p)
         cols = [(f"{axis}{tag}_{length}", "num", q[:, i], length) for i, axis in enumerate("xyz")]
         return cols, status, status != 0, none
@@ -201,6 +204,7 @@ def _run_poses(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     f = _robot_file(args)
     robot = f.robot
     conv = convention(args.convention)
+    robot = firmware.convention_robot(robot, conv.name, f.format)  # a firmware's own joint limits
     units = _units(args, f)
     inputs = _read_inputs(args)
     _input_convention(inputs, conv, args.convention != "clavel")

@@ -92,6 +92,7 @@ def _run_workspace(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     f = _robot_file(args)
     robot, name = f.robot, f.name
     conv = cv.convention(args.convention)
+    robot = firmware.convention_robot(robot, conv.name, f.format)  # a firmware's own joint limits
     units = _units(args, f)
     length = units.length
     height = _shoulder_height(args, f, conv, units)

@@ -16,7 +16,7 @@ from ..errors import GeometryError, InputError
 from ..robot import Delta
 from ..robotfile import exact_leg_angle, leg_differences, shortest_decimal_text
 
-__all__ = ["Source", "FirmwareConfigError", "FirmwareRangeWarning", "DECIMAL", "decimal_setting", "outside",
+__all__ = ["Source", "FirmwareConfigError", "FirmwareRangeWarning", "FirmwareWarning", "DECIMAL", "decimal_setting", "outside",
            "finite", "side_to_radius", "radius_to_side_text", "tutorial_robot", "radius_difference",
            "firmware_leg_angles", "inward_mm", "check_shape", "bed_cylinder"]
 
@@ -48,6 +48,19 @@ class FirmwareRangeWarning(UserWarning):
     def __init__(self, message: str, target: str, field: str, value: float, allowed: tuple[float, float]):
         super().__init__(message)
         self.target, self.field, self.value, self.allowed = target, field, value, allowed
+
+
+class FirmwareWarning(FirmwareRangeWarning):
+    """A firmware will run this robot or these poses otherwise than clavel computes them:
+    RepRapFirmware's forward transform with unequal arms, its inverse past +-90 degrees,
+    Klipper's forward transform once the elbows' triangle turns over, a FluidNC config of the
+    older generation. A :class:`FirmwareRangeWarning`, so that the command line writes it as a
+    ``clavel: warning:`` line. Attributes as there (``value``: the size of the effect, in the
+    unit the message names; ``allowed``: (nan, nan) when no range applies)."""
+
+    def __init__(self, message: str, target: str, field: str, value: float = math.nan,
+                 allowed: tuple[float, float] = (math.nan, math.nan)):
+        super().__init__(message, target, field, value, allowed)
 
 
 def decimal_setting(text: str) -> Decimal | None:

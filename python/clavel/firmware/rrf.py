@@ -23,9 +23,12 @@ import dataclasses
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass
 from decimal import Decimal
 from typing import Any, Optional, Union
+
+import numpy as np
 
 from .._convert import EXACT, Exact, decimal_of, mm_text, positive_number, warn_dropped
 from .._files import source_text
@@ -34,12 +37,13 @@ from ..legs import JointLimits, Leg
 from ..robot import Delta
 from ..robotfile import FileFormat, LegDifference, decimal_text, deg_to_rad, exact_leg_angle, rad_to_deg_text
 from ..robotfile.numbers import parse_decimal
-from ._shared import (promise, DECIMAL, FirmwareConfigError, bed_cylinder, check_shape, firmware_leg_angles,
+from ._shared import (promise, DECIMAL, FirmwareConfigError, FirmwareWarning, bed_cylinder, check_shape, firmware_leg_angles,
                       radius_difference)
 from .klipper import KlipperRobot
 
 __all__ = ["RRFConfig", "RRF_TOWER_ANGLES_DEG", "RRF_DEFAULTS", "read_rrf", "from_rrf", "to_rrf", "CONVENTION",
-           "workspace_settings", "FILE_FORMAT"]
+           "workspace_settings", "FILE_FORMAT", "forward_transform", "worst_forward_error_mm", "warn_unequal_arms",
+           "warn_past_ninety"]
 
 #: RepRapFirmware's tower angles (degrees, bed frame) of towers A, B, C before its X, Y, Z corrections.
 RRF_TOWER_ANGLES_DEG: tuple[float, float, float] = (-150.0, -30.0, 90.0)
@@ -229,6 +233,7 @@ def to_rrf(robot: Delta, bearing_height_mm: float, bed_radius_mm: float | None =
     warn_dropped(robot, "rrf", "RepRapFirmware's rotary delta (M669 K10)", "mm",
                  expressible=("upper_arm", "forearm", "leg_angle"), kept=rise_kept,
                  limits_kept=lambda leg, field, value: lo_hi is not None and field == "actuator_range")
+    warn_unequal_arms(robot)
 
     def trim(text: str) -> str:
         return text[:-2] if text.endswith(".0") else text
@@ -262,18 +267,162 @@ def to_rrf(robot: Delta, bearing_height_mm: float, bed_radius_mm: float | None =
 CONVENTION = Convention("rrf", "RepRapFirmware", _RRF_TURN_DEG, 1, (0, 1, 2), True, ("A", "B", "C"))
 
 
-def workspace_settings(cylinder: Any, shoulder_height_mm: float | None) -> str:
+def workspace_settings(cylinder: Any, shoulder_height_mm: float | None, robot: Delta | None = None) -> str:
     """The inscribed cylinder (``clavel.analysis.inscribed_cylinder``: clavel's frame, metres) as
     RepRapFirmware's bed radius ``M669 K10 B`` and ``M208`` Z limits, in the bed frame of
     shoulders ``shoulder_height_mm`` above the bed; rounded inward to 0.001 mm
-    (:func:`clavel.firmware.workspace_settings`)."""
+    (:func:`clavel.firmware.workspace_settings`). With ``robot`` of unequal arms, a comment and a
+    warning say how far RRF's forward transform is off over the cylinder's certified envelope
+    (:func:`warn_unequal_arms`)."""
     check_shape("rrf", cylinder, "cylinder")
     radius, z_lo, z_hi = bed_cylinder("rrf", cylinder, shoulder_height_mm)
-    return ("; Workspace limits from clavel's inscribed cylinder (bed frame, mm): every point of the\n"
+    note = ""
+    if robot is not None:
+        worst = warn_unequal_arms(robot, getattr(cylinder, "envelope", None))
+        if worst > 0.0:
+            note = (f"; RRF's forward transform (tower A's arm length for every elbow) is off by up to {worst:.3g} mm "
+                    "in this envelope\n")
+    return note + ("; Workspace limits from clavel's inscribed cylinder (bed frame, mm): every point of the\n"
             f"; cylinder of radius {radius} mm from z = {z_lo} to z = {z_hi} mm is {promise(cylinder)}.\n"
             f"M669 K10 B{radius}          ; the bed radius\n"
             f"M208 S1 Z{z_lo}             ; the lowest z\n"
             f"M208 S0 Z{z_hi}             ; the highest z\n")
+
+
+# -- where RepRapFirmware computes this robot otherwise than clavel ------------------------------
+def forward_transform(robot: Delta, theta1: Any, arm_a_for_all: bool = True) -> np.ndarray:
+    """RepRapFirmware's ``ForwardTransform`` of clavel's theta1 (rad, (..., 3), legs = towers A,
+    B, C), as its source computes it (in double precision): the elbows' x and y with each tower's
+    arm length, their heights with tower A's (``armLengths[DELTA_A_AXIS]`` for every elbow), the
+    three rods' spheres met below; the result in clavel's frame, m (..., 3). Equal to clavel's
+    direct kinematics when the arms are equal (the rest of RRF's model is clavel's: R - r, per-tower
+    rods and bearing heights). NaN where the spheres do not meet. ``arm_a_for_all=False``: each
+    elbow's height with its own arm (the transform corrected)."""
+    t = np.asarray(theta1, dtype=np.float64)
+    nominal = robot.nominal
+    reach = nominal.base_radius - nominal.platform_radius
+    arm_a = robot.legs[0].upper_arm
+    centres = np.empty(t.shape[:-1] + (3, 3))
+    for i, leg in enumerate(robot.legs):
+        phi = nominal.leg_angles[i]
+        horizontal = reach + leg.upper_arm * np.cos(t[..., i])
+        centres[..., i, 0] = horizontal * math.cos(phi)
+        centres[..., i, 1] = horizontal * math.sin(phi)
+        centres[..., i, 2] = leg.shoulder[2] + (arm_a if arm_a_for_all else leg.upper_arm) * np.sin(t[..., i])
+    rods = np.array([leg.forearm for leg in robot.legs])
+    return _spheres_below(centres, rods)
+
+
+def _spheres_below(c: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """The lower common point of three spheres (centres (..., 3, 3), radii (3,)), by the plane of
+    their centres (the lower along z); NaN where they do not meet."""
+    s1, s2, s3 = c[..., 0, :], c[..., 1, :], c[..., 2, :]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        d = np.linalg.norm(s2 - s1, axis=-1)
+        ex = (s2 - s1) / d[..., None]
+        i = np.sum(ex * (s3 - s1), -1)
+        ey = s3 - s1 - i[..., None] * ex
+        j = np.linalg.norm(ey, axis=-1)
+        ey = ey / j[..., None]
+        ez = np.cross(ex, ey)
+        ez = ez * np.where(ez[..., 2] < 0, -1.0, 1.0)[..., None]
+        x = (radii[0] ** 2 - radii[1] ** 2 + d ** 2) / (2 * d)
+        y = (radii[0] ** 2 - radii[2] ** 2 + i ** 2 + j ** 2) / (2 * j) - i * x / j
+        h = np.sqrt(radii[0] ** 2 - x ** 2 - y ** 2)
+    point: np.ndarray = s1 + x[..., None] * ex + y[..., None] * ey - h[..., None] * ez
+    return point
+
+
+def _sample_points(robot: Delta, env: Any = None, count: int = 20000) -> np.ndarray:
+    """Points (N, 3), m, clavel's frame: of the certified envelope ``env`` (a regular grid of its
+    bounding box kept where ``env.contains``), or without one, of the robot's reachable poses with
+    singularity measure >= MEASURE_MIN (a grid about the z axis over its reach)."""
+    from ..analysis.envelope import MEASURE_MIN
+
+    side = max(8, round(count ** (1 / 3)))
+    if env is not None:
+        good = env.rout > env.rin
+        if not good.any():
+            return np.zeros((0, 3))
+        rho = float(np.max(np.where(good, env.rout, 0.0)))
+        z_lo, z_hi = float(env.z0), float(env.z0 + env.slabs * env.dz)
+    else:
+        n = robot.nominal
+        rho = n.base_radius + n.upper_arm + n.forearm - n.platform_radius
+        z_lo, z_hi = -(n.upper_arm + n.forearm), 0.0
+    g = np.linspace(-rho, rho, side)
+    q = np.stack(np.meshgrid(g, g, np.linspace(z_lo, z_hi, side), indexing="ij"), -1).reshape(-1, 3)
+    if env is not None:
+        keep: np.ndarray = np.asarray(env.contains(q), bool)
+    else:
+        result = robot.analyse(q, "out")
+        with np.errstate(invalid="ignore"):
+            keep = (np.asarray(result.status) == 0) & (np.asarray(result.measure) >= MEASURE_MIN)
+    points: np.ndarray = q[keep]
+    return points
+
+
+def worst_forward_error_mm(robot: Delta, env: Any = None) -> tuple[float, np.ndarray | None]:
+    """How far RepRapFirmware's ``ForwardTransform`` (:func:`forward_transform`: tower A's arm
+    length for every elbow's height) puts the head from where it is, at worst (mm), and where
+    (clavel's frame, m; None with no point): over the certified envelope ``env``
+    (:func:`clavel.analysis.envelope`), or without one over the reachable poses of singularity
+    measure >= MEASURE_MIN, on a grid of about 20,000 points. 0 when the arms are equal."""
+    if len({leg.upper_arm for leg in robot.legs}) == 1:
+        return 0.0, None
+    p = _sample_points(robot, env)
+    if not len(p):
+        return 0.0, None
+    theta = robot.ik(p, "out")
+    with np.errstate(invalid="ignore"):
+        # Only where RRF's choice of the lower intersection is the pose (the working volume):
+        # elsewhere its transform is off whatever the arms.
+        right = np.linalg.norm(forward_transform(robot, theta, False) - p, axis=-1) < 1e-9
+        p, theta = p[right], theta[right]
+        error = np.linalg.norm(forward_transform(robot, theta) - p, axis=-1) * 1000.0
+    if not len(p):
+        return 0.0, None
+    if not np.isfinite(error).any():
+        return math.inf, p[0]
+    k = int(np.nanargmax(error))
+    return float(error[k]), p[k]
+
+
+def warn_unequal_arms(robot: Delta, env: Any = None, where: str = "") -> float:
+    """A :class:`~clavel.firmware.FirmwareWarning` when the robot's arms are unequal: RRF's
+    forward transform (the head's position it reports, and homing's and probing's) uses tower
+    A's arm length for every elbow, off by up to the returned mm (:func:`worst_forward_error_mm`).
+    Returns that (0 without a warning)."""
+    worst, at = worst_forward_error_mm(robot, env)
+    if worst > 0.0:
+        over = "the certified envelope" if env is not None else "the reachable workspace (singularity measure >= 0.1)"
+        arms = ":".join(f"{leg.upper_arm * 1000:g}" for leg in robot.legs)
+        q = None if at is None else CONVENTION.p_to_position(at, 0.0) * 1000.0
+        place = "" if q is None else f" (at x = {q[0]:.1f}, y = {q[1]:.1f} mm, {-q[2]:.1f} mm below the shoulders)"
+        warnings.warn(FirmwareWarning(
+            f"{where}RepRapFirmware's forward transform takes tower A's arm length for every elbow: with arms "
+            f"U{arms} mm the positions it reports (after homing, probing, M114) are off by up to {worst:.3g} mm over "
+            f"{over}{place}; its inverse (the moves) is right", "rrf", "M669.U", worst), stacklevel=3)
+    return worst
+
+
+def warn_past_ninety(theta1: Any) -> int:
+    """A :class:`~clavel.firmware.FirmwareWarning` when an arm angle (clavel's theta1 = RRF's,
+    rad, (..., 3)) is past +-90 degrees: RRF's inverse (``Transform``) takes an arcsine and
+    returns another angle there, without refusing. Returns the number of such poses."""
+    t = np.asarray(theta1, dtype=np.float64).reshape(-1, 3)
+    with np.errstate(invalid="ignore"):
+        past = np.abs(t) > math.pi / 2
+    rows = np.flatnonzero(past.any(axis=-1))
+    if len(rows):
+        k = int(rows[0])
+        leg = int(np.flatnonzero(past[k])[0])
+        warnings.warn(FirmwareWarning(
+            f"RepRapFirmware's inverse kinematics gives arm angles in -90..90 degrees only (an arcsine) and does not "
+            f"refuse past them: at {len(rows)} of {len(t)} poses an arm is past it (the first: tower "
+            f"{'ABC'[leg]} at {math.degrees(t[k, leg]):.2f} deg), where RRF would drive the arm to another angle",
+            "rrf", "angle", float(math.degrees(t[k, leg])), (-90.0, 90.0)), stacklevel=3)
+    return len(rows)
 
 
 #: A config.g as a robot file (:mod:`clavel.robotfile.formats`): a line configuring a rotary delta,
@@ -285,6 +434,7 @@ _GCODE_LINE = re.compile(r"^[ \t]*[GM][0-9]+\b", re.M | re.I)
 
 def _robot_file(text: str, path: str) -> tuple[Delta, tuple[str, str], float | None]:
     robot, height_mm = from_rrf(read_rrf(text, name=path))
+    warn_unequal_arms(robot, where=f"{path}: ")
     return robot, ("mm", "deg"), height_mm
 
 
