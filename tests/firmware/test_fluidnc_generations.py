@@ -226,3 +226,17 @@ def test_convert_keeps_a_configs_generation_and_takes_the_other_on_request(capsy
     code, out, err = run(["convert", "--robot", V4, "--to", "fluidnc"], capsys)
     assert code == 0 and err == ""
     assert fluidnc.from_fluidnc(out) == clavel.load_robot(V4)
+
+
+def test_up_degrees_keeps_the_tighter_ends_of_a_robots_own_range():
+    robot = clavel.Delta(0.08, 0.02, 0.1, 0.25).with_limits(clavel.JointLimits(actuator=(-1.0, 1.0)))
+    assert fluidnc.with_up_degrees(robot, -30).limits.actuator == ((-1.0, deg_to_rad(30)),) * 3
+    assert fluidnc.with_up_degrees(robot, -80).limits.actuator == ((-1.0, 1.0),) * 3
+    above = robot.with_limits(clavel.JointLimits(actuator=(0.6, 1.0)))  # 34 to 57 deg up
+    with pytest.raises(clavel.InputError, match="lies above FluidNC's up_degrees -30 deg"):
+        fluidnc.with_up_degrees(above, -30)
+    # Only a robot not read from a FluidNC config gets the default under --convention fluidnc.
+    assert fw.convention_robot(robot, "fluidnc").limits.actuator[0][1] == deg_to_rad(30)
+    own = fluidnc.from_fluidnc("kinematics:\n  parallel_delta:\n    up_degrees: -60\n")
+    assert fw.convention_robot(own, "fluidnc", "fluidnc") is own
+    assert fw.convention_robot(robot, "tutorial") is robot
