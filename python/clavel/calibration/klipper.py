@@ -153,9 +153,7 @@ def klipper_settings(result: "Fitted | Delta", shoulder_height_mm: Optional[floa
     old_height = shoulder_height_mm
     minimum_z = None
     if current is not None:
-        from ..firmware.klipper import from_klipper
-
-        start = from_klipper(current).robot
+        start = current.robot()  # the KlipperConfig's own robot (no import of the firmware's module here)
         old_height = float(current.shoulder_height_mm)
         if position_endstop_mm is None and current.position_endstop_mm is not None:
             position_endstop_mm = [float(x) for x in current.position_endstop_mm]

@@ -84,6 +84,10 @@ class KlipperConfig:
     #: ``[printer] minimum_z_position`` (mm; Klipper's default 0 when None).
     minimum_z_position_mm: Optional[float] = None
 
+    def robot(self) -> Delta:
+        """The robot these settings describe (:func:`from_klipper`'s)."""
+        return from_klipper(self).robot
+
     def __post_init__(self) -> None:
         for name, first in (("upper_arm_lengths_mm", self.upper_arm_length_mm),
                             ("lower_arm_lengths_mm", self.lower_arm_length_mm)):

@@ -8,7 +8,11 @@
 * :mod:`~clavel.motion.timelaw`: trapezoidal and jerk-limited laws, sampled trajectories;
   :mod:`~clavel.motion.topp`: time-optimal scaling with TOPP-RA;
 * :mod:`~clavel.motion.limits` and :mod:`~clavel.motion.checks`: bounds and the findings along a
-  trajectory;
+  trajectory (also between samples);
+* :mod:`~clavel.motion.drives`: joint friction, gearbox efficiency, motors' torque-speed envelopes
+  and which catalogue motors fit a cycle;
+* :mod:`~clavel.motion.identify`: the dynamic parameters identified from measured motion and
+  torques (least squares on the model's linear-in-parameters form);
 
 The model and its assumptions: ``docs/DYNAMICS.md``. Units SI, frames as in
 ``docs/CONVENTIONS.md``.
@@ -25,10 +29,12 @@ from .dynamics import (Energy, InverseDynamics, JointMotion, energy, gravity_tor
                        inverse_dynamics_joint, jacobian_rates, joint_motion, platform_motion)
 from .checks import CheckReport, Finding, check
 from .limits import MotionLimits
-from .paths import Arc, Line, Path, pick_and_place, polyline
+from .paths import Arc, Clothoid, Line, Path, blend_corners, corner_blend, pick_and_place, polyline
 from .sources import parse_gcode, parse_waypoints, read_gcode, read_waypoints
 from .timelaw import MAX_SAMPLES, JerkLimited, SampleLimitError, Trajectory, Trapezoidal, timed
 from .topp import TOPPError, time_optimal
+from .drives import Drive, Motor, MotorCatalogue, MotorFit, drive_torques, fit_motors, load_motors, loads_motors
+from .identify import Identification, identify, read_identification_csv, regressor
 from .params import (DynamicParams, dump_dynamics, dumps_dynamics, load_dynamics, load_robot_with_dynamics,
                      loads_dynamics, loads_robot_with_dynamics)
 
@@ -38,5 +44,7 @@ __all__ = [
     "inverse_dynamics", "inverse_dynamics_joint", "jacobian_rates", "joint_motion", "platform_motion",
     "CheckReport", "Finding", "check", "MotionLimits", "Arc", "Line", "Path", "pick_and_place", "polyline",
     "parse_gcode", "parse_waypoints", "read_gcode", "read_waypoints", "JerkLimited", "Trajectory", "Trapezoidal",
-    "timed", "MAX_SAMPLES", "SampleLimitError", "TOPPError", "time_optimal",
+    "timed", "MAX_SAMPLES", "SampleLimitError", "TOPPError", "time_optimal", "Clothoid", "blend_corners",
+    "corner_blend", "Drive", "Motor", "MotorCatalogue", "MotorFit", "drive_torques", "fit_motors", "load_motors",
+    "loads_motors", "Identification", "identify", "read_identification_csv", "regressor",
 ]
