@@ -185,7 +185,9 @@ def robots() -> list[tuple[str, Delta, bool, Optional[dict[str, Any]]]]:
         "bearing_height": num(bearing)}))
 
     fcfg = fluidnc.read_fluidnc(folder / "fluidnc-config.yaml")
-    out.append(("fluidnc", fluidnc.from_fluidnc(fcfg), True, {
+    # clavel_fluidnc_robot_* build parallel_delta's geometry: FluidNC 4's up_degrees, a joint limit
+    # of the Python robot, is the caller's to add (docs/FFI.md), so the vectors' robot is without it.
+    out.append(("fluidnc", fluidnc.from_fluidnc(fcfg).without_limits(), True, {
         "kind": "fluidnc", "units": "mm", "crank_mm": num(float(fcfg.crank_mm)),
         "base_triangle_mm": num(float(fcfg.base_triangle_mm)), "linkage_mm": num(float(fcfg.linkage_mm)),
         "end_effector_triangle_mm": num(float(fcfg.end_effector_triangle_mm))}))
