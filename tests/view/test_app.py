@@ -161,7 +161,8 @@ def test_the_inscribed_shapes_appear_when_computed(viewer):
     cyl, box = viewer.cylinder, viewer.box
     assert isinstance(cyl, clavel.analysis.Cylinder) and cyl.radius > 0 and box.volume > 0
     body, edges = viewer.layers.handles["cylinder"]
-    np.testing.assert_allclose(np.hypot(*body.vertices[:64, :2].T), cyl.radius, rtol=1e-6)
+    vertices, _ = viewer.layers.meshes["cylinder"]
+    np.testing.assert_allclose(np.hypot(*vertices[:64, :2].T), cyl.radius, rtol=1e-6)
     np.testing.assert_allclose(np.abs(viewer.layers.handles["box"][1].points[..., 0]), box.half_widths[0], rtol=1e-6)
     assert f"radius {cyl.radius * 1e3:.1f} mm" in viewer.layer_status.content
 

@@ -109,3 +109,35 @@ def test_inscribed_shapes_meshes():
     bv, bf = layers.box_mesh((0.2, 0.1), -0.8, -0.5)
     vol = np.einsum("ij,ij->i", bv[bf[:, 0]].astype(float), np.cross(bv[bf[:, 1]], bv[bf[:, 2]])).sum() / 6
     assert np.isclose(vol, 0.4 * 0.2 * 0.3)
+
+
+@pytest.mark.parametrize("name", ["default", "desktop"])
+def test_the_rim_is_closed_flat_and_on_the_boundary(name):
+    # The edge of the flat face in the base plane: in the plane, every rim vertex met by two rim
+    # segments (closed loops), and on the boundary of the section just below the plane
+    # within a cell (a reachable point and an unreachable one within a cell of each vertex).
+    robot = clavel.preset(name)
+    s = layers.workspace_surface(robot, cells=40)
+    rim = s.rim.astype(float)
+    assert len(rim) > 20 and np.all(rim[..., 2] == 0.0)
+    ends, counts = np.unique(rim.reshape(-1, 3), axis=0, return_counts=True)
+    # Closed loops: every vertex meets an even number of rim segments (two, or four where two
+    # loops touch at a pinch of the boundary).
+    assert (counts % 2 == 0).all() and (counts == 2).mean() > 0.97, counts
+    ang = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    ring = s.cell * np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], -1)
+    q = ends[:, None, :] + ring[None] + np.array([0.0, 0.0, -1e-4])
+    _, st = robot.ik(q.reshape(-1, 3), return_status=True)
+    inside = (st == 0).reshape(q.shape[:2])
+    assert inside.any(axis=1).mean() > 0.98 and (~inside).any(axis=1).mean() > 0.98
+    # The faces that meet the rim are the surface's own: the mesh stays closed.
+    volume, counts = _closed_volume(s)
+    assert (counts % 2 == 0).all()
+
+
+def test_the_grid_step_is_a_round_number_near_a_tenth_of_the_span():
+    from clavel.view.scene import grid_step
+
+    for span, step in ((1.6, 0.2), (0.9, 0.1), (0.35, 0.05), (0.16, 0.02), (12.0, 1.0)):
+        assert grid_step(span) == pytest.approx(step), span
+    assert grid_step(float("nan")) == 0.1 and grid_step(0.0) == 0.1

@@ -23,7 +23,7 @@ from .. import analysis as an
 from ..robot import DEFAULT_TOLERANCE, MEASURE_MIN, Delta, Pose, branch_name
 from ..view.poses import PLAIN_POSTURE_NAMES, home_pose
 from ..view.readout import GRAVITY
-from ..view.style import (BOX_COLOUR, CONDITION_SCALE_TEXT, CYLINDER_COLOUR, LEG_COLOURS,
+from ..view.style import (BOX_COLOUR, CONDITION_SCALE_TEXT, CYLINDER_COLOUR, GRID_COLOUR, LEG_COLOURS,
                           TYPE1_COLOUR, TYPE2_COLOUR, WORKSPACE_COLOUR)
 from . import figures
 from .figures import Drawn, Shape, SlicePanel
@@ -413,12 +413,18 @@ class ReportBuilder:
             from ..view.scene import static_html
 
             page_html = static_html(r, p, r.ik(p), surface=workspace_surface(r, cells=36), cylinder=cyl, box=box)
+            from ..view.scene import grid_step
         except ImportError as e:  # viser missing: the report stays complete without the 3D figure
             return f'<p class="note">The interactive 3D figure needs viser ({esc(e)}).</p>'
         self.scene_html = page_html
+        lo, hi = an.bounding_box(r, "below")
+        span = float(np.max(hi[:2] - lo[:2]))
         legend = _swatches([(c, f"leg {i + 1}") for i, c in enumerate(LEG_COLOURS)]
-                           + [(WORKSPACE_COLOUR, "workspace boundary (its far side)"),
-                              (CYLINDER_COLOUR, "inscribed cylinder"), (BOX_COLOUR, "inscribed box")])
+                           + [(WORKSPACE_COLOUR, "workspace boundary (its far side; its rim in the base plane "
+                                                 "drawn)"),
+                              (CYLINDER_COLOUR, "inscribed cylinder"), (BOX_COLOUR, "inscribed box"),
+                              (GRID_COLOUR, f"scale: a grid of {grid_step(span) * MM:g} mm squares under the "
+                                            "workspace")])
         return ('<figure><iframe class="scene3d" id="clavel-scene" title="the robot in its workspace, in 3D" '
                 f'srcdoc="{_html.escape(page_html, quote=True)}"></iframe>'
                 f"{legend}<figcaption>The robot at the home pose in its workspace (every knee out, below the "

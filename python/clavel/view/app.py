@@ -25,7 +25,7 @@ from ..robot import ArrayLike, BranchLike, Delta, branch_index
 from .layers import slice_layer, workspace_surface
 from .poses import PresetPose, home_pose, preset_poses
 from .readout import NEAR_CONDITION, Readout, fk_readout, ik_readout, readout_html
-from .scene import Layers, RobotDrawing, configure_lighting, quiet as _quiet, set_camera, xyz
+from .scene import HIDE_NOTICE_CSS, Layers, RobotDrawing, configure_lighting, quiet as _quiet, set_camera, xyz
 from .style import (BOX_COLOUR, CONDITION_RANGE, CYLINDER_COLOUR, LEG_COLOURS, TYPE1_COLOUR, TYPE2_COLOUR,
                     WORKSPACE_COLOUR, condition_rgba)
 
@@ -41,6 +41,7 @@ LAYER_LABELS = {
     "loci": "singular loci on the slice",
     "cylinder": "inscribed cylinder",
     "box": "inscribed box",
+    "grid": "scale grid",
 }
 
 
@@ -119,6 +120,7 @@ class Viewer:
         self.layers = Layers(scene, robot)
         self._build_gui(payload_kg)
         self.layers.set_workspace(workspace_surface(robot, cells=cells))
+        self.grid_step = self.layers.set_grid()
         self._set_slice(float(first.p[2]))
         self._show(first, source=None)
         if not inscribed:
@@ -150,9 +152,12 @@ class Viewer:
                                                      (TYPE1_COLOUR, "type 1 locus"),
                                                      (TYPE2_COLOUR, "type 2 locus"),
                                                      (CYLINDER_COLOUR, "cylinder"), (BOX_COLOUR, "box")))
-        self.legend = gui.add_html(f'<div id="clavel-legend" style="font-size:0.85em;padding:0 0.6em">'
-                     f"<b>{self.name}</b>, {built}. Drag the arrows on the platform, or set the motor "
-                     f"angles.<div>{legend}</div><div>{layers}</div></div>")
+        # The style hides viser's notice "Software WebGL rendering detected" (by its id; only it),
+        # which would cover the top left of the 3D view on a machine without a GPU.
+        self.legend = gui.add_html(f"<style>{HIDE_NOTICE_CSS}</style>"
+                                   f'<div id="clavel-legend" style="font-size:0.85em;padding:0 0.6em">'
+                                   f"<b>{self.name}</b>, {built}. Drag the arrows on the platform, or set the motor "
+                                   f"angles.<div>{legend}</div><div>{layers}</div></div>")
         with gui.add_folder("Readout"):
             self.readout_html = gui.add_html(readout_html(self.readout, LEG_COLOURS))
         # A form: the typed target is solved when it is committed (Enter in a box, or the button),

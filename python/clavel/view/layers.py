@@ -10,7 +10,9 @@ edges' crossings; each crossed edge gives a quad joining the four cells around i
 that its normal points out of the workspace. The vertices lie within about a cell of the true
 boundary (on it where the boundary is flat at the cell's scale); features thinner than a cell
 can be missed. The face p_z = 0 of the side below the base closes the surface (bisection on
-"reachable and p_z <= 0").
+"reachable and p_z <= 0"); the vertices of the cells that the plane p_z = 0 crosses are put on
+it, so that this face is flat and its edge, the rim (:attr:`Surface.rim`), a closed line in the
+plane instead of a ragged band a cell high.
 
 >>> import clavel
 >>> s = workspace_surface(clavel.default_robot(), cells=24)
@@ -21,7 +23,7 @@ can be missed. The face p_z = 0 of the side below the base closes the surface (b
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Optional
 
 import numpy as np
@@ -37,11 +39,14 @@ __all__ = ["Surface", "SliceLayer", "workspace_surface", "slice_layer", "cylinde
 @dataclass(frozen=True)
 class Surface:
     """A triangle mesh, m: ``vertices`` (n, 3) float32, ``faces`` (m, 3) uint32 (outward
-    normals by the right-hand rule); ``cell`` the grid spacing it was extracted at (m)."""
+    normals by the right-hand rule); ``cell`` the grid spacing it was extracted at (m);
+    ``rim`` (k, 2, 3) float32, m: the segments where the flat face in the base plane meets the
+    rest of the surface (none for ``side="both"``)."""
 
     vertices: NDArray[np.float32]
     faces: NDArray[np.uint32]
     cell: float
+    rim: NDArray[np.float32] = field(default_factory=lambda: np.zeros((0, 2, 3), np.float32))
 
 
 #: A test of points (..., 3): True where inside.
@@ -137,10 +142,58 @@ def workspace_surface(robot: Delta, cells: int = 48, branch: BranchLike = "out",
     used = np.flatnonzero(vcount.ravel() > 0)
     remap = np.full(vcount.size, -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
-    verts = (vsum.reshape(-1, 3)[used] / vcount.ravel()[used, None]).astype(np.float32)
+    verts = vsum.reshape(-1, 3)[used] / vcount.ravel()[used, None]
     q = remap[all_quads]
-    tris = np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]])
-    return Surface(vertices=verts, faces=tris.astype(np.uint32), cell=h)
+    rim = np.zeros((0, 2, 3), np.float32)
+    on_plane = np.zeros(len(verts), bool)
+    if side != "both":
+        # The cells the base plane crosses: their vertices onto it (the flat face and its rim).
+        kz = np.unravel_index(used, tuple(cshape))[2]
+        z0, z1 = axes[2][kz], axes[2][kz + 1]
+        on_plane = (z0 <= 0.0) & (0.0 < z1)
+        verts[on_plane, 2] = 0.0
+    # Each quad split along its shorter diagonal: a quad of surface nets is seldom flat, and split
+    # along the longer one its two triangles can face opposite ways (one of them culled).
+    d02 = np.linalg.norm(verts[q[:, 0]] - verts[q[:, 2]], axis=1)
+    d13 = np.linalg.norm(verts[q[:, 1]] - verts[q[:, 3]], axis=1)
+    short02 = (d02 <= d13)[:, None]
+    tris = np.concatenate([np.where(short02, q[:, [0, 1, 2]], q[:, [0, 1, 3]]),
+                           np.where(short02, q[:, [0, 2, 3]], q[:, [1, 2, 3]])])
+    if side != "both":
+        rim = _rim(verts, tris, on_plane)
+    return Surface(vertices=verts.astype(np.float32), faces=tris.astype(np.uint32), cell=h, rim=rim)
+
+
+def _rim(verts: NDArray[np.float64], tris: NDArray[np.int64], on_plane: NDArray[np.bool_]) -> NDArray[np.float32]:
+    """The edges where the triangles with every vertex on the plane (the flat face) meet the
+    other triangles: each edge of the flat face's triangles that no second of them shares."""
+    flat = tris[on_plane[tris].all(axis=1)]
+    if not len(flat):
+        return np.zeros((0, 2, 3), np.float32)
+    edges = np.sort(np.concatenate([flat[:, [0, 1]], flat[:, [1, 2]], flat[:, [2, 0]]]), axis=1)
+    uniq, counts = np.unique(edges, axis=0, return_counts=True)
+    boundary = uniq[counts == 1]
+    _smooth_loops(verts, boundary)
+    segments: NDArray[np.float32] = verts[boundary].astype(np.float32)
+    return segments
+
+
+def _smooth_loops(verts: NDArray[np.float64], edges: NDArray[np.int64], passes: int = 4) -> None:
+    """Smooths the rim in its plane, in place: each vertex with exactly two rim neighbours
+    moves half way toward their mean (x and y only; ``passes`` times, by less than a cell in
+    all), which takes out the grid's staircase."""
+    if not len(edges):
+        return
+    starts = np.concatenate([edges[:, 0], edges[:, 1]])
+    others = np.concatenate([edges[:, 1], edges[:, 0]])
+    order = np.argsort(starts, kind="stable")
+    starts, others = starts[order], others[order]
+    ids, first, degree = np.unique(starts, return_index=True, return_counts=True)
+    two = degree == 2
+    chain, n1, n2 = ids[two], others[first[two]], others[first[two] + 1]
+    for _ in range(passes):
+        mean = 0.5 * (verts[n1, :2] + verts[n2, :2])
+        verts[chain, :2] += 0.5 * (mean - verts[chain, :2])
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import math
 import socket
 from typing import TYPE_CHECKING, Any, Callable, Optional, TypeVar, Union
 
@@ -21,8 +22,8 @@ from ..robot import ArrayLike, Delta
 from . import geometry as geo
 from .layers import (SliceLayer, Surface, box_edges, box_mesh, cylinder_edges, cylinder_mesh,
                      workspace_surface)
-from .style import (BASE_COLOUR, BOX_COLOUR, CYLINDER_COLOUR, LEG_COLOURS, PLATFORM_COLOUR, TYPE1_COLOUR,
-                    TYPE2_COLOUR, UNREACHABLE_COLOUR, WORKSPACE_COLOUR, rgb)
+from .style import (BASE_COLOUR, BOX_COLOUR, CYLINDER_COLOUR, GRID_COLOUR, LEG_COLOURS, PLATFORM_COLOUR, TYPE1_COLOUR,
+                    TYPE2_COLOUR, UNREACHABLE_COLOUR, WORKSPACE_COLOUR, WORKSPACE_RIM_COLOUR, rgb)
 
 if TYPE_CHECKING:  # viser is imported where a scene is made (the module docs of clavel.view)
     import viser
@@ -112,10 +113,11 @@ class RobotDrawing:
 class Layers:
     """The switchable layers under ``root``: ``"workspace"`` (the boundary surface), ``"slice"``
     (a horizontal slice coloured by conditioning), ``"loci"`` (its singular loci: type 1 red,
-    type 2 black), ``"cylinder"`` and ``"box"`` (the inscribed shapes). Each is added by its
+    type 2 black), ``"cylinder"`` and ``"box"`` (the inscribed shapes), ``"grid"`` (the scale: a
+    grid of :func:`grid_step` squares under the workspace, labelled). Each is added by its
     ``set_*`` method and shown or hidden by :meth:`show`."""
 
-    NAMES = ("workspace", "slice", "loci", "cylinder", "box")
+    NAMES = ("workspace", "slice", "loci", "cylinder", "box", "grid")
 
     def __init__(self, scene: viser.SceneApi, robot: Delta, root: str = "/layers") -> None:
         self.scene = scene
@@ -123,6 +125,9 @@ class Layers:
         self.root = root
         self.visible = {name: True for name in self.NAMES}
         self.handles: dict[str, list[viser.SceneNodeHandle]] = {name: [] for name in self.NAMES}
+        #: The translucent meshes as sent (vertices (n, 3) m, faces (m, 3)), by layer name: a
+        #: glTF node does not give them back.
+        self.meshes: dict[str, tuple[NDArray[np.float32], NDArray[np.uint32]]] = {}
         self.point_size = 0.5 * geo.sizes(robot)["joint"]
 
     def _clear(self, name: str) -> None:
@@ -143,13 +148,26 @@ class Layers:
             h.visible = bool(visible)
 
     def set_workspace(self, surface: Surface, opacity: float = 0.5) -> None:
-        """The workspace boundary surface, its far side only (the inside of its faces: the wall
-        nearest the camera is left out, so the robot stays in view)."""
+        """The workspace boundary surface, translucent, its far side only (the inside of its
+        faces: the wall nearest the camera is left out, so the robot stays in view), and its rim
+        in the base plane as a line.
+
+        Drawn as a translucent glTF mesh (:func:`translucent_glb`), which the web client renders
+        without writing depth: the surface folds over itself (the cup under the base seen through
+        the outer wall), and a translucent mesh that writes depth hides whichever of its own
+        overlapping triangles it happens to draw later, which came out as salt-and-pepper
+        speckle. Unlit, so that its overlapping layers blend the same in any order (the rim and
+        the grid give the shape)."""
         self._clear("workspace")
-        h = self.scene.add_mesh_simple(f"{self.root}/workspace", surface.vertices, surface.faces,
-                                       color=rgb(WORKSPACE_COLOUR), opacity=opacity, side="back",
-                                       cast_shadow=False, receive_shadow=False)
-        self._store("workspace", [h])
+        self.meshes["workspace"] = (surface.vertices, surface.faces)
+        glb = translucent_glb(surface.vertices, surface.faces[:, ::-1], WORKSPACE_COLOUR, opacity, unlit=True)
+        h = self.scene.add_glb(f"{self.root}/workspace", glb, cast_shadow=False, receive_shadow=False)
+        nodes: list[viser.SceneNodeHandle] = [h]
+        if len(surface.rim):
+            nodes.append(self.scene.add_line_segments(f"{self.root}/workspace_rim", surface.rim,
+                                                      rgb(WORKSPACE_RIM_COLOUR), thickness=2.0,
+                                                      thickness_units="screen"))
+        self._store("workspace", nodes)
 
     def set_slice(self, layer: SliceLayer) -> None:
         """A conditioning slice and its loci."""
@@ -167,12 +185,40 @@ class Layers:
                                                        precision="float32"))
         self._store("loci", loci)
 
+    def set_grid(self, z: Optional[float] = None, label: Optional[str] = None) -> float:
+        """The scale: a grid in the horizontal plane ``z`` (m; default: just under the workspace),
+        over the workspace's x, y extent rounded out to whole squares of :func:`grid_step`, with
+        a label at its corner saying the squares' size (``label``: what the plane is, e.g. "the
+        bed"). Returns the squares' size, m."""
+        from .. import analysis as an
+
+        self._clear("grid")
+        lo, hi = an.bounding_box(self.robot, "below")
+        step = grid_step(float(np.max(hi[:2] - lo[:2])))
+        x0, y0 = (math.floor(v / step) * step for v in lo[:2])
+        x1, y1 = (math.ceil(v / step) * step for v in hi[:2])
+        z = float(lo[2]) - 0.02 * step if z is None else float(z)
+        grid = self.scene.add_grid(f"{self.root}/grid", x1 - x0, y1 - y0, plane="xy", cell_size=step,
+                                   section_size=5 * step, cell_color=rgb(GRID_COLOUR), section_color=rgb(GRID_COLOUR),
+                                   cell_thickness=1.0, section_thickness=1.6, shadow_opacity=0.0,
+                                   position=(0.5 * (x0 + x1), 0.5 * (y0 + y1), z))
+        where = f" ({label})" if label else ""
+        text = self.scene.add_label(f"{self.root}/grid_label", f"grid: {step * 1e3:g} mm squares{where}",
+                                    position=(x1, y0, z), anchor="bottom-right", font_screen_scale=0.9)
+        self._store("grid", [grid, text])
+        return step
+
     def _solid(self, name: str, mesh: tuple[NDArray[np.float32], NDArray[np.uint32]], edges: NDArray[np.float64],
                colour: str, opacity: float) -> None:
         self._clear(name)
         v, f = mesh
-        body = self.scene.add_mesh_simple(f"{self.root}/{name}", v, f, color=rgb(colour), opacity=opacity,
-                                          side="double", cast_shadow=False, receive_shadow=False)
+        self.meshes[name] = (v, f)
+        # Front faces only (a convex shape's cover each pixel once) and without writing depth
+        # (translucent_glb): drawn double-sided and writing depth, its back and front faces
+        # blended in the order stored, and the caps' fans seen from below came out as starburst
+        # wedges.
+        body = self.scene.add_glb(f"{self.root}/{name}", translucent_glb(v, f, colour, opacity), cast_shadow=False,
+                                  receive_shadow=False)
         lines = self.scene.add_line_segments(f"{self.root}/{name}_edges", edges, rgb(colour), thickness=2.0,
                                              thickness_units="screen")
         self._store(name, [body, lines])
@@ -185,6 +231,60 @@ class Layers:
     def set_box(self, half_widths: ArrayLike, z_min: float, z_max: float) -> None:
         """The inscribed box (translucent, with its edges)."""
         self._solid("box", box_mesh(half_widths, z_min, z_max), box_edges(half_widths, z_min, z_max), BOX_COLOUR, 0.15)
+
+
+def translucent_glb(vertices: ArrayLike, faces: ArrayLike, colour: str, opacity: float, *,
+                    unlit: bool = False) -> bytes:
+    """A triangle mesh (``vertices`` (n, 3) m, ``faces`` (m, 3), its front faces by the
+    right-hand rule; the back faces are not drawn) in one translucent colour, as binary glTF
+    (GLB, written by trimesh). Its material's alpha mode is BLEND, which the web client's glTF
+    loader (three.js) renders without writing depth: overlapping parts of the mesh blend
+    instead of hiding one another at random. ``unlit`` (glTF's KHR_materials_unlit): every
+    face the same colour whatever the light, so that layers blend to the same result in any
+    order (lit, two layers of different shades blended in the order their triangles are stored
+    mottle the picture triangle by triangle); where the mesh overlaps itself it reads darker."""
+    import trimesh
+    from trimesh.visual.material import PBRMaterial
+
+    r, g, b = rgb(colour)
+    mesh = trimesh.Trimesh(np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64), process=False)
+    material = PBRMaterial(baseColorFactor=[r, g, b, int(round(255 * float(opacity)))],  # type: ignore[no-untyped-call]
+                           alphaMode="BLEND", metallicFactor=0.0, roughnessFactor=1.0, doubleSided=False)
+    mesh.visual = trimesh.visual.TextureVisuals(material=material)  # type: ignore[no-untyped-call]
+    glb = mesh.export(file_type="glb", include_normals=True)
+    if not isinstance(glb, bytes):
+        raise TypeError(f"trimesh's GLB export gave {type(glb).__name__}, not bytes")
+    return _unlit(glb) if unlit else glb
+
+
+def _unlit(glb: bytes) -> bytes:
+    """A GLB with its materials made unlit (the KHR_materials_unlit extension added to its JSON
+    chunk; the binary chunk unchanged)."""
+    import json
+    import struct
+
+    magic, version, _ = struct.unpack_from("<III", glb, 0)
+    size, kind = struct.unpack_from("<II", glb, 12)
+    if magic != 0x46546C67 or kind != 0x4E4F534A:
+        raise ValueError("not a binary glTF with a JSON chunk first")
+    doc = json.loads(glb[20:20 + size])
+    for material in doc.get("materials", []):
+        material.setdefault("extensions", {})["KHR_materials_unlit"] = {}
+    doc["extensionsUsed"] = sorted(set(doc.get("extensionsUsed", [])) | {"KHR_materials_unlit"})
+    text = json.dumps(doc, separators=(",", ":")).encode()
+    text += b" " * (-len(text) % 4)
+    rest = glb[20 + size:]
+    return struct.pack("<III", magic, version, 12 + 8 + len(text) + len(rest)) + struct.pack("<II", len(text), kind) + text + rest
+
+
+def grid_step(span: float) -> float:
+    """The grid's square, m: a round number (1, 2 or 5 times a power of ten) near a tenth of
+    ``span`` (m), so that a workspace is about ten squares across."""
+    if not (span > 0 and math.isfinite(span)):
+        return 0.1
+    raw = span / 10.0
+    power = 10.0 ** math.floor(math.log10(raw))
+    return min((m * power for m in (1.0, 2.0, 5.0, 10.0)), key=lambda v: abs(math.log(v / raw)))
 
 
 def configure_lighting(scene: viser.SceneApi) -> None:
@@ -245,6 +345,23 @@ def free_port(host: str = "127.0.0.1") -> int:
         return int(s.getsockname()[1])
 
 
+#: The id viser's web client gives its notice "Software WebGL rendering detected" (shown where
+#: WebGL runs without a GPU, over the top left of the 3D figure).
+SOFTWARE_RENDERING_NOTICE_ID = "webgl-software-rendering"
+#: A style rule that hides that notice, and only it (other notices, e.g. "WebGL unavailable",
+#: stay). Without a GPU the figure still renders and turns, more slowly (docs/VIEW.md).
+HIDE_NOTICE_CSS = f"#{SOFTWARE_RENDERING_NOTICE_ID} {{ display: none !important; }}"
+
+
+def hide_software_rendering_notice(page: str) -> str:
+    """``page`` (viser's HTML) with :data:`HIDE_NOTICE_CSS` in its head."""
+    style = f"<style>{HIDE_NOTICE_CSS}</style>"
+    head = page.find("<head>")
+    if head < 0:
+        return style + page
+    return page[:head + len("<head>")] + style + page[head + len("<head>"):]
+
+
 def static_html(robot: Delta, p: ArrayLike, theta1: ArrayLike, *, surface: Optional[Surface] = None,
                 cylinder: Optional[Cylinder] = None, box: Optional[InscribedBox] = None, cells: int = 32) -> str:
     """A self-contained HTML page (viser's offline export: its web client with the scene inside,
@@ -266,6 +383,7 @@ def static_html(robot: Delta, p: ArrayLike, theta1: ArrayLike, *, surface: Optio
             layers.set_cylinder(cylinder.radius, cylinder.z_min, cylinder.z_max)
         if box is not None:
             layers.set_box(box.half_widths, box.z_min, box.z_max)
-        return server.scene.as_html()
+        layers.set_grid()
+        return hide_software_rendering_notice(server.scene.as_html())
     finally:
         quiet(server.stop)

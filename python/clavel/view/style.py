@@ -21,6 +21,9 @@ BASE_COLOUR = "#555555"
 PLATFORM_COLOUR = "#222222"
 #: The workspace boundary surface.
 WORKSPACE_COLOUR = "#8fa8c8"
+#: Its rim in the base plane, and the scale grid.
+WORKSPACE_RIM_COLOUR = "#4a6a94"
+GRID_COLOUR = "#b8b8b8"
 #: The singular loci: where a leg is stretched or folded (type 1, inverse) and where the platform
 #: can move with the motors locked (type 2, direct).
 TYPE1_COLOUR = "#d62728"
