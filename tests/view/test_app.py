@@ -151,7 +151,7 @@ def test_an_as_built_robot_is_drawn_as_built():
         p = v.readout.p
         np.testing.assert_array_equal(v.readout.theta1, built.ik(p))
         _drawn_at(v, p, built.ik(p))
-        assert "as built" in v.legend.content
+        assert "as built" in v.intro.content
     finally:
         v.stop()
 
@@ -192,3 +192,21 @@ def test_a_robot_with_no_reachable_pose_is_an_input_error_not_a_crash(tmp_path, 
                      "--duration", "0.1"])
     err = capsys.readouterr().err
     assert code == 2 and "no reachable" in err and "Traceback" not in err
+
+
+def test_the_first_slice_is_below_the_platform(viewer):
+    # The conditioning slice starts below the platform (by 15 % of the reach), clear of its drag
+    # handles, inside the workspace's height.
+    from clavel.view.app import slice_height
+
+    p = viewer.last_pose.p
+    z = slice_height(viewer.robot, p)
+    lo, hi = clavel.analysis.bounding_box(viewer.robot, "below")
+    assert lo[2] < z <= p[2] - 0.1 * viewer.robot.reach or z == pytest.approx(lo[2] + 0.02 * (hi[2] - lo[2]))
+    fresh = Viewer(viewer.robot, "fresh", port=0, inscribed=False, cells=16, slice_n=21)
+    try:
+        assert fresh.slice_z.value == pytest.approx(round(slice_height(fresh.robot, fresh.last_pose.p) * 1e3))
+        assert fresh.layers.handles["slice"][0].position[2] == pytest.approx(fresh.slice_z.value * 1e-3)
+        assert fresh.layers.handles["slice"][0].position[2] < fresh.last_pose.p[2] - 0.1 * fresh.robot.reach
+    finally:
+        fresh.stop()

@@ -19,7 +19,7 @@ from clavel.view.readout import GRAVITY
 
 ROBOT = clavel.preset("default")
 PANEL = 380  # px at the right taken by the control panel
-WIDTH, HEIGHT = 1280, 860
+WIDTH, HEIGHT = 1400, 900  # the window the panel must fit
 
 
 @pytest.fixture(scope="module")
@@ -40,8 +40,24 @@ def view(chromium, served):  # noqa: F811
 
 
 def _scene(page) -> np.ndarray:
-    """The 3D view without the panel and the software-rendering notice."""
-    return pixels(page.screenshot(clip={"x": 0, "y": 170, "width": WIDTH - PANEL, "height": HEIGHT - 170}))
+    """The 3D view without the panel (and with the top left corner, where viser would show its
+    notice "Software WebGL rendering detected": hidden, it does not change the picture)."""
+    return pixels(page.screenshot(clip={"x": 0, "y": 0, "width": WIDTH - PANEL, "height": HEIGHT}))
+
+
+#: A control inside each folded folder, by the folder's title: visible when the folder is open.
+_PROBES = {"Presets": "button:has-text('every leg stretched')",
+           "Set the motors (direct kinematics)": "label:has-text('theta1, leg 1 (deg)')",
+           "Load, marks and layers": "label:has-text('workspace boundary')",
+           "Knees (the inverse kinematics' branch)": "label:has-text('knee, leg 1')"}
+
+
+def _open(page, title: str) -> None:
+    """Opens the panel's folder ``title`` if it is folded (a click on its title)."""
+    probe = page.locator(_PROBES[title]).first
+    if not probe.is_visible():
+        page.get_by_text(title, exact=True).first.click()
+        probe.wait_for(state="visible", timeout=10000)
 
 
 def _wait_for_picture(page, timeout: float = 20.0) -> np.ndarray:
@@ -104,6 +120,7 @@ def test_a_preset_moves_the_picture_and_the_readouts_are_the_apis(view):
     before = _scene(page)
     old = page.get_attribute("#clavel-readout", "data-readout")
     label = "every leg folded (fully contracted, Fig. 4, condition 17)"
+    _open(page, "Presets")
     page.get_by_role("button", name=label).click()
     r = _wait_readout(page, old)
     after = _changed(page, before)
@@ -128,6 +145,7 @@ def test_the_motor_sliders_drive_the_direct_kinematics(view):
     page, _, _ = view
     before = _scene(page)
     old = page.get_attribute("#clavel-readout", "data-readout")
+    _open(page, "Set the motors (direct kinematics)")
     box = _number_input(page, "theta1, leg 1 (deg)")
     box.fill("25")
     box.press("Enter")
@@ -177,6 +195,7 @@ def test_switching_a_layer_off_changes_the_picture(view):
     served.move_to(clavel.view.home_pose(ROBOT))
     page.wait_for_function("JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
     before = _changed(page, _scene(page), timeout=1.0)
+    _open(page, "Load, marks and layers")
     page.get_by_label("workspace boundary").uncheck()
     after = _changed(page, before)
     assert difference(before, after) > 0.01
@@ -185,6 +204,7 @@ def test_switching_a_layer_off_changes_the_picture(view):
 
 
 def _slider_degrees(page) -> list[float]:
+    _open(page, "Set the motors (direct kinematics)")
     return [float(_number_input(page, f"theta1, leg {i + 1} (deg)").input_value()) for i in range(3)]
 
 
@@ -228,6 +248,7 @@ def test_the_readout_rounds_to_what_is_meaningful(view):
     # 1e-17; and no cell of the readout wraps (leg 1 on one line).
     page, log, served = view
     old = page.get_attribute("#clavel-readout", "data-readout")
+    _open(page, "Presets")
     page.get_by_role("button", name="every leg stretched (fully extended, Fig. 3, condition 17)").click()
     r = _wait_readout(page, old)
     assert abs(r["det_inverse"]) < 1e-12  # the API's value: zero up to rounding
@@ -237,4 +258,84 @@ def test_the_readout_rounds_to_what_is_meaningful(view):
     lines = page.locator("#clavel-readout table").first.locator("td").evaluate_all(
         "cells => cells.map(c => c.getBoundingClientRect().height / parseFloat(getComputedStyle(c).lineHeight))")
     assert max(lines) < 1.5, lines
+    assert log.errors == []
+
+
+def test_the_panel_fits_a_1400_by_900_window_and_no_preset_is_cut_off(view):
+    # With the readout and the target open (the other groups folded), the panel needs no
+    # scrolling in a 1400 x 900 window; opened, the presets' labels are whole (wrapped, not
+    # cut off at the button's edge).
+    page, log, served = view
+    served.move_to(clavel.view.home_pose(ROBOT))
+    page.wait_for_function("JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
+    page.wait_for_timeout(500)
+    for folder in _PROBES:  # fold every group that a test opened
+        if page.locator(_PROBES[folder]).first.is_visible():
+            page.get_by_text(folder, exact=True).first.click()
+            page.locator(_PROBES[folder]).first.wait_for(state="hidden", timeout=10000)
+    sizes = page.evaluate("() => { const v = document.querySelector('.mantine-ScrollArea-viewport');"
+                          " return [v.scrollHeight, v.clientHeight, v.getBoundingClientRect().bottom]; }")
+    assert sizes[0] <= sizes[1] and sizes[2] <= HEIGHT, sizes
+    _open(page, "Presets")
+    cut = page.locator("button").evaluate_all(
+        "bs => bs.filter(b => b.offsetParent && b.textContent.trim().length > 20)"
+        ".map(b => { const l = b.querySelector('.mantine-Button-label') || b;"
+        " return [b.textContent.trim(), l.scrollWidth - l.clientWidth, b.scrollWidth - b.clientWidth]; })")
+    assert len(cut) >= 3 and all(a <= 1 and b <= 1 for _, a, b in cut), cut
+    page.get_by_text("Presets", exact=True).first.click()
+    assert log.errors == []
+
+
+def test_the_software_rendering_notice_is_not_over_the_view(view):
+    # viser shows it here (WebGL in software); the view's style hides that notice, and only it.
+    page, log, _ = view
+    notice = page.locator("#webgl-software-rendering")
+    assert notice.count() == 1 and not notice.is_visible()
+    assert page.get_by_text("Software WebGL rendering detected").count() <= 1
+    assert not page.get_by_text("Software WebGL rendering detected").first.is_visible()
+
+
+def _red(img: np.ndarray) -> np.ndarray:
+    """The pixels of the out-of-reach mark's red (#e0001b, lit or not): red high, green and blue low."""
+    return (img[..., 0] > 0.45) & (img[..., 1] < 0.2) & (img[..., 2] < 0.3)
+
+
+@pytest.mark.parametrize("x_mm", [900.0, 1500.0])
+def test_a_target_out_of_reach_is_marked_visibly_with_a_line_to_the_platform(view, x_mm):
+    page, log, served = view
+    served.move_to(clavel.view.home_pose(ROBOT))
+    page.wait_for_function("JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
+    before = _changed(page, _scene(page), timeout=1.5)
+    served.move_to([x_mm * 1e-3, 0.0, -0.7])
+    page.wait_for_function("!JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
+    after = _changed(page, before)
+    changed = np.abs(after - before).max(axis=-1) > 0.08
+    mark = changed & _red(after)
+    # The sphere (scaled to the robot) and the line: hundreds of pixels in the 3D view, left of
+    # the panel, and the line reaching from the mark toward the platform.
+    assert mark.sum() > 400, mark.sum()
+    ys, xs = np.nonzero(mark)
+    assert xs.max() - xs.min() > 60, (xs.min(), xs.max())
+    assert log.errors == []
+
+
+def test_a_typed_target_is_solved_when_its_box_loses_focus(view):
+    page, log, served = view
+    served.move_to(clavel.view.home_pose(ROBOT))
+    page.wait_for_function("JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
+    old = page.get_attribute("#clavel-readout", "data-readout")
+    box = _number_input(page, "target x (mm)")
+    box.click()
+    box.press("Control+a")
+    box.press_sequentially("40", delay=60)
+    page.wait_for_timeout(800)
+    assert page.get_attribute("#clavel-readout", "data-readout") == old  # typing alone solves nothing
+    _number_input(page, "target y (mm)").click()  # focus out of target x
+    r = _wait_readout(page, old)
+    assert r["mode"] == "ik" and r["target"][0] == pytest.approx(0.040)
+    # Leaving a box whose value did not change solves nothing again.
+    old = page.get_attribute("#clavel-readout", "data-readout")
+    _number_input(page, "target z (mm)").click()
+    page.wait_for_timeout(1000)
+    assert page.get_attribute("#clavel-readout", "data-readout") == old
     assert log.errors == []

@@ -12,6 +12,7 @@ and :meth:`Viewer.go_to_preset` do from Python what the controls do in the brows
 from __future__ import annotations
 
 import functools
+import json
 import math
 import threading
 from typing import TYPE_CHECKING, Any, Callable, Optional, Sequence, Union
@@ -121,7 +122,7 @@ class Viewer:
         self._build_gui(payload_kg)
         self.layers.set_workspace(workspace_surface(robot, cells=cells))
         self.grid_step = self.layers.set_grid()
-        self._set_slice(float(first.p[2]))
+        self._set_slice(self.slice_z.value * 1e-3)
         self._show(first, source=None)
         if not inscribed:
             self.layer_status.content = "Inscribed cylinder and box: not computed."
@@ -154,10 +155,14 @@ class Viewer:
                                                      (CYLINDER_COLOUR, "cylinder"), (BOX_COLOUR, "box")))
         # The style hides viser's notice "Software WebGL rendering detected" (by its id; only it),
         # which would cover the top left of the 3D view on a machine without a GPU.
-        self.legend = gui.add_html(f"<style>{HIDE_NOTICE_CSS}</style>"
-                                   f'<div id="clavel-legend" style="font-size:0.85em;padding:0 0.6em">'
-                                   f"<b>{self.name}</b>, {built}. Drag the arrows on the platform, or set the motor "
-                                   f"angles.<div>{legend}</div><div>{layers}</div></div>")
+        self.intro = gui.add_html(f"<style>{HIDE_NOTICE_CSS} {_PANEL_CSS}</style>"
+                                  f'<div style="font-size:0.85em;padding:0 0.6em"><b>{self.name}</b>, {built}: drag '
+                                  "the platform's arrows, type a target or set the motors.</div>")
+        # The panel fits a 1400 x 900 window with the readout and the target open: the other
+        # groups start folded (a click on a title opens it).
+        with gui.add_folder("Colours", expand_by_default=False):
+            self.legend = gui.add_html(f'<div id="clavel-legend" style="font-size:0.85em;padding:0 0.6em">'
+                                       f"<div>{legend}</div><div>{layers}</div></div>")
         with gui.add_folder("Readout"):
             self.readout_html = gui.add_html(readout_html(self.readout, LEG_COLOURS))
         # A form: the typed target is solved when it is committed (Enter in a box, or the button),
@@ -167,13 +172,14 @@ class Viewer:
             self.target = [gui.add_number(f"target {axis} (mm)", float(round(v, 3)), step=1.0)
                            for axis, v in zip("xyz", p)]
             self.target_button = gui.add_button("move to the target (or Enter)")
+        with gui.add_folder("Knees (the inverse kinematics' branch)", expand_by_default=False):
             self.knees = [gui.add_dropdown(f"knee, leg {i + 1}", ("out", "in"), initial_value="out") for i in range(3)]
-        with gui.add_folder("Set the motors (direct kinematics)"):
+        with gui.add_folder("Set the motors (direct kinematics)", expand_by_default=False):
             self.motors = [gui.add_slider(f"theta1, leg {i + 1} (deg)", -180.0, 180.0, 0.1,
                                           float(round(math.degrees(self.readout.theta1[i]), 1))) for i in range(3)]
             self.assembly = gui.add_dropdown("assembly mode", ("below", "above"),
                                              initial_value=self.readout.assembly or "below")
-        with gui.add_folder("Presets"):
+        with gui.add_folder("Presets", expand_by_default=False):
             self.preset_buttons: list[viser.GuiButtonHandle] = []
             for k, ps in enumerate(self.presets):
                 b = gui.add_button(ps.label, disabled=not ps.reachable,
@@ -182,18 +188,18 @@ class Viewer:
                 self.preset_buttons.append(b)
             if not self.robot.is_ideal:
                 gui.add_markdown("The paper's named postures are its robot's; this robot is as built.")
-        with gui.add_folder("Load and marks"):
+        with gui.add_folder("Load, marks and layers", expand_by_default=False):
             self.payload = gui.add_number("payload (kg)", float(payload_kg), min=0.0, step=0.1)
             self.near = gui.add_number("near-singular above cond.", float(self.near_condition), min=1.0, step=1.0)
-        with gui.add_folder("Layers"):
             self.layer_boxes: dict[str, viser.GuiCheckboxHandle] = {}
             for key, label in LAYER_LABELS.items():
                 cb = gui.add_checkbox(label, True)
                 cb.on_update(functools.partial(self._on_layer, key=key))
                 self.layer_boxes[key] = cb
             lo, hi = an.bounding_box(self.robot)
-            self.slice_z = gui.add_slider("slice height z (mm)", float(math.floor(lo[2] * 1e3)),
-                                          float(math.ceil(hi[2] * 1e3)), 1.0, float(round(self.readout.p[2] * 1e3)))
+            z_lo, z_hi = float(math.floor(lo[2] * 1e3)), float(math.ceil(hi[2] * 1e3))
+            self.slice_z = gui.add_slider("slice height z (mm)", z_lo, z_hi, 1.0,
+                                          float(np.clip(round(slice_height(self.robot, self.readout.p) * 1e3), z_lo, z_hi)))
             self.slice_z.on_update(self._on_slice)
             gui.add_html(_colour_bar_html())
             self.layer_status = gui.add_markdown("Inscribed cylinder and box: computing...")
@@ -211,6 +217,7 @@ class Viewer:
         self._check_of = {id(h): check for h, check in self._checks}
         self._valid: dict[int, object] = {id(h): h.value for h, _ in self._checks}
         self.target_form.on_submit(self._on_target)
+        _run_in_browsers(self.server, _FOCUS_OUT_JS.replace("__LABEL__", json.dumps(self.target_button.label)))
         self.target_button.on_click(lambda _event: self.target_form.submit())
         for knee in self.knees:
             knee.on_update(self._on_knee)
@@ -429,6 +436,58 @@ class Viewer:
         with self._lock:
             self._stopped.set()
         _quiet(self.server.stop)
+
+
+def slice_height(robot: Delta, p: ArrayLike) -> float:
+    """The view's first slice height, m: below the platform ``p`` (3,) m by 15 % of the robot's
+    reach, so that the slice does not cover the platform's drag handles, and within the
+    workspace's height."""
+    lo, hi = an.bounding_box(robot, "below")
+    z = float(np.asarray(p, float).reshape(3)[2]) - 0.15 * robot.reach
+    return float(np.clip(z, lo[2] + 0.02 * (hi[2] - lo[2]), hi[2]))
+
+
+#: The panel's own style: buttons wrap their labels (the presets' are long) instead of cutting
+#: them off.
+_PANEL_CSS = (".mantine-Button-root { height: auto !important; min-height: 1.9em; padding-top: 0.3em; "
+              "padding-bottom: 0.3em; } .mantine-Button-label { white-space: normal; text-align: left; "
+              "line-height: 1.25; } .mantine-Button-inner { justify-content: flex-start; }")
+
+#: The browser side of "a typed target is solved on focus out": when a number box of the target's
+#: form loses focus with a value other than the one it had when it got it (or when Enter was
+#: last pressed in it: Enter already submitted it), the form's button is clicked. viser's client
+#: reports typing (each keystroke) and Enter to the server, not focus changes.
+_FOCUS_OUT_JS = """
+(() => {
+  if (window.__clavelFocusOut) return;
+  window.__clavelFocusOut = true;
+  const label = __LABEL__;
+  const buttonOf = (input) => {
+    const form = input instanceof HTMLInputElement ? input.closest("form") : null;
+    return form ? [...form.querySelectorAll("button")].find((b) => b.textContent.trim() === label) : undefined;
+  };
+  document.addEventListener("focusin", (e) => {
+    if (buttonOf(e.target)) e.target.dataset.clavelValue = e.target.value;
+  }, true);
+  document.addEventListener("keydown", (e) => {
+    if (e.key === "Enter" && buttonOf(e.target)) e.target.dataset.clavelValue = e.target.value;
+  }, true);
+  document.addEventListener("focusout", (e) => {
+    const button = buttonOf(e.target);
+    if (!button || e.relatedTarget === button || e.target.dataset.clavelValue === e.target.value) return;
+    e.target.dataset.clavelValue = e.target.value;
+    button.click();
+  }, true);
+})();
+"""
+
+
+def _run_in_browsers(server: viser.ViserServer, source: str) -> None:
+    """Runs ``source`` (JavaScript) in every browser that shows the view, now and later: viser's
+    own message for it (the one that loads Plotly into its client), kept for new clients."""
+    from viser import _messages
+
+    server.gui._websock_interface.queue_message(_messages.RunJavascriptMessage(source=source))
 
 
 #: The largest |coordinate| a browser may send for the platform, mm (a kilometre).

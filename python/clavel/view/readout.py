@@ -25,6 +25,7 @@ from __future__ import annotations
 import html
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any, Optional, Sequence, Union
 
@@ -341,7 +342,7 @@ def readout_html(r: Readout, leg_colours: Sequence[str]) -> str:
     """The readout as an HTML fragment for the view's panel (mm and degrees; the full-precision SI
     values in the ``data-readout`` attribute of the outer element, ``id="clavel-readout"``)."""
     data = html.escape(json.dumps(r.as_dict()), quote=True)
-    style = "font-size:0.85em;line-height:1.35;padding:0 0.6em"
+    style = "font-size:0.85em;line-height:1.22;padding:0 0.6em"
     td = 'style="padding:0 .2em;text-align:right;font-family:monospace;white-space:nowrap"'
     if r.marks:
         colour = "#b00020" if (r.unreachable or r.at_limit or "singular:" in r.marks[0]) else "#a05a00"
@@ -352,7 +353,15 @@ def readout_html(r: Readout, leg_colours: Sequence[str]) -> str:
     if not r.reachable:
         what = ("target (mm) " + ", ".join(fixed(v * 1e3, 1) for v in r.target) if r.mode == "ik"
                 else "motor angles (deg) " + ", ".join(fixed(math.degrees(v), 2) for v in r.target))
-        return (f'<div id="clavel-readout" data-readout="{data}" style="{style}">{marks}'
+        frame = ""
+        plane = re.search(r"\bx_(\d) z_\1 plane", r.message)
+        if plane:  # the leg frame, which the view does not draw, in words
+            i = plane.group(1)
+            frame = (f'<div class="clavel-frame" style="font-size:0.9em;color:#555">The x_{i} z_{i} plane is the '
+                     f"vertical plane through the robot's axis and leg {i}'s shoulder, in which its upper arm turns "
+                     f"(x_{i} from the axis out through the shoulder, z_{i} up): the wrist is out of the arm's reach "
+                     "there.</div>")
+        return (f'<div id="clavel-readout" data-readout="{data}" style="{style}">{marks}{frame}'
                 f'<div>{html.escape(what)}</div><div>The robot stays at its last pose.</div></div>')
     # A reachable readout has its pose (_pose_readout sets all of it).
     assert (r.p is not None and r.theta1 is not None and r.theta2 is not None and r.theta3 is not None
@@ -365,8 +374,7 @@ def readout_html(r: Readout, leg_colours: Sequence[str]) -> str:
         f"<td>{r.knees[i]}</td><td {td}>{fixed(r.torques[i], 3)}</td></tr>" for i in range(3))
     angles = ('<table style="border-collapse:collapse;margin:.3em 0;font-size:.92em"><tr><th></th><th>theta1</th><th>theta2</th>'
               f"<th>theta3</th><th>knee</th><th>torque</th></tr>{rows}</table>"
-              '<div style="color:#666">angles in degrees; torques in N m to hold '
-              f"{fmt(r.payload_kg)} kg against gravity</div>")
+              f'<div style="color:#666">angles in deg; torques in N m holding {fmt(r.payload_kg)} kg</div>')
     quantities = [
         ("platform p (mm)", ", ".join(fixed(v * 1e3, 1) for v in r.p)),
         ("assembly (direct kinematics)", r.assembly),
@@ -383,7 +391,7 @@ def readout_html(r: Readout, leg_colours: Sequence[str]) -> str:
     if r.margins is not None:
         m, joint, leg = r.margins.smallest
         quantities.append(("closest joint limit", f"leg {leg} {joint}, {fixed(math.degrees(m), 2)} deg"))
-    qrows = "".join(f'<tr><td style="color:#555;padding-right:.5em">{html.escape(k)}</td><td>{v}</td></tr>'
+    qrows = "".join(f'<tr><td style="color:#555;padding-right:.5em;font-size:.94em">{html.escape(k)}</td><td>{v}</td></tr>'
                     for k, v in quantities)
     return (f'<div id="clavel-readout" data-readout="{data}" style="{style}">{marks}{angles}'
             f'<table style="border-collapse:collapse">{qrows}</table></div>')

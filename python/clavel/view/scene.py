@@ -76,8 +76,17 @@ class RobotDrawing:
             self.legs.append(scene.add_mesh_simple(f"{root}/leg{i + 1}", v, f, color=rgb(LEG_COLOURS[i]), side="double"))
             self.elbows.append(scene.add_icosphere(f"{root}/leg{i + 1}_elbow", radius=self.size["joint"],
                                                    color=rgb(LEG_COLOURS[i]), position=tuple(pts["B"][i])))
-        self.target = scene.add_icosphere(f"{root}/unreachable_target", radius=self.size["joint"] * 1.6,
-                                          color=rgb(UNREACHABLE_COLOUR), visible=False, opacity=0.8)
+        # The mark of a target out of reach: a sphere scaled to the robot (a 25th of its reach,
+        # seen at a few metres), a line from the platform to it and a label, drawn over the scene
+        # (the label) so that a target far outside the workspace stays visible.
+        self.target = scene.add_icosphere(f"{root}/unreachable_target", radius=0.04 * robot.reach,
+                                          color=rgb(UNREACHABLE_COLOUR), visible=False)
+        self.target_line = scene.add_line_segments(f"{root}/unreachable_target_line", np.zeros((1, 2, 3)),
+                                                   rgb(UNREACHABLE_COLOUR), thickness=3.0, thickness_units="screen",
+                                                   visible=False)
+        self.target_label = scene.add_label(f"{root}/unreachable_target_label", "target (out of reach)",
+                                            visible=False, anchor="bottom-left", font_screen_scale=1.0)
+        self._p = np.asarray(p, float).reshape(3)
 
     def _leg_mesh(self, i: int, p: ArrayLike, theta1: ArrayLike) -> tuple[NDArray[np.float32], NDArray[np.uint32]]:
         seg = geo.leg_segments(self.robot, p, theta1)[i]
@@ -95,6 +104,7 @@ class RobotDrawing:
     def update(self, p: ArrayLike, theta1: ArrayLike) -> None:
         """Redraws the robot with the platform at ``p`` (3,) m and the motors at ``theta1`` (3,) rad."""
         pts = geo.robot_points(self.robot, p, theta1)
+        self._p = np.asarray(p, float).reshape(3)
         self.platform.position = xyz(pts["P"])
         for i in range(3):
             v, _ = self._leg_mesh(i, p, theta1)
@@ -102,12 +112,18 @@ class RobotDrawing:
             self.elbows[i].position = xyz(pts["B"][i])
 
     def show_target(self, p: Optional[NDArray[np.float64]]) -> None:
-        """Marks ``p`` (3,) m as a target out of reach; None hides the mark."""
+        """Marks ``p`` (3,) m as a target out of reach, with a line from the platform (where it
+        is drawn) to it; None hides the mark."""
+        marks = (self.target, self.target_line, self.target_label)
         if p is None:
-            self.target.visible = False
-        else:
-            self.target.position = xyz(p)
-            self.target.visible = True
+            for h in marks:
+                h.visible = False
+            return
+        self.target.position = xyz(p)
+        self.target_label.position = xyz(p)
+        self.target_line.points = np.array([[self._p, np.asarray(p, float).reshape(3)]], dtype=np.float32)
+        for h in marks:
+            h.visible = True
 
 
 class Layers:
@@ -298,10 +314,11 @@ def configure_lighting(scene: viser.SceneApi) -> None:
 
 
 def set_camera(camera: Union[viser.CameraHandle, viser.InitialCameraConfig], robot: Delta,
-               distance: float = 1.0) -> None:
+               distance: float = 1.0, shift: bool = True) -> None:
     """Points ``camera`` (a viser camera or ``server.initial_camera``) at the robot from the
     front, a little above the base, the whole workspace in view; ``distance`` scales the
-    camera's distance (below 1: closer)."""
+    camera's distance (below 1: closer); ``shift``: the robot left of the middle (the live
+    view, whose panel is on the right)."""
     import viser
 
     reach = robot.reach
@@ -309,8 +326,12 @@ def set_camera(camera: Union[viser.CameraHandle, viser.InitialCameraConfig], rob
         camera.up_direction = (0.0, 0.0, 1.0)
     else:  # the server's initial camera
         camera.up = (0.0, 0.0, 1.0)
-    look = np.array([0.0, 0.0, -0.5 * reach])
+    # Seen from the front right and above; the point looked at a third of the reach to the
+    # right of the robot's axis (on the screen), so that the robot sits left of the middle,
+    # clear of the panel on the right, with room on its right for a target out of reach.
     offset = np.array([1.0, -1.5, 1.05]) * reach * float(distance)
+    right = np.array([1.5, 1.0, 0.0]) / math.hypot(1.5, 1.0)
+    look = np.array([0.0, 0.0, -0.5 * reach]) + (0.33 * reach * float(distance) * right if shift else 0.0)
     camera.look_at = tuple(look)
     camera.position = tuple(look + offset)
 
@@ -375,7 +396,7 @@ def static_html(robot: Delta, p: ArrayLike, theta1: ArrayLike, *, surface: Optio
     try:
         server.scene.set_up_direction("+z")
         configure_lighting(server.scene)
-        set_camera(server.initial_camera, robot, distance=0.72)
+        set_camera(server.initial_camera, robot, distance=0.72, shift=False)
         RobotDrawing(server.scene, robot, p, theta1)
         layers = Layers(server.scene, robot)
         layers.set_workspace(surface if surface is not None else workspace_surface(robot, cells=cells))
