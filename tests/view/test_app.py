@@ -210,3 +210,38 @@ def test_the_first_slice_is_below_the_platform(viewer):
         assert fresh.layers.handles["slice"][0].position[2] < fresh.last_pose.p[2] - 0.1 * fresh.robot.reach
     finally:
         fresh.stop()
+
+
+def test_a_fast_drag_is_coalesced_to_its_newest_position(viewer, monkeypatch):
+    # Positions that arrive while one is being solved and shown (made slow here: 50 ms) replace
+    # one another: fewer are shown than sent, the view ends at one that was sent, none is left.
+    import threading
+    import time
+    from types import SimpleNamespace
+
+    home = viewer.last_pose.p.copy()
+    targets = [home + np.array([0.002 * k, 0.0, 0.0]) for k in range(1, 21)]
+    original = viewer.move_to
+
+    def slow(p, *args, **kwargs):
+        time.sleep(0.05)
+        return original(p, *args, **kwargs)
+
+    monkeypatch.setattr(viewer, "move_to", slow)
+    shown0 = viewer.drags_shown
+    client = object()
+    threads = []
+    for t in targets:
+        th = threading.Thread(target=viewer._on_drag,
+                              args=(SimpleNamespace(client=client, target=SimpleNamespace(position=tuple(t))),))
+        th.start()
+        threads.append(th)
+        time.sleep(0.005)
+    for th in threads:
+        th.join()
+    shown = viewer.drags_shown - shown0
+    assert 1 <= shown < len(targets) // 2, shown
+    assert viewer._drag_pending is None
+    assert any(np.array_equal(viewer.readout.target, t) for t in targets)
+    monkeypatch.undo()
+    viewer.move_to(home)

@@ -91,6 +91,10 @@ class Viewer:
         self.near_condition = float(near_condition)
         self.slice_n = int(slice_n)
         self._lock = threading.RLock()
+        self._drag_lock = threading.Lock()
+        self._drag_pending: Optional[NDArray[np.float64]] = None
+        #: How many drag positions were solved and shown (the others were replaced by newer ones).
+        self.drags_shown = 0
         self._layers_ready = threading.Event()
         self._stopped = threading.Event()
         #: The inscribed cylinder and box once computed (:class:`clavel.analysis.Cylinder`, ...).
@@ -363,7 +367,24 @@ class Viewer:
             return
         if p.shape != (3,) or not (np.isfinite(p).all() and np.abs(p).max() <= _MAX_MM * 1e-3):
             return  # a crafted message: the platform stays where it was
-        self.move_to(p, source="drag")
+        # Coalesced: a drag sends positions faster than a machine without a GPU draws them; the
+        # newest waits while one is being solved and shown, and the ones it replaced are
+        # dropped, so the picture follows the mouse instead of lagging behind a queue.
+        with self._drag_lock:
+            busy = self._drag_pending is not None
+            self._drag_pending = p
+            if busy:
+                return
+        while True:
+            with self._drag_lock:
+                target = self._drag_pending
+            assert target is not None
+            self.move_to(target, source="drag")
+            self.drags_shown += 1
+            with self._drag_lock:
+                if self._drag_pending is target:
+                    self._drag_pending = None
+                    return
 
     def _on_target(self, event: viser.GuiEvent[viser.GuiFormHandle]) -> None:
         # The form's commit: Enter in a box (the client's) or the button (form.submit(), no client).
