@@ -556,3 +556,39 @@ def test_in_chromium_no_figure_is_blank_or_upscaled(chromium, tmp_path):  # noqa
         assert stats["drawn"] > 0.02 and stats["coloured"] > 0.005 and stats["colours"] > 20, (key, stats)
     assert log.errors == []
     page.close()
+
+
+def test_a_printers_report_is_in_its_frame_with_the_bed_and_its_assumptions(tmp_path, capsys):
+    # examples/klipper-printer.cfg: the bed frame read from it (shoulder_height), a section in
+    # Klipper's frame whose heights are the base frame's plus the shoulder height, the grid on
+    # the bed, and R and r flagged as assumed (printer.cfg gives only R - r) where they are shown.
+    from pathlib import Path
+
+    from clavel.robotfile import load_robot_file
+    from clavel.view.poses import home_pose
+
+    cfg = Path(__file__).resolve().parents[1] / "examples" / "klipper-printer.cfg"
+    f = load_robot_file(str(cfg))
+    out = tmp_path / "printer.html"
+    assert cli.main(["report", "--robot", str(cfg), "--quick", "--output", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "assumed" in err and "shoulder_radius = R - r" in err
+    import html
+
+    page = out.read_text()
+    text = html.unescape(_visible_text(page))
+    assert "In the printer's frame" in text
+    h = f.shoulder_height
+    p = home_pose(f.robot)
+    assert f"(0.00, 0.00, {(p[2] + h) * 1e3:.2f}) mm" in text  # on the axis, z from the bed
+    assert f"{h * 1e3:.1f} mm below the shoulders' plane" in text
+    robot_part = html.unescape(_visible_text(page.split("<h2>The robot</h2>")[1].split("<h2>")[0]))
+    assert "Assumed:" in robot_part and f"R = {f.robot.base_radius * 1e3:.6g} mm" in robot_part
+    assert "mm squares on the bed" in text
+    # The 3D figure's grid lies on the bed: the grid message's position in the figure's data is
+    # not checked here (viser encodes it); the builder was given the bed.
+    r = report.build_report(f.robot, "printer", quick=True, bed_z=-h)
+    assert "on the bed" in html.unescape(_visible_text(r.html))
+    # Without a bed frame nothing of it.
+    plain = report.build_report(clavel.preset("default"), "default", quick=True)
+    assert "In the printer's frame" not in plain.html and "Assumed:" not in plain.html

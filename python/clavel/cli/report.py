@@ -6,19 +6,23 @@ from __future__ import annotations
 import argparse
 import html
 import os
-from typing import TYPE_CHECKING, TextIO, cast
+from typing import TYPE_CHECKING, Callable, Optional, TextIO, cast
 
 from ..robot import Delta
-from ._common import EXIT_OK, UsageError, _add_robot_options, _Parser, _robot, _stage
+from ..conventions import CONVENTIONS
+from ._common import (EXIT_OK, UsageError, _add_convention_options, _add_robot_options, _Parser,
+                      _robot_file, _shoulder_height, _stage, _units)
 
 if TYPE_CHECKING:
     from ..motion.params import DynamicParams
+    from ..report import ReportBuilder
 
 _EPILOG = """\
 examples:
   clavel report                                # clavel-report.html for the default robot
   clavel report --preset desktop --output desktop.html
-  clavel report --robot my-delta.toml --quick"""
+  clavel report --robot my-delta.toml --quick
+  clavel report --robot printer.cfg --convention klipper   # the bed drawn, results on the bed too"""
 
 
 def add_report_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
@@ -31,6 +35,7 @@ def add_report_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                                     "this robot.",
                         epilog=_EPILOG)
     _add_robot_options(rp)
+    _add_convention_options(rp, what="the printer's frame section (klipper, rrf: the bed drawn, heights above it)")
     rp.add_argument("--output", metavar="FILE", default="clavel-report.html",
                     help="the HTML file to write (default: clavel-report.html)")
     rp.add_argument("--condition-max", type=float, default=5.0, metavar="K",
@@ -67,10 +72,22 @@ def _run_report(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
     if not (args.condition_max >= 1.0):
         raise UsageError(f"--condition-max must be >= 1 (a condition number), got {args.condition_max}")
-    robot, name = _robot(args)
+    f = _robot_file(args)
+    robot, name = f.robot, f.name
     title = name or os.path.basename(args.robot)
+    frame = None
+    conv = CONVENTIONS[args.convention]
+    if args.convention == "clavel" and f.format in ("klipper", "rrf"):
+        conv = CONVENTIONS[f.format]  # a printer's config: its own frame
+    if conv.bed_frame:
+        from ..report.printer import printer_frame
+
+        frame = printer_frame(robot, conv.name, _shoulder_height(args, f, conv, _units(args, f)), f.format)
+    elif args.shoulder_height is not None:
+        raise UsageError(f"--shoulder-height is for the bed frames (--convention klipper or rrf), "
+                         f"not --convention {conv.name}")
     params = _dynamics_of(args, robot)
-    extra = []
+    extra: list[Callable[[ReportBuilder], Optional[tuple[str, str]]]] = []
     if params is not None:
         from ..motion.report import report_section
 
@@ -78,8 +95,15 @@ def _run_report(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     else:
         err.write(f"clavel: note: {_NO_DYNAMICS}\n")
         extra.append(lambda builder: ("Motion and motor sizing", f"<p>Not shown: {html.escape(_NO_DYNAMICS)}.</p>"))
+    if frame is not None:
+        from ..report.printer import printer_section
+
+        extra.insert(0, printer_section(frame))
+        for note in frame.assumed:
+            err.write(f"clavel: note: {note}\n")
     report = build_report(robot, title, quick=args.quick, condition_max=args.condition_max, progress=_stage(err),
-                          extra_sections=extra)
+                          extra_sections=extra, bed_z=None if frame is None else frame.bed_z,
+                          assumed=() if frame is None else frame.assumed)
     path = report.write(args.output)
     err.write(f"clavel: wrote {path.resolve()}\n")
     return EXIT_OK

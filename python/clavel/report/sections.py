@@ -177,6 +177,10 @@ class ReportBuilder:
         self.robot = robot
         self.name = name
         self.quick = quick
+        #: A printer's bed, m in the base frame (build_report's ``bed_z``), or None.
+        self.bed_z: Optional[float] = None
+        #: Sentences naming the values assumed (build_report's ``assumed``), shown in the robot's section.
+        self.assumed: Sequence[str] = ()
         self.sections: list[tuple[str, str]] = []
         self.figures: dict[str, bytes] = {}
         self.drawn: dict[str, list[Drawn]] = {}
@@ -257,6 +261,8 @@ class ReportBuilder:
             "diag(sin theta2 sin theta3) (eq. 15, sign corrected: erratum 2); J<sub>p</sub> v = "
             "J<sub>theta</sub> theta1_dot. Singularity verdicts use the tolerance "
             f"{DEFAULT_TOLERANCE:g} on dimensionless measures.</p>")
+        for note in self.assumed:  # values the robot's source does not give (clavel.report.printer)
+            body += f'<p class="note assumed"><b>Assumed:</b> {esc(note)}.</p>'
         self.section(SECTIONS[0], body)
 
     def architectural_section(self) -> None:
@@ -412,7 +418,8 @@ class ReportBuilder:
             from ..view.layers import workspace_surface
             from ..view.scene import static_html
 
-            page_html = static_html(r, p, r.ik(p), surface=workspace_surface(r, cells=36), cylinder=cyl, box=box)
+            page_html = static_html(r, p, r.ik(p), surface=workspace_surface(r, cells=36), cylinder=cyl, box=box,
+                                    bed_z=self.bed_z)
             from ..view.scene import grid_step
         except ImportError as e:  # viser missing: the report stays complete without the 3D figure
             return f'<p class="note">The interactive 3D figure needs viser ({esc(e)}).</p>'
@@ -423,8 +430,8 @@ class ReportBuilder:
                            + [(WORKSPACE_COLOUR, "workspace boundary (its far side; its rim in the base plane "
                                                  "drawn)"),
                               (CYLINDER_COLOUR, "inscribed cylinder"), (BOX_COLOUR, "inscribed box"),
-                              (GRID_COLOUR, f"scale: a grid of {grid_step(span) * MM:g} mm squares under the "
-                                            "workspace")])
+                              (GRID_COLOUR, f"scale: a grid of {grid_step(span) * MM:g} mm squares "
+                                            + ("on the bed" if self.bed_z is not None else "under the workspace"))])
         return ('<figure><iframe class="scene3d" id="clavel-scene" title="the robot in its workspace, in 3D" '
                 f'srcdoc="{_html.escape(page_html, quote=True)}"></iframe>'
                 f"{legend}<figcaption>The robot at the home pose in its workspace (every knee out, below the "
@@ -565,16 +572,22 @@ def _glossary() -> str:
 def build_report(robot: Delta, name: str = "robot", *, quick: bool = False,
                  condition_max: float = DEFAULT_CONDITION_MAX,
                  progress: Callable[[str], None] | None = None,
-                 extra_sections: Sequence[Callable[[ReportBuilder], Optional[tuple[str, str]]]] = ()) -> Report:
+                 extra_sections: Sequence[Callable[[ReportBuilder], Optional[tuple[str, str]]]] = (),
+                 bed_z: Optional[float] = None, assumed: Sequence[str] = ()) -> Report:
     """Builds the report of ``robot`` (called ``name`` in its title).
 
     ``quick``: coarser grids (for tests and previews; the numbers are then less accurate).
     ``condition_max``: the bound on the condition number of J = J_theta^-1 J_p that defines
     the usable workspace. ``progress(message)`` is called before each long step.
     ``extra_sections``: functions ``render(builder) -> (title, body_html)`` (or None to add
-    nothing) whose sections follow the report's own (:class:`ReportBuilder`).
+    nothing) whose sections follow the report's own (:class:`ReportBuilder`). ``bed_z``: a
+    printer's bed, m in the base frame (:mod:`clavel.report.printer`): the 3D figure's grid is
+    drawn on it. ``assumed``: sentences naming the robot's values its source does not give,
+    flagged in the robot's section.
     """
     b = ReportBuilder(robot, name, progress, quick)
+    b.bed_z = bed_z
+    b.assumed = tuple(assumed)
     b.robot_section()
     if robot.is_ideal:
         b.architectural_section()

@@ -384,12 +384,14 @@ def hide_software_rendering_notice(page: str) -> str:
 
 
 def static_html(robot: Delta, p: ArrayLike, theta1: ArrayLike, *, surface: Optional[Surface] = None,
-                cylinder: Optional[Cylinder] = None, box: Optional[InscribedBox] = None, cells: int = 32) -> str:
+                cylinder: Optional[Cylinder] = None, box: Optional[InscribedBox] = None, cells: int = 32,
+                bed_z: Optional[float] = None) -> str:
     """A self-contained HTML page (viser's offline export: its web client with the scene inside,
     no server, no network) showing the robot with the platform at ``p`` and the motors at
     ``theta1``, the workspace boundary (``surface``, else extracted at ``cells``), and the
     inscribed ``cylinder`` and ``box`` if given (:class:`clavel.analysis.Cylinder`,
-    :class:`clavel.analysis.InscribedBox`). The reader turns, pans and zooms it with the mouse."""
+    :class:`clavel.analysis.InscribedBox`), and the scale grid (on a printer's bed at ``bed_z``, m
+    in the base frame, if given). The reader turns, pans and zooms it with the mouse."""
     import viser
 
     server = quiet(viser.ViserServer, host="127.0.0.1", port=free_port(), verbose=False)
@@ -404,7 +406,7 @@ def static_html(robot: Delta, p: ArrayLike, theta1: ArrayLike, *, surface: Optio
             layers.set_cylinder(cylinder.radius, cylinder.z_min, cylinder.z_max)
         if box is not None:
             layers.set_box(box.half_widths, box.z_min, box.z_max)
-        layers.set_grid()
+        layers.set_grid(bed_z, "the bed" if bed_z is not None else None)
         return hide_software_rendering_notice(server.scene.as_html())
     finally:
         quiet(server.stop)
