@@ -245,3 +245,32 @@ def test_a_fast_drag_is_coalesced_to_its_newest_position(viewer, monkeypatch):
     assert any(np.array_equal(viewer.readout.target, t) for t in targets)
     monkeypatch.undo()
     viewer.move_to(home)
+
+
+def test_a_printer_is_viewed_with_its_bed_and_its_frame():
+    # examples/klipper-printer.cfg in Klipper's frame: the grid on the bed (the shoulders'
+    # height below them) and the platform also in Klipper's coordinates: on the axis, z from
+    # the bed = the base frame's z + the shoulder height.
+    from clavel.robotfile import load_robot_file
+
+    f = load_robot_file(str(Path(__file__).resolve().parents[2] / "examples" / "klipper-printer.cfg"))
+    v = Viewer(f.robot, "printer", port=0, inscribed=False, cells=16, slice_n=21, convention="klipper",
+               shoulder_height=f.shoulder_height)
+    try:
+        grid = v.layers.handles["grid"][0]
+        assert grid.position[2] == pytest.approx(-f.shoulder_height)
+        p = v.last_pose.p
+        assert abs(p[0]) < 1e-12 and abs(p[1]) < 1e-12
+        expected = f"platform in Klipper's frame (mm): 0.0, 0.0, {(p[2] + f.shoulder_height) * 1e3:.1f}"
+        assert expected in v.readout_html.content
+        v.move_to(p + np.array([0.01, 0.0, 0.0]))
+        pos = v.frame.convention.p_to_position(v.last_pose.p, f.shoulder_height)
+        assert pos[2] == pytest.approx(v.last_pose.p[2] + f.shoulder_height)
+        assert f"{pos[2] * 1e3:.1f} (z up from the bed)" in v.readout_html.content
+    finally:
+        v.stop()
+    plain = Viewer(clavel.preset("default"), "plain", port=0, inscribed=False, cells=16, slice_n=21)
+    try:
+        assert "clavel-frame-position" not in plain.readout_html.content
+    finally:
+        plain.stop()

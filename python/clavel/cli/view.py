@@ -7,13 +7,15 @@ import os
 import time
 from typing import TextIO
 
-from ._common import EXIT_OK, UsageError, _add_robot_options, _Parser, _robot
+from ..conventions import CONVENTIONS
+from ._common import EXIT_OK, UsageError, _add_convention_options, _add_robot_options, _Parser, _robot_file, _shoulder_height, _units
 
 _EPILOG = """\
 examples:
   clavel view                                  # the default robot, opened in the browser
   clavel view --preset desktop --payload 0.5
-  clavel view --robot my-delta.toml --port 8090 --no-browser"""
+  clavel view --robot my-delta.toml --port 8090 --no-browser
+  clavel view --robot printer.cfg --convention klipper   # the bed drawn, the platform also on the bed"""
 
 
 def add_view_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
@@ -26,6 +28,7 @@ def add_view_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                                     "cylinder and box. Runs until Ctrl-C.",
                         epilog=_EPILOG)
     _add_robot_options(vp)
+    _add_convention_options(vp, what="the platform's second readout (klipper, rrf: the bed drawn, z up from it)")
     vp.add_argument("--host", default="127.0.0.1",
                     help="the address to serve on (default: 127.0.0.1, this machine only; 0.0.0.0 for every "
                          "interface)")
@@ -52,12 +55,18 @@ def _run_view(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         raise UsageError(f"--port must be 0-65535, got {args.port}")
     if args.duration is not None and not args.duration >= 0.0:
         raise UsageError(f"--duration must be >= 0 s, got {args.duration}")
-    robot, name = _robot(args)
+    f = _robot_file(args)
+    robot, name = f.robot, f.name
     title = name or os.path.basename(args.robot)
+    conv = CONVENTIONS[args.convention]
+    if args.convention == "clavel" and f.format in ("klipper", "rrf"):
+        conv = CONVENTIONS[f.format]  # a printer's config: its own frame
+    height = _shoulder_height(args, f, conv, _units(args, f))
     from ..view import Viewer
 
     viewer = Viewer(robot, title, host=args.host, port=args.port, payload_kg=args.payload,
-                    near_condition=args.near_condition)
+                    near_condition=args.near_condition, convention=None if conv.name == "clavel" else conv.name,
+                    shoulder_height=height)
     try:
         err.write(f"clavel: viewing {title} at {viewer.url} ({'for %g s' % args.duration if args.duration is not None else 'Ctrl-C to stop'})\n")
         err.flush()

@@ -25,7 +25,7 @@ from ..errors import InputError
 from ..robot import ArrayLike, BranchLike, Delta, branch_index
 from .layers import slice_layer, workspace_surface
 from .poses import PresetPose, home_pose, preset_poses
-from .readout import NEAR_CONDITION, Readout, fk_readout, ik_readout, readout_html
+from .readout import NEAR_CONDITION, Readout, fixed, fk_readout, ik_readout, readout_html
 from .scene import HIDE_NOTICE_CSS, Layers, RobotDrawing, configure_lighting, quiet as _quiet, set_camera, xyz
 from .style import (BOX_COLOUR, CONDITION_RANGE, CYLINDER_COLOUR, LEG_COLOURS, TYPE1_COLOUR, TYPE2_COLOUR,
                     WORKSPACE_COLOUR, condition_rgba)
@@ -80,12 +80,16 @@ class Viewer:
 
     def __init__(self, robot: Delta, name: str = "robot", *, host: str = "127.0.0.1", port: int = 8080,
                  payload_kg: float = 1.0, near_condition: float = NEAR_CONDITION, cells: int = 56,
-                 slice_n: int = 121, inscribed: bool = True, background: bool = True) -> None:
+                 slice_n: int = 121, inscribed: bool = True, background: bool = True,
+                 convention: Optional[str] = None, shoulder_height: Optional[float] = None) -> None:
         import viser
 
         from .scene import check_host, free_port
 
         check_host(host)  # once, before viser (which retries a bad host on every port)
+        #: The firmware's frame the readout also gives the platform in (``convention``, e.g.
+        #: "klipper", with the shoulders ``shoulder_height`` m above the bed), or None.
+        self.frame = None if convention in (None, "clavel") else robot.in_convention(convention, shoulder_height)
         self.robot = robot
         self.name = name
         self.near_condition = float(near_condition)
@@ -125,7 +129,9 @@ class Viewer:
         self.layers = Layers(scene, robot)
         self._build_gui(payload_kg)
         self.layers.set_workspace(workspace_surface(robot, cells=cells))
-        self.grid_step = self.layers.set_grid()
+        bed = self.frame is not None and bool(self.frame.convention.bed_frame)
+        self.grid_step = self.layers.set_grid(-float(shoulder_height) if bed and shoulder_height is not None else None,
+                                              "the bed" if bed else None)
         self._set_slice(self.slice_z.value * 1e-3)
         self._show(first, source=None)
         if not inscribed:
@@ -312,8 +318,19 @@ class Viewer:
             self.drawing.show_target(r.target)
             # The sliders are the pose still drawn, whatever was solved in between.
             self._sync_motors(self.last_pose)
-        self.readout_html.content = readout_html(r, LEG_COLOURS)
+        self.readout_html.content = readout_html(r, LEG_COLOURS) + self._frame_html(self.last_pose)
         self._remember()
+
+    def _frame_html(self, r: Readout) -> str:
+        """The platform of ``r`` (the pose drawn) in the firmware's frame, mm ("" without one)."""
+        if self.frame is None or r.p is None:
+            return ""
+        pos = np.asarray(self.frame.convention.p_to_position(np.asarray(r.p, dtype=np.float64),
+                                                             self.frame.shoulder_height), dtype=np.float64).reshape(3)
+        title = self.frame.convention.title
+        return (f'<div id="clavel-frame-position" style="font-size:0.85em;padding:0 0.6em">platform in {title}\'s '
+                f"frame (mm): {', '.join(fixed(v * 1e3, 1) for v in pos)}"
+                + (" (z up from the bed)" if self.frame.convention.bed_frame else "") + "</div>")
 
     def _sync_motors(self, r: Readout) -> None:
         """The motor sliders and the assembly mode to the pose of ``r`` (a reachable readout)."""

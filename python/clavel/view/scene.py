@@ -267,7 +267,7 @@ def translucent_glb(vertices: ArrayLike, faces: ArrayLike, colour: str, opacity:
     material = PBRMaterial(baseColorFactor=[r, g, b, int(round(255 * float(opacity)))],  # type: ignore[no-untyped-call]
                            alphaMode="BLEND", metallicFactor=0.0, roughnessFactor=1.0, doubleSided=False)
     mesh.visual = trimesh.visual.TextureVisuals(material=material)  # type: ignore[no-untyped-call]
-    glb = mesh.export(file_type="glb", include_normals=True)
+    glb = mesh.export(file_type="glb", include_normals=not unlit)  # an unlit surface needs no normals
     if not isinstance(glb, bytes):
         raise TypeError(f"trimesh's GLB export gave {type(glb).__name__}, not bytes")
     return _unlit(glb) if unlit else glb
