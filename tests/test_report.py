@@ -592,3 +592,18 @@ def test_a_printers_report_is_in_its_frame_with_the_bed_and_its_assumptions(tmp_
     # Without a bed frame nothing of it.
     plain = report.build_report(clavel.preset("default"), "default", quick=True)
     assert "In the printer's frame" not in plain.html and "Assumed:" not in plain.html
+
+
+def test_the_full_report_as_the_command_writes_it_stays_within_its_budget(tmp_path, capsys):
+    # The full report (not --quick) with its motion section, for the default preset: the
+    # largest the command writes for a preset (finer maps, the 3D figure, the motion figures).
+    # Built once here because its figures grew (measured 2,377,549 bytes of the 2,500,000).
+    out = tmp_path / "full.html"
+    assert cli.main(["report", "--output", str(out)]) == 0
+    capsys.readouterr()
+    page = out.read_text(encoding="utf-8")
+    size = len(page.encode("utf-8"))
+    assert size <= report.SIZE_BUDGET, f"{size} bytes > {report.SIZE_BUDGET}"
+    frame = re.search(r'<iframe [^>]*srcdoc="([^"]*)"', page)
+    assert frame and len(frame.group(1)) <= report.SCENE_BUDGET
+    assert "Motion and motor sizing" in page
