@@ -151,7 +151,7 @@ def test_an_as_built_robot_is_drawn_as_built():
         p = v.readout.p
         np.testing.assert_array_equal(v.readout.theta1, built.ik(p))
         _drawn_at(v, p, built.ik(p))
-        assert "as built" in v.legend.content
+        assert "as built" in v.intro.content
     finally:
         v.stop()
 
@@ -161,7 +161,8 @@ def test_the_inscribed_shapes_appear_when_computed(viewer):
     cyl, box = viewer.cylinder, viewer.box
     assert isinstance(cyl, clavel.analysis.Cylinder) and cyl.radius > 0 and box.volume > 0
     body, edges = viewer.layers.handles["cylinder"]
-    np.testing.assert_allclose(np.hypot(*body.vertices[:64, :2].T), cyl.radius, rtol=1e-6)
+    vertices, _ = viewer.layers.meshes["cylinder"]
+    np.testing.assert_allclose(np.hypot(*vertices[:64, :2].T), cyl.radius, rtol=1e-6)
     np.testing.assert_allclose(np.abs(viewer.layers.handles["box"][1].points[..., 0]), box.half_widths[0], rtol=1e-6)
     assert f"radius {cyl.radius * 1e3:.1f} mm" in viewer.layer_status.content
 
@@ -191,3 +192,85 @@ def test_a_robot_with_no_reachable_pose_is_an_input_error_not_a_crash(tmp_path, 
                      "--duration", "0.1"])
     err = capsys.readouterr().err
     assert code == 2 and "no reachable" in err and "Traceback" not in err
+
+
+def test_the_first_slice_is_below_the_platform(viewer):
+    # The conditioning slice starts below the platform (by 15 % of the reach), clear of its drag
+    # handles, inside the workspace's height.
+    from clavel.view.app import slice_height
+
+    p = viewer.last_pose.p
+    z = slice_height(viewer.robot, p)
+    lo, hi = clavel.analysis.bounding_box(viewer.robot, "below")
+    assert lo[2] < z <= p[2] - 0.1 * viewer.robot.reach or z == pytest.approx(lo[2] + 0.02 * (hi[2] - lo[2]))
+    fresh = Viewer(viewer.robot, "fresh", port=0, inscribed=False, cells=16, slice_n=21)
+    try:
+        assert fresh.slice_z.value == pytest.approx(round(slice_height(fresh.robot, fresh.last_pose.p) * 1e3))
+        assert fresh.layers.handles["slice"][0].position[2] == pytest.approx(fresh.slice_z.value * 1e-3)
+        assert fresh.layers.handles["slice"][0].position[2] < fresh.last_pose.p[2] - 0.1 * fresh.robot.reach
+    finally:
+        fresh.stop()
+
+
+def test_a_fast_drag_is_coalesced_to_its_newest_position(viewer, monkeypatch):
+    # Positions that arrive while one is being solved and shown (made slow here: 50 ms) replace
+    # one another: fewer are shown than sent, the view ends at one that was sent, none is left.
+    import threading
+    import time
+    from types import SimpleNamespace
+
+    home = viewer.last_pose.p.copy()
+    targets = [home + np.array([0.002 * k, 0.0, 0.0]) for k in range(1, 21)]
+    original = viewer.move_to
+
+    def slow(p, *args, **kwargs):
+        time.sleep(0.05)
+        return original(p, *args, **kwargs)
+
+    monkeypatch.setattr(viewer, "move_to", slow)
+    shown0 = viewer.drags_shown
+    client = object()
+    threads = []
+    for t in targets:
+        th = threading.Thread(target=viewer._on_drag,
+                              args=(SimpleNamespace(client=client, target=SimpleNamespace(position=tuple(t))),))
+        th.start()
+        threads.append(th)
+        time.sleep(0.005)
+    for th in threads:
+        th.join()
+    shown = viewer.drags_shown - shown0
+    assert 1 <= shown < len(targets) // 2, shown
+    assert viewer._drag_pending is None
+    assert any(np.array_equal(viewer.readout.target, t) for t in targets)
+    monkeypatch.undo()
+    viewer.move_to(home)
+
+
+def test_a_printer_is_viewed_with_its_bed_and_its_frame():
+    # examples/klipper-printer.cfg in Klipper's frame: the grid on the bed (the shoulders'
+    # height below them) and the platform also in Klipper's coordinates: on the axis, z from
+    # the bed = the base frame's z + the shoulder height.
+    from clavel.robotfile import load_robot_file
+
+    f = load_robot_file(str(Path(__file__).resolve().parents[2] / "examples" / "klipper-printer.cfg"))
+    v = Viewer(f.robot, "printer", port=0, inscribed=False, cells=16, slice_n=21, convention="klipper",
+               shoulder_height=f.shoulder_height)
+    try:
+        grid = v.layers.handles["grid"][0]
+        assert grid.position[2] == pytest.approx(-f.shoulder_height)
+        p = v.last_pose.p
+        assert abs(p[0]) < 1e-12 and abs(p[1]) < 1e-12
+        expected = f"platform in Klipper's frame (mm): 0.0, 0.0, {(p[2] + f.shoulder_height) * 1e3:.1f}"
+        assert expected in v.readout_html.content
+        v.move_to(p + np.array([0.01, 0.0, 0.0]))
+        pos = v.frame.convention.p_to_position(v.last_pose.p, f.shoulder_height)
+        assert pos[2] == pytest.approx(v.last_pose.p[2] + f.shoulder_height)
+        assert f"{pos[2] * 1e3:.1f} (z up from the bed)" in v.readout_html.content
+    finally:
+        v.stop()
+    plain = Viewer(clavel.preset("default"), "plain", port=0, inscribed=False, cells=16, slice_n=21)
+    try:
+        assert "clavel-frame-position" not in plain.readout_html.content
+    finally:
+        plain.stop()

@@ -12,6 +12,7 @@ and :meth:`Viewer.go_to_preset` do from Python what the controls do in the brows
 from __future__ import annotations
 
 import functools
+import json
 import math
 import threading
 from typing import TYPE_CHECKING, Any, Callable, Optional, Sequence, Union
@@ -24,8 +25,8 @@ from ..errors import InputError
 from ..robot import ArrayLike, BranchLike, Delta, branch_index
 from .layers import slice_layer, workspace_surface
 from .poses import PresetPose, home_pose, preset_poses
-from .readout import NEAR_CONDITION, Readout, fk_readout, ik_readout, readout_html
-from .scene import Layers, RobotDrawing, configure_lighting, quiet as _quiet, set_camera, xyz
+from .readout import NEAR_CONDITION, Readout, fixed, fk_readout, ik_readout, readout_html
+from .scene import HIDE_NOTICE_CSS, Layers, RobotDrawing, configure_lighting, quiet as _quiet, set_camera, xyz
 from .style import (BOX_COLOUR, CONDITION_RANGE, CYLINDER_COLOUR, LEG_COLOURS, TYPE1_COLOUR, TYPE2_COLOUR,
                     WORKSPACE_COLOUR, condition_rgba)
 
@@ -41,6 +42,7 @@ LAYER_LABELS = {
     "loci": "singular loci on the slice",
     "cylinder": "inscribed cylinder",
     "box": "inscribed box",
+    "grid": "scale grid",
 }
 
 
@@ -78,17 +80,25 @@ class Viewer:
 
     def __init__(self, robot: Delta, name: str = "robot", *, host: str = "127.0.0.1", port: int = 8080,
                  payload_kg: float = 1.0, near_condition: float = NEAR_CONDITION, cells: int = 56,
-                 slice_n: int = 121, inscribed: bool = True, background: bool = True) -> None:
+                 slice_n: int = 121, inscribed: bool = True, background: bool = True,
+                 convention: Optional[str] = None, shoulder_height: Optional[float] = None) -> None:
         import viser
 
         from .scene import check_host, free_port
 
         check_host(host)  # once, before viser (which retries a bad host on every port)
+        #: The firmware's frame the readout also gives the platform in (``convention``, e.g.
+        #: "klipper", with the shoulders ``shoulder_height`` m above the bed), or None.
+        self.frame = None if convention in (None, "clavel") else robot.in_convention(convention, shoulder_height)
         self.robot = robot
         self.name = name
         self.near_condition = float(near_condition)
         self.slice_n = int(slice_n)
         self._lock = threading.RLock()
+        self._drag_lock = threading.Lock()
+        self._drag_pending: Optional[NDArray[np.float64]] = None
+        #: How many drag positions were solved and shown (the others were replaced by newer ones).
+        self.drags_shown = 0
         self._layers_ready = threading.Event()
         self._stopped = threading.Event()
         #: The inscribed cylinder and box once computed (:class:`clavel.analysis.Cylinder`, ...).
@@ -119,7 +129,10 @@ class Viewer:
         self.layers = Layers(scene, robot)
         self._build_gui(payload_kg)
         self.layers.set_workspace(workspace_surface(robot, cells=cells))
-        self._set_slice(float(first.p[2]))
+        bed = self.frame is not None and bool(self.frame.convention.bed_frame)
+        self.grid_step = self.layers.set_grid(-float(shoulder_height) if bed and shoulder_height is not None else None,
+                                              "the bed" if bed else None)
+        self._set_slice(self.slice_z.value * 1e-3)
         self._show(first, source=None)
         if not inscribed:
             self.layer_status.content = "Inscribed cylinder and box: not computed."
@@ -150,9 +163,16 @@ class Viewer:
                                                      (TYPE1_COLOUR, "type 1 locus"),
                                                      (TYPE2_COLOUR, "type 2 locus"),
                                                      (CYLINDER_COLOUR, "cylinder"), (BOX_COLOUR, "box")))
-        self.legend = gui.add_html(f'<div id="clavel-legend" style="font-size:0.85em;padding:0 0.6em">'
-                     f"<b>{self.name}</b>, {built}. Drag the arrows on the platform, or set the motor "
-                     f"angles.<div>{legend}</div><div>{layers}</div></div>")
+        # The style hides viser's notice "Software WebGL rendering detected" (by its id; only it),
+        # which would cover the top left of the 3D view on a machine without a GPU.
+        self.intro = gui.add_html(f"<style>{HIDE_NOTICE_CSS} {_PANEL_CSS}</style>"
+                                  f'<div style="font-size:0.85em;padding:0 0.6em"><b>{self.name}</b>, {built}: drag '
+                                  "the platform's arrows, type a target or set the motors.</div>")
+        # The panel fits a 1400 x 900 window with the readout and the target open: the other
+        # groups start folded (a click on a title opens it).
+        with gui.add_folder("Colours", expand_by_default=False):
+            self.legend = gui.add_html(f'<div id="clavel-legend" style="font-size:0.85em;padding:0 0.6em">'
+                                       f"<div>{legend}</div><div>{layers}</div></div>")
         with gui.add_folder("Readout"):
             self.readout_html = gui.add_html(readout_html(self.readout, LEG_COLOURS))
         # A form: the typed target is solved when it is committed (Enter in a box, or the button),
@@ -162,13 +182,14 @@ class Viewer:
             self.target = [gui.add_number(f"target {axis} (mm)", float(round(v, 3)), step=1.0)
                            for axis, v in zip("xyz", p)]
             self.target_button = gui.add_button("move to the target (or Enter)")
+        with gui.add_folder("Knees (the inverse kinematics' branch)", expand_by_default=False):
             self.knees = [gui.add_dropdown(f"knee, leg {i + 1}", ("out", "in"), initial_value="out") for i in range(3)]
-        with gui.add_folder("Set the motors (direct kinematics)"):
+        with gui.add_folder("Set the motors (direct kinematics)", expand_by_default=False):
             self.motors = [gui.add_slider(f"theta1, leg {i + 1} (deg)", -180.0, 180.0, 0.1,
                                           float(round(math.degrees(self.readout.theta1[i]), 1))) for i in range(3)]
             self.assembly = gui.add_dropdown("assembly mode", ("below", "above"),
                                              initial_value=self.readout.assembly or "below")
-        with gui.add_folder("Presets"):
+        with gui.add_folder("Presets", expand_by_default=False):
             self.preset_buttons: list[viser.GuiButtonHandle] = []
             for k, ps in enumerate(self.presets):
                 b = gui.add_button(ps.label, disabled=not ps.reachable,
@@ -177,18 +198,18 @@ class Viewer:
                 self.preset_buttons.append(b)
             if not self.robot.is_ideal:
                 gui.add_markdown("The paper's named postures are its robot's; this robot is as built.")
-        with gui.add_folder("Load and marks"):
+        with gui.add_folder("Load, marks and layers", expand_by_default=False):
             self.payload = gui.add_number("payload (kg)", float(payload_kg), min=0.0, step=0.1)
             self.near = gui.add_number("near-singular above cond.", float(self.near_condition), min=1.0, step=1.0)
-        with gui.add_folder("Layers"):
             self.layer_boxes: dict[str, viser.GuiCheckboxHandle] = {}
             for key, label in LAYER_LABELS.items():
                 cb = gui.add_checkbox(label, True)
                 cb.on_update(functools.partial(self._on_layer, key=key))
                 self.layer_boxes[key] = cb
             lo, hi = an.bounding_box(self.robot)
-            self.slice_z = gui.add_slider("slice height z (mm)", float(math.floor(lo[2] * 1e3)),
-                                          float(math.ceil(hi[2] * 1e3)), 1.0, float(round(self.readout.p[2] * 1e3)))
+            z_lo, z_hi = float(math.floor(lo[2] * 1e3)), float(math.ceil(hi[2] * 1e3))
+            self.slice_z = gui.add_slider("slice height z (mm)", z_lo, z_hi, 1.0,
+                                          float(np.clip(round(slice_height(self.robot, self.readout.p) * 1e3), z_lo, z_hi)))
             self.slice_z.on_update(self._on_slice)
             gui.add_html(_colour_bar_html())
             self.layer_status = gui.add_markdown("Inscribed cylinder and box: computing...")
@@ -206,6 +227,7 @@ class Viewer:
         self._check_of = {id(h): check for h, check in self._checks}
         self._valid: dict[int, object] = {id(h): h.value for h, _ in self._checks}
         self.target_form.on_submit(self._on_target)
+        _run_in_browsers(self.server, _FOCUS_OUT_JS.replace("__LABEL__", json.dumps(self.target_button.label)))
         self.target_button.on_click(lambda _event: self.target_form.submit())
         for knee in self.knees:
             knee.on_update(self._on_knee)
@@ -296,8 +318,19 @@ class Viewer:
             self.drawing.show_target(r.target)
             # The sliders are the pose still drawn, whatever was solved in between.
             self._sync_motors(self.last_pose)
-        self.readout_html.content = readout_html(r, LEG_COLOURS)
+        self.readout_html.content = readout_html(r, LEG_COLOURS) + self._frame_html(self.last_pose)
         self._remember()
+
+    def _frame_html(self, r: Readout) -> str:
+        """The platform of ``r`` (the pose drawn) in the firmware's frame, mm ("" without one)."""
+        if self.frame is None or r.p is None:
+            return ""
+        pos = np.asarray(self.frame.convention.p_to_position(np.asarray(r.p, dtype=np.float64),
+                                                             self.frame.shoulder_height), dtype=np.float64).reshape(3)
+        title = self.frame.convention.title
+        return (f'<div id="clavel-frame-position" style="font-size:0.85em;padding:0 0.6em">platform in {title}\'s '
+                f"frame (mm): {', '.join(fixed(v * 1e3, 1) for v in pos)}"
+                + (" (z up from the bed)" if self.frame.convention.bed_frame else "") + "</div>")
 
     def _sync_motors(self, r: Readout) -> None:
         """The motor sliders and the assembly mode to the pose of ``r`` (a reachable readout)."""
@@ -351,7 +384,24 @@ class Viewer:
             return
         if p.shape != (3,) or not (np.isfinite(p).all() and np.abs(p).max() <= _MAX_MM * 1e-3):
             return  # a crafted message: the platform stays where it was
-        self.move_to(p, source="drag")
+        # Coalesced: a drag sends positions faster than a machine without a GPU draws them; the
+        # newest waits while one is being solved and shown, and the ones it replaced are
+        # dropped, so the picture follows the mouse instead of lagging behind a queue.
+        with self._drag_lock:
+            busy = self._drag_pending is not None
+            self._drag_pending = p
+            if busy:
+                return
+        while True:
+            with self._drag_lock:
+                target = self._drag_pending
+            assert target is not None
+            self.move_to(target, source="drag")
+            self.drags_shown += 1
+            with self._drag_lock:
+                if self._drag_pending is target:
+                    self._drag_pending = None
+                    return
 
     def _on_target(self, event: viser.GuiEvent[viser.GuiFormHandle]) -> None:
         # The form's commit: Enter in a box (the client's) or the button (form.submit(), no client).
@@ -424,6 +474,58 @@ class Viewer:
         with self._lock:
             self._stopped.set()
         _quiet(self.server.stop)
+
+
+def slice_height(robot: Delta, p: ArrayLike) -> float:
+    """The view's first slice height, m: below the platform ``p`` (3,) m by 15 % of the robot's
+    reach, so that the slice does not cover the platform's drag handles, and within the
+    workspace's height."""
+    lo, hi = an.bounding_box(robot, "below")
+    z = float(np.asarray(p, float).reshape(3)[2]) - 0.15 * robot.reach
+    return float(np.clip(z, lo[2] + 0.02 * (hi[2] - lo[2]), hi[2]))
+
+
+#: The panel's own style: buttons wrap their labels (the presets' are long) instead of cutting
+#: them off.
+_PANEL_CSS = (".mantine-Button-root { height: auto !important; min-height: 1.9em; padding-top: 0.3em; "
+              "padding-bottom: 0.3em; } .mantine-Button-label { white-space: normal; text-align: left; "
+              "line-height: 1.25; } .mantine-Button-inner { justify-content: flex-start; }")
+
+#: The browser side of "a typed target is solved on focus out": when a number box of the target's
+#: form loses focus with a value other than the one it had when it got it (or when Enter was
+#: last pressed in it: Enter already submitted it), the form's button is clicked. viser's client
+#: reports typing (each keystroke) and Enter to the server, not focus changes.
+_FOCUS_OUT_JS = """
+(() => {
+  if (window.__clavelFocusOut) return;
+  window.__clavelFocusOut = true;
+  const label = __LABEL__;
+  const buttonOf = (input) => {
+    const form = input instanceof HTMLInputElement ? input.closest("form") : null;
+    return form ? [...form.querySelectorAll("button")].find((b) => b.textContent.trim() === label) : undefined;
+  };
+  document.addEventListener("focusin", (e) => {
+    if (buttonOf(e.target)) e.target.dataset.clavelValue = e.target.value;
+  }, true);
+  document.addEventListener("keydown", (e) => {
+    if (e.key === "Enter" && buttonOf(e.target)) e.target.dataset.clavelValue = e.target.value;
+  }, true);
+  document.addEventListener("focusout", (e) => {
+    const button = buttonOf(e.target);
+    if (!button || e.relatedTarget === button || e.target.dataset.clavelValue === e.target.value) return;
+    e.target.dataset.clavelValue = e.target.value;
+    button.click();
+  }, true);
+})();
+"""
+
+
+def _run_in_browsers(server: viser.ViserServer, source: str) -> None:
+    """Runs ``source`` (JavaScript) in every browser that shows the view, now and later: viser's
+    own message for it (the one that loads Plotly into its client), kept for new clients."""
+    from viser import _messages
+
+    server.gui._websock_interface.queue_message(_messages.RunJavascriptMessage(source=source))
 
 
 #: The largest |coordinate| a browser may send for the platform, mm (a kilometre).
