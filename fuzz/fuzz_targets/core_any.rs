@@ -1,7 +1,7 @@
 //! clavel-core on arbitrary numbers: any bit patterns as legs, joint limits, positions and
 //! angles. The core promises no panic on any input and every failure as a value; every result
-//! it returns as a success is finite (a measure in [0, 1], a branch index in 0..7), except the
-//! velocity and force maps, run for panics only (an open finding: NaN from finite inputs).
+//! it returns as a success is finite (a measure in [0, 1], a branch index in 0..7), the velocity
+//! and force maps included.
 #![no_main]
 use clavel_core::jacobian::Intermediate;
 use clavel_core::{chain, fk, ik, singularity, tripod, Assembly, Branch, Geometry, Jacobians};
@@ -127,15 +127,18 @@ fuzz_target!(|data: &[u8]| {
             {
                 let _ = m;
             }
-            // The velocity and force maps: no panic. Their values are not checked: they give NaN
-            // for finite inputs where the products overflow or a near-singular Jacobian meets a
-            // zero (finding 7 of docs/FUZZING.md, open).
-            let _ = (
+            // The velocity and force maps: a finite answer or an error (never NaN or inf as a
+            // success, even where the products of a finite input overflow).
+            for r in [
                 j.joint_rates(t),
                 j.platform_velocity(t),
                 j.joint_torques(t),
                 j.platform_force(t),
-            );
+            ] {
+                if let Ok(x) = r {
+                    assert!(finite(&x), "map of {t:?} gave {x:?}; {j:?}");
+                }
+            }
             let cl = singularity::classify(&g, &c, singularity::DEFAULT_TOLERANCE);
             assert!(cl.measure.to_bits() == mu.to_bits());
             let _ = j.direct_condition();

@@ -20,7 +20,7 @@
 //! sphere intersection of [`crate::spheres`], which the direct kinematics also uses.
 
 pub use crate::consts::LENGTH_RANGE;
-use crate::error::{GeometryError, GeometryField};
+use crate::error::{GeometryError, GeometryField, Reason};
 use crate::frame::unit;
 pub use crate::frame::LegFrame;
 use crate::limits::{Checks, Limits};
@@ -264,11 +264,12 @@ impl Geometry {
             forearm,
             leg_angles,
         });
-        // With equal actuated angles theta the sphere centres of the direct kinematics lie on a
-        // horizontal circle of radius |R - r + a cos theta| (the circumradius of any three
-        // distinct points on it), so `a + b >= |R - r|` is sufficient.
+        // The same assembly check as `from_legs`, so that the two accept the same robots (the
+        // C ABI rebuilds a robot from its legs). With equal actuated angles theta the sphere
+        // centres lie on a horizontal circle of radius |R - r + a cos theta|, so every robot with
+        // `a + b >= |R - r|` passes its second step (up to rounding at equality).
         let offset = (base_radius - platform_radius).abs();
-        if upper_arm + forearm < offset && !g.can_be_assembled() {
+        if !g.can_be_assembled() {
             return Err(GeometryError::CannotAssemble {
                 reach: upper_arm + forearm,
                 offset,
@@ -377,20 +378,84 @@ impl Geometry {
         Ok(self)
     }
 
-    /// Whether some actuated angles close all three loops: equal angles first (enough for every
-    /// usual robot), then a coarse search over unequal ones.
+    /// Whether some actuated angles close all three loops, by the sphere intersection the direct
+    /// kinematics uses (so a robot accepted here has a pose the direct kinematics finds):
+    /// 1. equal angles on a grid of 36 (enough for every usual robot);
+    /// 2. per leg, the angle that puts its sphere centre at half its forearm from where the
+    ///    paper's robot has all three (its axis): cos theta_i = (+-b_i / 2 - c_i) / a_i, c_i the
+    ///    sphere centre's offset along x_i, clamped to [-1, 1] (theta_i = 0 or pi where the arm
+    ///    cannot reach). For the paper's robot the centres then lie on a circle of radius b / 2
+    ///    (or |R - r| - a <= b), inside every forearm sphere: this finds every robot that
+    ///    `a + b >= |R - r|` admits, however short the forearm;
+    /// 3. equal angles again, each local best of the grid refined by golden-section search of
+    ///    the intersection's margin b_1^2 - |foot - S_1|^2;
+    /// 4. a coarse grid of unequal angles.
     fn can_be_assembled(&self) -> bool {
         const STEPS: usize = 36;
-        let angle = |k: usize| {
-            -core::f64::consts::PI + (k as f64 + 0.5) * (2.0 * core::f64::consts::PI / STEPS as f64)
+        let step = 2.0 * core::f64::consts::PI / STEPS as f64;
+        let angle = |k: usize| -core::f64::consts::PI + (k as f64 + 0.5) * step;
+        let forearms = self.forearms();
+        // The intersection's margin at angles given by their (cos, sin): positive where the
+        // spheres meet, -inf where the centres are collinear; and whether they meet.
+        let at = |cs: [[f64; 2]; 3]| {
+            let centres = [0, 1, 2].map(|leg| self.sphere_centre(leg, cs[leg][0], cs[leg][1]));
+            let x = spheres::intersect(centres, forearms);
+            let margin = if x.code == Reason::CollinearSphereCentres as u8 {
+                f64::NEG_INFINITY
+            } else {
+                forearms[0] * forearms[0] - x.foot_distance2
+            };
+            (x.code == 0, margin)
         };
-        let meets = |t: [f64; 3]| {
-            let centres = [0, 1, 2].map(|leg| self.sphere_centre(leg, cos(t[leg]), sin(t[leg])));
-            spheres::intersect(centres, self.forearms()).code == 0
-        };
-        if (0..STEPS).any(|i| meets([angle(i); 3])) {
+        let equal = |t: f64| at([[cos(t), sin(t)]; 3]);
+        let meets = |t: [f64; 3]| at(t.map(|x| [cos(x), sin(x)])).0;
+        // 1.
+        let grid: [(bool, f64); STEPS] = core::array::from_fn(|i| equal(angle(i)));
+        if grid.iter().any(|g| g.0) {
             return true;
         }
+        // 2.
+        for sign in [1.0, -1.0] {
+            for up in [1.0, -1.0] {
+                let cs = [0, 1, 2].map(|leg| {
+                    let f = self.frame(leg);
+                    let c = dot(f.sphere_base, f.x);
+                    let cos1 = ((sign * 0.5 * f.b - c) / f.a).clamp(-1.0, 1.0);
+                    [cos1, up * crate::math::sqrt((1.0 - cos1 * cos1).max(0.0))]
+                });
+                if at(cs).0 {
+                    return true;
+                }
+            }
+        }
+        // 3.
+        for i in 0..STEPS {
+            let m = grid[i].1;
+            if m < grid[(i + 1) % STEPS].1 || m < grid[(i + STEPS - 1) % STEPS].1 {
+                continue;
+            }
+            let (mut lo, mut hi) = (angle(i) - step, angle(i) + step);
+            let g = 0.618_033_988_749_894_9; // the golden section, (sqrt 5 - 1) / 2
+            let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+            let (mut f1, mut f2) = (equal(x1), equal(x2));
+            for _ in 0..80 {
+                if f1.0 || f2.0 {
+                    return true;
+                }
+                if f1.1 >= f2.1 {
+                    hi = x2;
+                    (x2, f2) = (x1, f1);
+                    x1 = hi - g * (hi - lo);
+                    f1 = equal(x1);
+                } else {
+                    lo = x1;
+                    (x1, f1) = (x2, f2);
+                    x2 = lo + g * (hi - lo);
+                    f2 = equal(x2);
+                }
+            }
+        }
+        // 4.
         for i in 0..STEPS {
             for j in 0..STEPS {
                 for k in 0..STEPS {

@@ -62,6 +62,27 @@ fn singular() -> PoseError {
     PoseError::pose(Reason::SingularJacobian)
 }
 
+/// A linear map `f` applied to `x` without overflow in its intermediate products: `x` is scaled
+/// by a power of two (exact) so that its largest component is in [0.5, 1), `f` is applied, and the
+/// answer is scaled back. So the sums of `f` meet no inf - inf that the true answer does not
+/// have; an answer still not finite (it is beyond the f64 range, or `f` met values whose
+/// products are) is refused as [`Reason::SingularJacobian`]. Non-finite `x`:
+/// [`Reason::NonFiniteInput`].
+fn scaled(x: Vec3, f: impl Fn(Vec3) -> Option<Vec3>) -> Result<Vec3, PoseError> {
+    if !x.iter().all(|v| v.is_finite()) {
+        return Err(PoseError::pose(Reason::NonFiniteInput));
+    }
+    let big = x[0].abs().max(x[1].abs()).max(x[2].abs());
+    let e = if big > 0.0 { libm::frexp(big).1 } else { 0 };
+    let y = f(x.map(|v| libm::scalbn(v, -e))).ok_or_else(singular)?;
+    let out = y.map(|v| libm::scalbn(v, e));
+    if out.iter().all(|v| v.is_finite()) {
+        Ok(out)
+    } else {
+        Err(singular())
+    }
+}
+
 impl Jacobians {
     /// The Jacobians of a pose.
     pub fn of(g: &Model, chain: &Chain) -> Jacobians {
@@ -132,33 +153,49 @@ impl Jacobians {
     }
 
     /// Joint rates theta1_dot (rad/s) for platform velocity `v` (m/s): J_theta^-1 J_p v.
+    ///
+    /// Errors: [`Reason::NonFiniteInput`] for a non-finite `v`; [`Reason::SingularJacobian`]
+    /// where J_theta is singular, or where an answer's component is beyond the f64 range (the
+    /// Jacobian so near singular, or `v` so large, that the rates overflow). Never a non-finite
+    /// success (the same holds for the other three maps).
     pub fn joint_rates(&self, v: Vec3) -> Result<Vec3, PoseError> {
-        Ok(linalg::mul_vec(&self.platform_to_joint()?, v))
+        let m = self.platform_to_joint()?;
+        scaled(v, |x| Some(linalg::mul_vec(&m, x)))
     }
 
     /// Platform velocity v (m/s) for joint rates `theta1_dot` (rad/s): solves J_p v =
-    /// J_theta theta1_dot.
+    /// J_theta theta1_dot. Errors as [`Self::joint_rates`] (J_p singular, or v overflowing).
     pub fn platform_velocity(&self, theta1_dot: Vec3) -> Result<Vec3, PoseError> {
-        let rhs = [0, 1, 2].map(|i| self.inverse[i] * theta1_dot[i]);
-        linalg::solve(&self.direct, rhs).ok_or_else(singular)
+        scaled(theta1_dot, |t| {
+            let rhs = [0, 1, 2].map(|i| self.inverse[i] * t[i]);
+            linalg::solve(&self.direct, rhs)
+        })
     }
 
     /// Actuator torques tau (N m) that make the platform apply force `force` (N):
     /// tau = J_theta J_p^-T F. (Through the forearm forces f = J_p^-T F, N, each forearm pair
-    /// pushing the platform along b_hat_i, compression positive.)
+    /// pushing the platform along b_hat_i, compression positive.) Errors as
+    /// [`Self::joint_rates`] (J_p singular, or tau overflowing).
     pub fn joint_torques(&self, force: Vec3) -> Result<Vec3, PoseError> {
-        let f = linalg::solve(&linalg::transpose(&self.direct), force).ok_or_else(singular)?;
-        Ok([0, 1, 2].map(|i| self.inverse[i] * f[i]))
+        let jt = linalg::transpose(&self.direct);
+        scaled(force, |x| {
+            let f = linalg::solve(&jt, x)?;
+            Some([0, 1, 2].map(|i| self.inverse[i] * f[i]))
+        })
     }
 
     /// The force (N) the platform applies for actuator torques `tau` (N m):
-    /// F = J_p^T J_theta^-1 tau.
+    /// F = J_p^T J_theta^-1 tau. Errors as [`Self::joint_rates`] (J_theta singular, or F
+    /// overflowing).
     pub fn platform_force(&self, tau: Vec3) -> Result<Vec3, PoseError> {
         if self.inverse_is_singular() {
             return Err(singular());
         }
-        let f = [0, 1, 2].map(|i| tau[i] / self.inverse[i]);
-        Ok(linalg::mul_vec(&linalg::transpose(&self.direct), f))
+        let jt = linalg::transpose(&self.direct);
+        scaled(tau, |t| {
+            let f = [0, 1, 2].map(|i| t[i] / self.inverse[i]);
+            Some(linalg::mul_vec(&jt, f))
+        })
     }
 
     /// Singular values of J_p, largest first (dimensionless).
