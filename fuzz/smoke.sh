@@ -16,10 +16,7 @@ if ! cargo fuzz --version >/dev/null 2>&1; then
 fi
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-    # Every target but abi_firmware, which finds the open finding 6 of docs/FUZZING.md
-    # (name it to run it).
-    mapfile -t targets < <(cargo fuzz list | grep -v '^abi_firmware$')
-    echo "smoke.sh: abi_firmware skipped (open finding 6, docs/FUZZING.md)"
+    mapfile -t targets < <(cargo fuzz list)
 fi
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT

@@ -143,6 +143,12 @@ fuzz_target!(|data: &[u8]| {
         // settings, the update derives from the rounded legs (both within rounding of each
         // other).
         let s = unsafe { clavel_robot_update_f32(&mut r32) };
-        assert_eq!(s, 0, "update_f32 refuses a constructor's robot");
+        assert_eq!(
+            s,
+            0,
+            "update_f32 refuses a constructor's robot: {:?} (kind {kind}, f64 {})",
+            r32,
+            text(&r64)
+        );
     }
 });

@@ -2,7 +2,7 @@
 //! moves: no panic, and the properties of [`clavel_fuzz::envelope_properties`].
 #![no_main]
 use clavel_core::envelope::Layout;
-use clavel_fuzz::{envelope_properties, margin_ok, point_in_piece, table, Input};
+use clavel_fuzz::{envelope_properties, layout_ok, point_in_piece, table, Input};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -38,7 +38,7 @@ fuzz_target!(|data: &[u8]| {
         let uvw = [inp.unit(), inp.unit(), inp.unit()];
         match point_in_piece(&t, k, j, q, uvw, 1e-6) {
             Some(p) => {
-                if t.is_valid() && margin_ok(&t) {
+                if t.is_valid() && layout_ok(&t) {
                     // Well inside a piece is contained.
                     assert!(t.contains(p), "{p:?} well inside cell ({k}, {j}) piece {q}");
                 }

@@ -596,10 +596,16 @@ pub fn point_in_piece(
 ) -> Option<[f64; 3]> {
     let i = (k * t.layout.sectors + j) * PIECES + q;
     let (a, b) = (*t.rin.get(i)?, *t.rout.get(i)?);
-    if !(a.is_finite() && b.is_finite() && a >= 0.0 && b > a * (1.0 + 4.0 * margin)) {
+    // At subnormal scales the point's own coordinates lose the digits of its margin.
+    if !(a.is_finite() && b.is_finite() && a >= 0.0 && b > a * (1.0 + 4.0 * margin))
+        || b * margin < 1e-290
+    {
         return None;
     }
     let (d, z) = cell_ranges(&t.layout, k, j);
+    if !((z[1] - z[0]) * margin >= 1e-290) {
+        return None;
+    }
     let inset = |r: [f64; 2], f: f64| {
         let m = margin * (r[1] - r[0]);
         (r[0] + m) + f * ((r[1] - m) - (r[0] + m))
@@ -612,36 +618,56 @@ pub fn point_in_piece(
 }
 
 /// An implementation of the envelope's membership of its own, from the table's definition (the
-/// slab, the diamond-angle sector and a radial piece), with every boundary moved outward by `tol`
-/// (relative to the slab height, the sector width and the radius, and by tol * 1e-9 absolutely in
-/// radius, far above the 1e-154 at which the core's squared radii underflow): true if `p` is in the union of
-/// the cells so enlarged. Written without `Table::contains`, to check it and `clip` against.
+/// slab, the diamond-angle sector and a radial piece, a negative inner radius counting as 0),
+/// with every boundary moved outward by `tol` (relative to the slab height, the sector width and
+/// the radius; inward for a negative `tol`): true if `p` is in the union of the cells so moved.
+/// Written without `Table::contains`, to check it and `clip` against. Relative throughout, so it
+/// means the same at every scale of radius; the enlarged cells (`tol` > 0) also take the
+/// rounding of points the harness computes at subnormal scales: 2^-1022 more in radius and
+/// height, and a point within 1e-290 of the axis in every sector.
 pub fn in_envelope(t: &Table, p: [f64; 3], tol: f64) -> bool {
+    in_envelope_abs(t, p, tol, 0.0)
+}
+
+/// [`in_envelope`] for a point computed with an absolute error of up to `abs` in each coordinate
+/// (for `tol` > 0): the cells further enlarged by `abs` in height and radius and by the angle
+/// `abs / r` it can turn the point by (at most 2 abs / r in diamond angle).
+pub fn in_envelope_abs(t: &Table, p: [f64; 3], tol: f64, abs: f64) -> bool {
     let l = &t.layout;
     if !p.iter().all(|x| x.is_finite()) {
         return false;
     }
     let d = clavel_core::envelope::diamond(p[0], p[1]);
     let r = libm::hypot(p[0], p[1]);
+    let slack = if tol > 0.0 {
+        abs.max(f64::MIN_POSITIVE)
+    } else {
+        0.0
+    };
+    let turn = if tol > 0.0 && r > 0.0 {
+        2.0 * slack / r
+    } else {
+        0.0
+    };
     for k in 0..l.slabs {
         let [za, zb] = l.slab_range(k);
-        let mz = tol * (zb - za);
+        let mz = tol * (zb - za) + slack;
         if !(p[2] >= za - mz && p[2] <= zb + mz) {
             continue;
         }
         for j in 0..l.sectors {
             let [da, db] = l.sector_range(j);
-            let md = tol * (db - da);
-            // Diamond angles wrap at 4: the first sector also holds angles just below 4.
+            let md = tol * (db - da) + turn;
+            // Diamond angles wrap at 4: the first sector also holds angles just below 4. The
+            // axis itself is in every sector of the enlarged cells.
             let near = |x: f64| x >= da - md && x <= db + md;
-            if !(near(d) || near(d - 4.0) || near(d + 4.0) || r <= tol * 1e-6) {
+            if !(near(d) || near(d - 4.0) || near(d + 4.0) || (tol > 0.0 && r <= 1e-290)) {
                 continue;
             }
             for q in 0..PIECES {
                 let i = (k * l.sectors + j) * PIECES + q;
                 let (a, b) = (t.rin[i], t.rout[i]);
-                if a <= b && r >= a * (1.0 - tol) - tol * 1e-9 && r <= b * (1.0 + tol) + tol * 1e-9
-                {
+                if a <= b && r >= a * (1.0 - tol) - slack && r <= b * (1.0 + tol) + slack {
                     return true;
                 }
             }
@@ -651,26 +677,26 @@ pub fn in_envelope(t: &Table, p: [f64; 3], tol: f64) -> bool {
 }
 
 /// The envelope's queries on table `t`:
-/// * `contains` agrees with [`in_envelope`] on tame tables ([`margin_ok`]): what it contains is
-///   in the cells enlarged by 1e-9, and what it rejects is outside the cells shrunk by 1e-9;
+/// * `contains` agrees with [`in_envelope`] on every table of a usable layout ([`layout_ok`]),
+///   whatever its radii: what it contains is in the cells enlarged by 1e-9, and what it rejects
+///   is outside the cells shrunk by 1e-9;
 /// * `clip(p0, p1)` is `None` exactly when p0 is not contained or p1 is not finite; otherwise its
-///   point is contained, lies on the segment (in the box of its ends, and on its line where the
-///   move's squared length is not lost to underflow), and every point of the segment up to it (64
-///   samples) is in the cells enlarged by 1e-9 (clip's promise: the move is in the envelope up to
-///   the point);
-/// * when the envelope is convex (a cylinder, of a tame layout) and both ends are inside it,
-///   `clip` returns p1 (for moves longer than 1e-100).
+///   point is contained, lies on the segment (in the box of its ends, and on its line), and every
+///   point of the segment up to it (65 samples) is in the cells enlarged by 1e-9 (clip's promise:
+///   the move is in the envelope up to the point);
+/// * when the envelope is convex (a cylinder, of a usable layout) and both ends are inside it,
+///   `clip` returns p1, for every move (near the axis, tiny or huge).
 pub fn envelope_properties(td: &TableData, p0: [f64; 3], p1: [f64; 3]) {
     let t = td.table();
     if !t.is_valid() {
         return;
     }
     let tol = 1e-9;
+    let usable = layout_ok(&t);
     for p in [p0, p1] {
         let c = t.contains(p);
-        // Contained: in the cells enlarged by 1e-9. Only for tame tables: with radii beyond
-        // 1e154 the squares `contains` compares overflow (an open finding, docs/FUZZING.md).
-        if c && margin_ok(&t) {
+        // Contained: in the cells enlarged by 1e-9.
+        if c && usable {
             assert!(
                 in_envelope(&t, p, tol),
                 "contains({p:?}) but not in the cells"
@@ -678,10 +704,13 @@ pub fn envelope_properties(td: &TableData, p0: [f64; 3], p1: [f64; 3]) {
         }
         // Rejected: not inside the cells shrunk by 1e-9. The shrunk test is in_envelope with a
         // negative tolerance (boundaries moved inward).
-        if !c && p.iter().all(|x| x.is_finite()) && margin_ok(&t) {
+        if !c && p.iter().all(|x| x.is_finite()) && usable {
             assert!(
                 !in_envelope(&t, p, -tol),
-                "in the cells but !contains({p:?})"
+                "in the cells but !contains({p:?}); layout {:?}, rin {:?}, rout {:?}",
+                t.layout,
+                t.rin,
+                t.rout
             );
         }
     }
@@ -696,8 +725,6 @@ pub fn envelope_properties(td: &TableData, p0: [f64; 3], p1: [f64; 3]) {
         t.rin,
         t.rout
     );
-    let dp = [p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]];
-    let len2 = dot(dp, dp);
     let scale = max_abs(p0).max(max_abs(p1));
     // On the segment: within the box of its ends (exact under rounding) ...
     for k in 0..3 {
@@ -712,63 +739,68 @@ pub fn envelope_properties(td: &TableData, p0: [f64; 3], p1: [f64; 3]) {
             t.rout
         );
     }
-    // ... and on its line, where the squares keep their relative accuracy.
-    if len2 > 1e-200 * scale * scale && len2.is_finite() {
-        let dq = [q[0] - p0[0], q[1] - p0[1], q[2] - p0[2]];
-        let s = dot(dq, dp) / len2;
+    // ... and on its line: the move and the way to q scaled by the move's size first (a power
+    // of two), so that no square of the check overflows or underflows.
+    let half = [0, 1, 2].map(|i| 0.5 * p1[i] - 0.5 * p0[i]);
+    let m = max_abs(half);
+    if m > 0.0 {
+        let e = libm::frexp(m).1;
+        let dp = half.map(|x| libm::scalbn(x, -e));
+        let dq = [0, 1, 2].map(|i| libm::scalbn(0.5 * q[i] - 0.5 * p0[i], -e));
+        let s = dot(dq, dp) / dot(dp, dp);
         let off = [dq[0] - s * dp[0], dq[1] - s * dp[1], dq[2] - s * dp[2]];
         assert!(
-            (-1e-9..=1.0 + 1e-9).contains(&s) && norm(off) <= 1e-9 * scale,
-            "clip's point {q:?} is not on the segment (s {s}, off {off:?})"
+            // (plus the rounding of a subnormal point to the grid of 2^-1074, a few of its
+            // steps, where the move is that small: s then has as few digits)
+            (-1e-9..=1.0 + 1e-9).contains(&s)
+                && libm::scalbn(norm(off), e) <= 0.5e-9 * scale + 4.0 * SUB
+                || scale < 1e-290 && libm::scalbn(norm(off), e) <= 1e6 * SUB,
+            "clip's point {q:?} is not on the segment (s {s}, off {off:?} x 2^{e})"
         );
-        if margin_ok(&t) {
-            for i in 0..=64 {
-                let f = i as f64 / 64.0;
-                let x = [
-                    p0[0] + f * (q[0] - p0[0]),
-                    p0[1] + f * (q[1] - p0[1]),
-                    p0[2] + f * (q[2] - p0[2]),
-                ];
-                assert!(
-                    in_envelope(&t, x, 1e-9),
-                    "clip({p0:?}, {p1:?}) = {q:?}, but {x:?} on the way is outside"
-                );
-            }
+    }
+    if usable {
+        for i in 0..=64 {
+            let f = i as f64 / 64.0;
+            let x = [
+                p0[0] + f * (q[0] - p0[0]),
+                p0[1] + f * (q[1] - p0[1]),
+                p0[2] + f * (q[2] - p0[2]),
+            ];
+            // The sample's own rounding: a few eps of the ends' coordinates.
+            let abs = 4.0 * f64::EPSILON * (max_abs(p0) + max_abs(q));
+            assert!(
+                in_envelope_abs(&t, x, 1e-9, abs),
+                "clip({p0:?}, {p1:?}) = {q:?}, but {x:?} on the way is outside; layout {:?}, \
+                 rin {:?}, rout {:?}",
+                t.layout,
+                t.rin,
+                t.rout
+            );
         }
     }
-    if let (Some(r), true) = (td.cylinder, margin_ok(&t)) {
+    if let (Some(r), true) = (td.cylinder, usable) {
         let inside = |p: [f64; 3]| {
             let [za, _] = t.layout.slab_range(0);
             let [_, zb] = t.layout.slab_range(t.layout.slabs - 1);
             let m = 1e-6 * (zb - za);
             libm::hypot(p[0], p[1]) <= r * (1.0 - 1e-6) && p[2] >= za + m && p[2] <= zb - m
         };
-        // Moves whose squares (whole, horizontal, and the start's distance to the axis) keep their
-        // accuracy: the walk's tests near the axis square them, and a move 1e-162 from the axis
-        // may stop early (a conservative miss, finding 10).
-        let h2 = |v: [f64; 3]| v[0] * v[0] + v[1] * v[1];
-        let tame = |x: f64| x == 0.0 || x >= 1e-200;
-        if inside(p0) && inside(p1) && len2 >= 1e-200 && tame(h2(dp)) && tame(h2(p0)) {
+        if inside(p0) && inside(p1) {
             assert_eq!(q, p1, "a move inside the cylinder clipped");
         }
     }
 }
 
-/// Whether the table's numbers are tame enough for the comparisons with [`in_envelope`] (whose
-/// relative tolerances mean nothing for radii near the overflow threshold or layouts whose
-/// heights are rounded away): the layout within 1e6 and radii finite or the empty markers.
-pub fn margin_ok(t: &Table) -> bool {
+/// The smallest subnormal, 2^-1074.
+const SUB: f64 = 4.9406564584124654e-324;
+
+/// Whether the table's layout is usable for the comparisons with [`in_envelope`] (whose
+/// tolerances are relative to the slab height): slabs not so thin against their heights that
+/// `(z - z0) / dz` is rounded by more than 1e-10 of a slab. Its radii may be anything.
+pub fn layout_ok(t: &Table) -> bool {
     let l = &t.layout;
-    let tame = |x: f64| x.abs() <= 1e6 && (x == 0.0 || x.abs() >= 1e-6);
     let top = l.z0 + l.dz * l.slabs as f64;
-    tame(l.z0)
-        && tame(l.dz)
-        && tame(top)
-        && l.dz >= 1e-6 * (1.0 + l.z0.abs())
-        && t.rin
-            .iter()
-            .zip(t.rout)
-            .all(|(a, b)| (a > b) || (tame(*a) && tame(*b) && *a >= 0.0))
+    l.dz >= 1e-6 * l.z0.abs().max(top.abs()) && top.is_finite()
 }
 
 /// The query margin the core keeps, re-exported for the targets' messages.

@@ -486,7 +486,8 @@ pub fn column<S: Sink>(
 
 /// A certified table, borrowed: per cell (k, j), slab-major (index (k * sectors + j) * PIECES + q),
 /// [`PIECES`] radial pieces [rin_q, rout_q], m; an unused piece has rin > rout (`[inf, -inf]`).
-/// The cell holds the points of its slab and sector whose polar radius is in one of its pieces.
+/// The cell holds the points of its slab and sector whose polar radius is in one of its pieces
+/// (a negative rin is 0: a polar radius is not negative).
 #[derive(Clone, Copy, Debug)]
 pub struct Table<'a> {
     /// The layout of the cells.
@@ -513,30 +514,85 @@ impl Table<'_> {
         self.layout.is_valid() && self.rin.len() == n && self.rout.len() == n
     }
 
-    /// The pieces of cell (k, j), with the query margin applied: (rin^2, rout^2) each.
+    /// The raw pieces of cell (k, j): (rin, rout) each, `[inf, -inf]` where the arrays end.
     #[inline(always)]
-    fn pieces(&self, k: usize, j: usize) -> [[f64; 2]; PIECES] {
+    fn raw(&self, k: usize, j: usize) -> [[f64; 2]; PIECES] {
         let i = (k * self.layout.sectors + j) * PIECES;
         let mut out = [[f64::INFINITY, f64::NEG_INFINITY]; PIECES];
         for (q, o) in out.iter_mut().enumerate() {
             if let (Some(a), Some(b)) = (self.rin.get(i + q), self.rout.get(i + q)) {
-                if a <= b {
-                    *o = [a * a * (1.0 + QUERY_MARGIN), b * b * (1.0 - QUERY_MARGIN)];
-                }
+                *o = [*a, *b];
             }
         }
         out
     }
 
-    /// The piece of cell (k, j) holding squared radius `r2`, if any.
+    /// Whether cell (k, j) holds the horizontal point (x, y) (finite): its polar radius r in a
+    /// piece, max(rin, 0) <= r <= rout with the query margin (in squares: r^2 >= rin^2 (1 + m),
+    /// r^2 <= rout^2 (1 - m)). The squares are compared where they are exact; elsewhere (r^2
+    /// beyond 2^+-900, where it or a piece's square would overflow or lose its digits) point
+    /// and radii are first scaled by the same power of two, which changes no comparison.
     #[inline(always)]
-    fn piece_of(&self, k: usize, j: usize, r2: f64) -> Option<[f64; 2]> {
-        self.pieces(k, j)
-            .into_iter()
-            .find(|p| r2 >= p[0] && r2 <= p[1])
+    fn holds(&self, k: usize, j: usize, x: f64, y: f64) -> bool {
+        const SAFE: [f64; 2] = [
+            f64::from_bits(0x07b0_0000_0000_0000),
+            f64::from_bits(0x7830_0000_0000_0000),
+        ];
+        let r2 = x * x + y * y;
+        let test = |r2: f64, scale: i32| {
+            self.raw(k, j).into_iter().any(|[a, b]| {
+                if !(a <= b) {
+                    return false;
+                }
+                let (a, b) = if scale == 0 {
+                    (a, b)
+                } else {
+                    (libm::scalbn(a, scale), libm::scalbn(b, scale))
+                };
+                let lo = if a > 0.0 {
+                    a * a * (1.0 + QUERY_MARGIN)
+                } else {
+                    0.0
+                };
+                let hi = if b >= 0.0 {
+                    b * b * (1.0 - QUERY_MARGIN)
+                } else {
+                    -1.0
+                };
+                r2 >= lo && r2 <= hi
+            })
+        };
+        if (SAFE[0]..=SAFE[1]).contains(&r2) {
+            return test(r2, 0);
+        }
+        let m = x.abs().max(y.abs());
+        if m == 0.0 {
+            // On the axis: a piece from 0 (the squares of a tiny rin would underflow to 0).
+            return self
+                .raw(k, j)
+                .into_iter()
+                .any(|[a, b]| a <= b && a <= 0.0 && b >= 0.0);
+        }
+        let e = libm::frexp(m).1;
+        let (xs, ys) = (libm::scalbn(x, -e), libm::scalbn(y, -e));
+        test(xs * xs + ys * ys, -e)
     }
 
-    /// Whether `p` (base frame, m) is inside the envelope. False for non-finite input.
+    /// The outer radius of a piece of cell (k, j) that holds the axis, with the query margin
+    /// (the largest, if several do).
+    fn axis_radius(&self, k: usize, j: usize) -> Option<f64> {
+        let mut best: Option<f64> = None;
+        for [a, b] in self.raw(k, j) {
+            if a <= b && a <= 0.0 && b >= 0.0 {
+                let r = b * sqrt(1.0 - QUERY_MARGIN);
+                best = Some(best.map_or(r, |x: f64| x.max(r)));
+            }
+        }
+        best
+    }
+
+    /// Whether `p` (base frame, m) is inside the envelope. False for non-finite input. Exact at
+    /// any scale: the radii are compared without overflow or underflow.
     #[inline(always)]
     pub fn contains(&self, p: Vec3) -> bool {
         let Some(k) = self.layout.slab(p[2]) else {
@@ -546,7 +602,7 @@ impl Table<'_> {
             return false;
         }
         let j = self.layout.sector(p[0], p[1]);
-        self.piece_of(k, j, p[0] * p[0] + p[1] * p[1]).is_some()
+        self.holds(k, j, p[0], p[1])
     }
 
     /// The largest radius r such that the disc of radius r about the axis at height `z` is in
@@ -558,74 +614,208 @@ impl Table<'_> {
 
     /// [`Self::radius`] for slab `k`.
     pub fn slab_radius(&self, k: usize) -> f64 {
-        let mut r2 = f64::INFINITY;
+        let mut r = f64::INFINITY;
         for j in 0..self.layout.sectors {
-            match self.piece_of(k, j, 0.0) {
-                Some(p) => r2 = r2.min(p[1]),
+            match self.axis_radius(k, j) {
+                Some(b) => r = r.min(b),
                 None => return 0.0,
             }
         }
-        sqrt(r2)
+        r
     }
 
-    /// Whether every cell of slab `k` holds the axis.
-    fn axis_in(&self, k: usize) -> bool {
-        (0..self.layout.sectors).all(|j| self.piece_of(k, j, 0.0).is_some())
+    /// The largest finite outer radius of the table (0 if none), m.
+    fn largest_radius(&self) -> f64 {
+        self.rin
+            .iter()
+            .zip(self.rout)
+            .filter(|(a, b)| a <= b)
+            .fold(0.0f64, |m, (_, b)| m.max(*b))
     }
 
     /// The last point of the straight move from `p0` to `p1` (base frame, m) up to which every
     /// point is in the envelope: `p1` itself if the whole move is, `None` if `p0` is not in it
     /// (or an end is not finite).
     ///
-    /// The move is walked cell by cell: in each cell the squared polar radius along the move,
-    /// |q0 + s dq|^2 (q the horizontal part, s in [0, 1]), is a quadratic in s, intersected
-    /// exactly with the circles of the piece the move is in; the cell ends where the move crosses
-    /// a slab plane, one of the sector's edge rays, or the axis. The point returned is backed off
-    /// toward `p0` (by about 1e-10 of the move at most) until `contains` holds for it.
+    /// The move is walked cell by cell: in each cell the polar radius along the move,
+    /// |q0 + s dq| (q the horizontal part, s in [0, 1]), is intersected exactly with the circles
+    /// of the piece the move is in, from the move's distance d to the axis and its closest
+    /// approach s_c: the circle of radius R is crossed at s_c +- sqrt(R^2 - d^2) / |dq|. The cell
+    /// ends where the move crosses a slab plane, one of the sector's edge rays, or the axis. The
+    /// point returned is backed off toward `p0` (by about 1e-10 of the distances involved at
+    /// most) until `contains` holds for it.
+    ///
+    /// Exact at any scale: the walk runs on the move and the table scaled by one power of two
+    /// (so no square overflows or underflows), distances to the axis are taken without squares,
+    /// a move far longer than the table is first cut where it leaves the table's bounding box,
+    /// and events are merged only within a rounding-sized distance of each other (1e-12 of the
+    /// coordinates' size).
     pub fn clip(&self, p0: Vec3, p1: Vec3) -> Option<Vec3> {
         if !self.contains(p0) || !(p1.iter().all(|v| v.is_finite())) {
             return None;
         }
-        let dp = [p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]];
-        let at = |s: f64| [p0[0] + s * dp[0], p0[1] + s * dp[1], p0[2] + s * dp[2]];
-        let lay = &self.layout;
-        let (a2, b1, c0) = (
-            dp[0] * dp[0] + dp[1] * dp[1],
-            p0[0] * dp[0] + p0[1] * dp[1],
-            p0[0] * p0[0] + p0[1] * p0[1],
-        );
-        let length = sqrt(a2 + dp[2] * dp[2]);
+        let lay0 = self.layout;
+        let k0 = lay0.slab(p0[2])?;
+        let top = lay0.z0 + lay0.dz * lay0.slabs as f64;
+        let inf_norm = |v: Vec3| v[0].abs().max(v[1].abs()).max(v[2].abs());
+        // A move far longer than the table: cut at its bounding box (every point beyond is out).
+        let mut p1 = p1;
+        let near_size = inf_norm(p0).max(lay0.z0.abs()).max(top.abs()).max(lay0.dz);
+        let half = [0, 1, 2].map(|i| 0.5 * p1[i] - 0.5 * p0[i]);
+        if inf_norm(half) > 0.5 * libm::scalbn(near_size, 20) {
+            let rmax = self.largest_radius();
+            let lo = [-rmax, -rmax, lay0.z0];
+            let hi = [rmax, rmax, top];
+            // Liang-Barsky on s in [0, 1], with dp = 2 half.
+            let mut s_out = 1.0f64;
+            for i in 0..3 {
+                let d = 2.0 * half[i];
+                if d > 0.0 {
+                    s_out = s_out.min((hi[i] - p0[i]) / d);
+                } else if d < 0.0 {
+                    s_out = s_out.min((lo[i] - p0[i]) / d);
+                }
+                if !d.is_finite() {
+                    // 2 half overflows: the same with half and s / 2.
+                    let t = if half[i] > 0.0 {
+                        (0.5 * hi[i] - 0.5 * p0[i]) / half[i]
+                    } else {
+                        (0.5 * lo[i] - 0.5 * p0[i]) / half[i]
+                    };
+                    s_out = s_out.min(t);
+                }
+            }
+            let s_out = s_out.max(0.0);
+            if s_out < 1.0 {
+                p1 = [0, 1, 2].map(|i| p0[i] + (2.0 * s_out) * half[i]);
+                if !p1.iter().all(|v| v.is_finite()) {
+                    return Some(p0);
+                }
+            }
+        }
+        // One power of two for every length: the move's size (its ends), raised where the
+        // layout's heights would overflow (a move 2^1000 times smaller than them).
+        let exponent = |x: f64| {
+            if x > 0.0 && x.is_finite() {
+                libm::frexp(x).1
+            } else {
+                i32::MIN / 2
+            }
+        };
+        let e = exponent(inf_norm(p0).max(inf_norm(p1)))
+            .max(exponent(lay0.z0.abs().max(top.abs())) - 1000)
+            .max(-1074);
+        let e = if e == i32::MIN / 2 { 0 } else { e };
+        let sc = |v: f64| libm::scalbn(v, -e);
+        let unsc = |v: Vec3| v.map(|x| libm::scalbn(x, e));
+        let lay = Layout {
+            z0: sc(lay0.z0),
+            dz: sc(lay0.dz),
+            ..lay0
+        };
+        let (a0, a1) = (p0.map(sc), p1.map(sc));
+        let dp = [a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]];
+        let at = |s: f64| [a0[0] + s * dp[0], a0[1] + s * dp[1], a0[2] + s * dp[2]];
+        let hyp = |x: f64, y: f64| libm::hypot(x, y);
+        let dq = hyp(dp[0], dp[1]);
+        let length = inf_norm(dp);
         if length == 0.0 {
             // A move too short for its length to be represented: p1 only if it is inside.
             return Some(if self.contains(p1) { p1 } else { p0 });
         }
-        // Events closer than this (in s) are one event.
-        let eps = 1e-12 * (1.0 + 1.0 / length);
-        let mut s = 0.0;
-        let mut k = lay.slab(p0[2])?;
+        let back = |s: f64| self.back_off(at, unsc, p0, s, inf_norm(a0), length);
+        // The horizontal line: unit direction, distance to the axis, closest approach.
+        let (ux, uy) = if dq > 0.0 {
+            (dp[0] / dq, dp[1] / dq)
+        } else {
+            (0.0, 0.0)
+        };
+        let dist = (a0[0] * uy - a0[1] * ux).abs();
+        let s_c = if dq > 0.0 {
+            -(a0[0] * ux + a0[1] * uy) / dq
+        } else {
+            0.0
+        };
+        // Events closer than this (in s) are one event: 1e-12 of the coordinates' size, taken
+        // apart for the horizontal events (rays, axis, circles) and the slab planes, whose
+        // roundings are those of different coordinates.
+        let hmax = |v: Vec3| v[0].abs().max(v[1].abs());
+        let dh = hmax(dp);
+        let eps_h = |s: f64| {
+            if dh > 0.0 {
+                1e-12 * (hmax(a0) + hmax(at(s))) / dh
+            } else {
+                0.0
+            }
+        };
+        let eps_z = |s: f64| {
+            if dp[2] != 0.0 {
+                1e-12 * (a0[2].abs() + at(s)[2].abs()) / dp[2].abs()
+            } else {
+                0.0
+            }
+        };
         // Within this distance of the axis a move is taken as passing through it.
-        let near = 1e-9 * (sqrt(c0) + sqrt(a2));
-        let near2 = near * near;
-        let mut j = if c0 <= near2 && a2 > 0.0 {
-            if !self.axis_in(k) {
+        let near = 1e-9 * (hyp(a0[0], a0[1]) + dq);
+        // The walk's piece (radii scaled, with the margin: rin (1 + m), rout (1 - m), a little
+        // inside `contains`'s) holding radius r in cell (k, j).
+        let piece = |k: usize, j: usize, r: f64| -> Option<[f64; 2]> {
+            self.raw(k, j).into_iter().find_map(|[a, b]| {
+                if !(a <= b) || b < 0.0 {
+                    return None;
+                }
+                let lo = if a > 0.0 {
+                    sc(a) * (1.0 + QUERY_MARGIN)
+                } else {
+                    0.0
+                };
+                let hi = sc(b) * (1.0 - QUERY_MARGIN);
+                (r >= lo && r <= hi).then_some([lo, hi])
+            })
+        };
+        // sqrt(R^2 - d^2) without overflow or underflow.
+        let half_chord = |r: f64, d: f64| {
+            let m = r.max(d);
+            if !(m > 0.0) || !m.is_finite() {
+                return if m.is_infinite() { f64::INFINITY } else { 0.0 };
+            }
+            let x = libm::frexp(m).1;
+            let (rs, ds) = (libm::scalbn(r, -x), libm::scalbn(d, -x));
+            libm::scalbn(sqrt(((rs - ds) * (rs + ds)).max(0.0)), x)
+        };
+        // Whether the disc of radius 2 near about the axis is in slab k (every sector holds it):
+        // then a move may pass the axis there.
+        let axis_disc = |k: usize| {
+            (0..lay.sectors).all(|j| {
+                self.raw(k, j).into_iter().any(|[a, b]| {
+                    a <= b && a <= 0.0 && b >= 0.0 && sc(b) * (1.0 - QUERY_MARGIN) >= 2.0 * near
+                })
+            })
+        };
+        let mut s = 0.0;
+        let mut k = k0;
+        let r_start = hyp(a0[0], a0[1]);
+        let mut j = if r_start <= near && dq > 0.0 {
+            if !axis_disc(k) {
                 return Some(p0);
             }
             lay.sector(dp[0], dp[1])
         } else {
-            lay.sector(p0[0], p0[1])
+            lay.sector(a0[0], a0[1])
         };
         let mut guard = 4 * (lay.slabs + lay.sectors) + 16;
         loop {
             guard -= 1;
             if guard == 0 {
-                return Some(self.back_off(at, s, length));
+                return Some(back(s));
             }
+            let eps = eps_h(s);
             // Where the move leaves the cell's slab, sector, or passes the axis.
             let [za, zb] = lay.slab_range(k);
             let s_z = if dp[2] > 0.0 {
-                (zb - p0[2]) / dp[2]
+                (zb - a0[2]) / dp[2]
             } else if dp[2] < 0.0 {
-                (za - p0[2]) / dp[2]
+                (za - a0[2]) / dp[2]
             } else {
                 f64::INFINITY
             };
@@ -634,98 +824,103 @@ impl Table<'_> {
             let mut next_j = j;
             for (d, step) in [(da, -1i64), (db, 1i64)] {
                 let u = ray(d);
-                // cross(u, q(s)) = 0, with q(s) on the ray's side (u . q > 0).
-                let c_0 = u[0] * p0[1] - u[1] * p0[0];
+                // cross(u, q(s)) = 0, with q(s) on the ray's side (u . q > 0). Only a ray the
+                // move crosses outward (cross(u, dq) < 0 at the lower edge, > 0 at the upper)
+                // ends the cell; a crossing within rounding of s, even just behind it (a start
+                // on the edge ray), ends it at once.
+                let c_0 = u[0] * a0[1] - u[1] * a0[0];
                 let c_1 = u[0] * dp[1] - u[1] * dp[0];
-                if c_1 != 0.0 {
+                let outward = if step < 0 { c_1 < 0.0 } else { c_1 > 0.0 };
+                if outward {
                     let t = -c_0 / c_1;
                     let q = at(t);
-                    if t > s + eps && t < s_ray && u[0] * q[0] + u[1] * q[1] > 0.0 {
-                        s_ray = t;
+                    // A crossing within `near` of the axis is part of the axis's passage.
+                    if t >= s - eps
+                        && t.max(s) < s_ray
+                        && u[0] * q[0] + u[1] * q[1] > 0.0
+                        && hyp(q[0], q[1]) > near
+                    {
+                        s_ray = t.max(s);
                         next_j = (j as i64 + step).rem_euclid(lay.sectors as i64) as usize;
                     }
                 }
             }
             let mut axis = false;
-            if a2 > 0.0 {
-                let sc = -b1 / a2;
-                let q = at(sc);
-                if sc > s + eps && q[0] * q[0] + q[1] * q[1] <= near2 && sc <= s_ray + eps {
-                    s_ray = sc;
-                    next_j = lay.sector(dp[0], dp[1]);
+            // The passage by the axis: one event, where the move leaves the disc of radius
+            // `near` about it, into the sector of that point.
+            if dq > 0.0 && dist <= near {
+                let s_ax = s_c + half_chord(near, dist) / dq;
+                if s_ax > s + eps && s_ax <= s_ray + eps {
+                    s_ray = s_ax;
+                    let q = at(s_ax);
+                    next_j = lay.sector(q[0], q[1]);
                     axis = true;
                 }
             }
             // A slab plane already behind (p0 a rounding outside its slab) is crossed now.
             let s_end = s_z.max(s).min(s_ray).min(1.0);
-            // Inside the piece on [s, s_end]: rin^2 <= A s^2 + 2 B s + C <= rout^2.
+            // Inside the piece on [s, s_end]: rin <= |q(s)| <= rout.
             let q = at(s);
-            let r2 = q[0] * q[0] + q[1] * q[1];
-            let Some([rin2, rout2]) = self.piece_of(k, j, r2).or_else(|| {
+            let r = hyp(q[0], q[1]);
+            let Some([rin, rout]) = piece(k, j, r).or_else(|| {
                 // At the axis itself the sector is the move's: any piece with rin = 0.
-                if r2 <= near2 {
-                    self.piece_of(k, j, 0.0)
+                if r <= 2.0 * near {
+                    piece(k, j, 0.0)
                 } else {
                     None
                 }
             }) else {
-                return Some(self.back_off(at, s, length));
+                return Some(back(s));
             };
             let mut exit = f64::INFINITY;
-            if a2 > 0.0 {
-                // Outer circle: the later root of A s^2 + 2 B s + C = rout^2.
-                let disc = b1 * b1 - a2 * (c0 - rout2);
-                if disc >= 0.0 {
-                    let root = (-b1 + sqrt(disc)) / a2;
+            if dq > 0.0 {
+                // Outer circle: the later crossing.
+                if dist <= rout {
+                    let root = s_c + half_chord(rout, dist) / dq;
                     if root < s_end {
                         exit = root.max(s);
                     }
                 } else {
                     exit = s;
                 }
-                if rin2 > 0.0 {
-                    // Inner circle: the earlier root, if the move is still before it.
-                    let disc = b1 * b1 - a2 * (c0 - rin2);
-                    if disc > 0.0 {
-                        let root = (-b1 - sqrt(disc)) / a2;
-                        if root >= s - eps && root < s_end {
-                            exit = exit.min(root.max(s));
-                        }
+                if rin > 0.0 && dist < rin {
+                    // Inner circle: the earlier crossing, if the move is still before it.
+                    let root = s_c - half_chord(rin, dist) / dq;
+                    if root >= s - eps && root < s_end {
+                        exit = exit.min(root.max(s));
                     }
                 }
             }
             if exit < f64::INFINITY {
-                return Some(self.back_off(at, exit, length));
+                return Some(back(exit));
             }
             if s_end >= 1.0 {
                 // An exit just before s = 1 can round to it: p1 only if it is in the envelope.
-                return Some(if self.contains(p1) {
-                    p1
-                } else {
-                    self.back_off(at, 1.0, length)
-                });
+                return Some(if self.contains(p1) { p1 } else { back(1.0) });
             }
             // Into the next cell, if the boundary point is in it.
             let mut nk = k;
             let mut nj = j;
-            if s_z <= s_end + eps {
+            if s_z <= s_end + eps_z(s_end) {
                 let step = if dp[2] > 0.0 { 1 } else { -1 };
                 let kk = k as i64 + step;
                 if kk < 0 || kk >= lay.slabs as i64 {
-                    return Some(self.back_off(at, s_end, length));
+                    return Some(back(s_end));
                 }
                 nk = kk as usize;
             }
             if s_ray <= s_end + eps {
                 nj = next_j;
-                if axis && !self.axis_in(nk) {
-                    return Some(self.back_off(at, s_end, length));
+                if axis && !axis_disc(nk) {
+                    // Not through the axis here: the move ends where it enters the disc.
+                    let s_in = s_c - half_chord(near, dist) / dq;
+                    return Some(back(s_in.max(s)));
                 }
             }
             let q = at(s_end);
-            let r2 = q[0] * q[0] + q[1] * q[1];
-            if self.piece_of(nk, nj, r2).is_none() && !(axis && r2 <= near2) {
-                return Some(self.back_off(at, s_end, length));
+            let r = hyp(q[0], q[1]);
+            if piece(nk, nj, r).is_none() && !(axis && r <= 2.0 * near) {
+                return Some(back(s_end));
             }
             s = s_end;
             k = nk;
@@ -733,17 +928,33 @@ impl Table<'_> {
         }
     }
 
-    /// The point at `s` along the move, moved back toward the start until `contains` holds.
-    fn back_off(&self, at: impl Fn(f64) -> Vec3, s: f64, length: f64) -> Vec3 {
-        let step = 1e-12 * (1.0 + 1.0 / length);
+    /// The point at `s` along the (scaled) move `at`, moved back toward the start until
+    /// `contains` holds for it unscaled (`unsc`); steps from 1e-12 of the coordinates' size
+    /// (`start`, the start's, and the point's), doubling. Returned unscaled; `p0` itself when the
+    /// way back reaches the start.
+    fn back_off(
+        &self,
+        at: impl Fn(f64) -> Vec3,
+        unsc: impl Fn(Vec3) -> Vec3,
+        p0: Vec3,
+        s: f64,
+        start: f64,
+        length: f64,
+    ) -> Vec3 {
+        let q = at(s);
+        let size = start + q[0].abs().max(q[1].abs()).max(q[2].abs());
+        let step = 1e-12 * size / length;
         let mut t = s;
-        for i in 0..40 {
-            let q = at(t);
+        for i in 0..60 {
+            if !(t > 0.0) {
+                break;
+            }
+            let q = unsc(at(t));
             if self.contains(q) {
                 return q;
             }
             t = (s - step * (1u64 << i) as f64).max(0.0);
         }
-        at(0.0)
+        p0
     }
 }
