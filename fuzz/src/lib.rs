@@ -856,10 +856,23 @@ pub mod f32_pair {
         };
         let s = unsafe { clavel_robot_from_legs_f32(legs32.as_ptr(), &lim32, &mut r32) };
         let up = |v: [f32; 3]| v.map(|x| x as f64);
+        // The f64 legs as `clavel_robot_from_legs_f32` documents them: a zero direction within
+        // 1e-6 (|cos|) of perpendicular to its axis loses its component along the axis (the
+        // rounding to f32 of tilted legs leaves about 1e-8).
+        let square = |v: [f64; 3]| v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        let perpendicular = |k: [f64; 3], mut u: [f64; 3]| {
+            let (kk, uu) = (square(k), square(u));
+            let uk = u[0] * k[0] + u[1] * k[1] + u[2] * k[2];
+            if kk > 0.0 && uu > 0.0 && uk * uk <= 1e-12 * kk * uu {
+                let c = uk / kk;
+                u = [u[0] - c * k[0], u[1] - c * k[1], u[2] - c * k[2]];
+            }
+            u
+        };
         let legs64 = legs32.map(|l| clavel_core::Leg {
             shoulder: up(l.shoulder),
             axis: up(l.axis),
-            zero_direction: up(l.zero_direction),
+            zero_direction: perpendicular(up(l.axis), up(l.zero_direction)),
             upper_arm: l.upper_arm as f64,
             forearm: l.forearm as f64,
             platform_joint: up(l.platform_joint),
