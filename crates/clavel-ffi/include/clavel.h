@@ -38,6 +38,15 @@
 // (docs/FFI.md).
 #define CLAVEL_F32_ANGLE_MAX 6.25e-7
 
+// The relative margin (of squared radii) the `f32` queries keep inside each piece: 2^-20.
+#define CLAVEL_F32_ENVELOPE_MARGIN (1.0 / 1048576.0)
+
+// The largest number of sectors of an `f32` table (single precision indexes no more).
+#define CLAVEL_F32_ENVELOPE_MAX_SECTORS (1 << 16)
+
+// The largest number of slabs of an `f32` table.
+#define CLAVEL_F32_ENVELOPE_MAX_SLABS (1 << 20)
+
 // The status every function returns. The header names each value.
 typedef enum clavel_status {
   // Success: the outputs are written.
@@ -183,6 +192,51 @@ typedef struct clavel_pose_jacobians_f32 {
   float measure;
 } clavel_pose_jacobians_f32;
 
+// A certified envelope table owned by the caller (the core's `Table`): `slabs` slabs of
+// height `dz` from `z0` up, `sectors` sectors of diamond angle (a positive multiple of 4),
+// and per cell (k, j) two radial pieces [rin, rout] at index ((k * sectors) + j) * 2 + q of
+// the arrays `rin` and `rout`, each of `len` = slabs * sectors * 2 values (an unused piece
+// has rin > rout). The envelope's JSON (`clavel workspace --envelope FILE`) has these fields.
+typedef struct clavel_envelope_f64 {
+  // The bottom of slab 0.
+  double z0;
+  // The slabs' height (> 0).
+  double dz;
+  // The number of slabs.
+  size_t slabs;
+  // The number of sectors, a positive multiple of 4.
+  size_t sectors;
+  // Inner radii, `len` values.
+  const double *rin;
+  // Outer radii, `len` values.
+  const double *rout;
+  // The length of each array: slabs * sectors * 2.
+  size_t len;
+} clavel_envelope_f64;
+
+// A certified envelope table in `f32`, owned by the caller: the layout and arrays of
+// `clavel_envelope_f64` in single precision, at most 2^20 slabs and 2^16 sectors. Write it
+// from the `f64` table with `clavel_envelope_to_f32` (or as `clavel.conformance` does): `z0`
+// and `dz` rounded to nearest, |rin| rounded up, rout rounded down, so that every `f32`
+// piece lies inside its `f64` piece and `clavel_envelope_contains_f32` accepts only points
+// that `clavel_envelope_contains_f64` accepts.
+typedef struct clavel_envelope_f32 {
+  // The bottom of slab 0.
+  float z0;
+  // The slabs' height (> 0).
+  float dz;
+  // The number of slabs (1 to 2^20).
+  size_t slabs;
+  // The number of sectors, a positive multiple of 4, at most 2^16.
+  size_t sectors;
+  // Inner radii, `len` values.
+  const float *rin;
+  // Outer radii, `len` values.
+  const float *rout;
+  // The length of each array: slabs * sectors * 2.
+  size_t len;
+} clavel_envelope_f32;
+
 // One leg as built (the core's `Leg`), in the unit of the robot's lengths.
 typedef struct clavel_leg_f64 {
   // A_i, the shoulder point on the actuator axis, base frame.
@@ -292,28 +346,6 @@ typedef struct clavel_pose_jacobians_f64 {
   double measure;
 } clavel_pose_jacobians_f64;
 
-// A certified envelope table owned by the caller (the core's `Table`): `slabs` slabs of
-// height `dz` from `z0` up, `sectors` sectors of diamond angle (a positive multiple of 4),
-// and per cell (k, j) two radial pieces [rin, rout] at index ((k * sectors) + j) * 2 + q of
-// the arrays `rin` and `rout`, each of `len` = slabs * sectors * 2 values (an unused piece
-// has rin > rout). The envelope's JSON (`clavel workspace --envelope FILE`) has these fields.
-typedef struct clavel_envelope_f64 {
-  // The bottom of slab 0.
-  double z0;
-  // The slabs' height (> 0).
-  double dz;
-  // The number of slabs.
-  size_t slabs;
-  // The number of sectors, a positive multiple of 4.
-  size_t sectors;
-  // Inner radii, `len` values.
-  const double *rin;
-  // Outer radii, `len` values.
-  const double *rout;
-  // The length of each array: slabs * sectors * 2.
-  size_t len;
-} clavel_envelope_f64;
-
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -412,6 +444,54 @@ int clavel_segment_speed_f32(const struct clavel_robot_f32 *robot,
                              const float *max_accel,
                              unsigned int branch,
                              float *speed);
+
+// Writes the `f32` table of the `f64` envelope `env` into the caller's arrays `rin` and
+// `rout` (`len` floats each, `len` = `env->len`) and `*out` (pointing at them): `z0`, `dz`
+// rounded to nearest, each piece's |rin| rounded up and rout rounded down (a piece the `f64`
+// query cannot use becomes [+INFINITY, -INFINITY]), so that every `f32` piece lies inside
+// its `f64` piece. Computed in `f64` (once, on the host or in a slow path).
+// `CLAVEL_BAD_INPUT` for an invalid `env` (as `clavel_envelope_contains_f64`), a `len` other
+// than `env->len`, or a layout an `f32` table cannot hold (more than 2^20 slabs or 2^16
+// sectors, `z0` or the top not finite in `f32`, `dz` rounding to 0). Nothing is written
+// unless `CLAVEL_OK`.
+//
+// # Safety
+// `env` as for `clavel_envelope_contains_f64`; non-null, aligned `rin` and `rout` must hold
+// `len` writable floats each (not overlapping the `f64` arrays), `out` a writable struct.
+int clavel_envelope_to_f32(const struct clavel_envelope_f64 *env,
+                           float *rin,
+                           float *rout,
+                           size_t len,
+                           struct clavel_envelope_f32 *out);
+
+// As `clavel_envelope_contains_f64`, in single precision on an `f32` table, and
+// conservative: `*inside` = 1 only where `clavel_envelope_contains_f64` on the `f64` table
+// the `f32` one was written from (`clavel_envelope_to_f32`) gives 1 as well; a point within
+// about 1e-6 (relative) of a cell's boundary may be refused (0) where the `f64` query
+// accepts it. `CLAVEL_BAD_INPUT` for an invalid table (as the `f64` query, and more than
+// 2^20 slabs or 2^16 sectors) or a non-finite `p`.
+//
+// # Safety
+// Non-null pointers must point to a readable struct whose arrays hold `len` readable floats,
+// 3 readable floats and a writable int.
+int clavel_envelope_contains_f32(const struct clavel_envelope_f32 *env,
+                                 const float *p,
+                                 int *inside);
+
+// As `clavel_envelope_clip_f64`, in single precision on an `f32` table: the last point
+// `out[0..3]` of the move from `p0` to `p1` up to which the move is inside the envelope, to
+// single precision (`p1` when the whole move is); the point is one that
+// `clavel_envelope_contains_f32`, and so `clavel_envelope_contains_f64`, accepts.
+// `CLAVEL_OUTSIDE_ENVELOPE` when `clavel_envelope_contains_f32` refuses `p0`;
+// `CLAVEL_BAD_INPUT` as `clavel_envelope_contains_f32`. `out` is written only on `CLAVEL_OK`.
+//
+// # Safety
+// As `clavel_envelope_contains_f32`, with 3 readable floats each in `p0`, `p1` and 3
+// writable in `out`.
+int clavel_envelope_clip_f32(const struct clavel_envelope_f32 *env,
+                             const float *p0,
+                             const float *p1,
+                             float *out);
 
 // Fills `out` with the paper's robot: legs at 0, 120 and 240 degrees counter-clockwise from
 // +x, shoulder A_i at `base_radius` R from the centre, platform joint at `platform_radius` r,

@@ -286,6 +286,32 @@ pub(crate) unsafe fn table<'a>(e: &clavel_envelope_f64) -> Option<Table<'a>> {
     t.is_valid().then_some(t)
 }
 
+/// The `f32` table of a C envelope, or `None` when its layout or lengths are invalid.
+///
+/// # Safety
+/// Non-null, aligned arrays must hold `len` readable floats.
+pub(crate) unsafe fn table32<'a>(
+    e: &clavel_envelope_f32,
+) -> Option<crate::envelope32::Table32<'a>> {
+    let n = e.slabs.checked_mul(e.sectors)?.checked_mul(PIECES)?;
+    if n != e.len || n > (isize::MAX as usize) / 4 {
+        return None;
+    }
+    let ok = |ptr: *const f32| !ptr.is_null() && (ptr as usize).is_multiple_of(4);
+    if !ok(e.rin) || !ok(e.rout) {
+        return None;
+    }
+    let t = crate::envelope32::Table32 {
+        z0: e.z0,
+        dz: e.dz,
+        slabs: e.slabs,
+        sectors: e.sectors,
+        rin: core::slice::from_raw_parts(e.rin, n),
+        rout: core::slice::from_raw_parts(e.rout, n),
+    };
+    t.is_valid().then_some(t)
+}
+
 // -- f32 ----------------------------------------------------------------------------------------
 
 use clavel_core::generic;

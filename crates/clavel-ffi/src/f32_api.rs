@@ -419,3 +419,131 @@ pub unsafe extern "C" fn clavel_segment_speed_f32(
         Err(e) => code(near_status(e)),
     }
 }
+
+/// Writes the `f32` table of the `f64` envelope `env` into the caller's arrays `rin` and
+/// `rout` (`len` floats each, `len` = `env->len`) and `*out` (pointing at them): `z0`, `dz`
+/// rounded to nearest, each piece's |rin| rounded up and rout rounded down (a piece the `f64`
+/// query cannot use becomes [+INFINITY, -INFINITY]), so that every `f32` piece lies inside
+/// its `f64` piece. Computed in `f64` (once, on the host or in a slow path).
+/// `CLAVEL_BAD_INPUT` for an invalid `env` (as `clavel_envelope_contains_f64`), a `len` other
+/// than `env->len`, or a layout an `f32` table cannot hold (more than 2^20 slabs or 2^16
+/// sectors, `z0` or the top not finite in `f32`, `dz` rounding to 0). Nothing is written
+/// unless `CLAVEL_OK`.
+///
+/// # Safety
+/// `env` as for `clavel_envelope_contains_f64`; non-null, aligned `rin` and `rout` must hold
+/// `len` writable floats each (not overlapping the `f64` arrays), `out` a writable struct.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_envelope_to_f32(
+    env: *const clavel_envelope_f64,
+    rin: *mut f32,
+    rout: *mut f32,
+    len: usize,
+    out: *mut clavel_envelope_f32,
+) -> c_int {
+    let Some(e) = get(env) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let Some(t) = abi::table(e) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if len != e.len
+        || !writable(rin)
+        || !writable(rout)
+        || !writable(out)
+        || len > (isize::MAX as usize) / 4
+    {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let (z0, dz) = (t.layout.z0 as f32, t.layout.dz as f32);
+    if !crate::envelope32::layout_valid(z0, dz, t.layout.slabs, t.layout.sectors) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    let rin_out = core::slice::from_raw_parts_mut(rin, len);
+    let rout_out = core::slice::from_raw_parts_mut(rout, len);
+    if crate::envelope32::conservative_f32(&t, rin_out, rout_out).is_none() {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    *out = clavel_envelope_f32 {
+        z0,
+        dz,
+        slabs: t.layout.slabs,
+        sectors: t.layout.sectors,
+        rin,
+        rout,
+        len,
+    };
+    code(CLAVEL_OK)
+}
+
+/// As `clavel_envelope_contains_f64`, in single precision on an `f32` table, and
+/// conservative: `*inside` = 1 only where `clavel_envelope_contains_f64` on the `f64` table
+/// the `f32` one was written from (`clavel_envelope_to_f32`) gives 1 as well; a point within
+/// about 1e-6 (relative) of a cell's boundary may be refused (0) where the `f64` query
+/// accepts it. `CLAVEL_BAD_INPUT` for an invalid table (as the `f64` query, and more than
+/// 2^20 slabs or 2^16 sectors) or a non-finite `p`.
+///
+/// # Safety
+/// Non-null pointers must point to a readable struct whose arrays hold `len` readable floats,
+/// 3 readable floats and a writable int.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_envelope_contains_f32(
+    env: *const clavel_envelope_f32,
+    p: *const f32,
+    inside: *mut c_int,
+) -> c_int {
+    let (Some(e), Some(p)) = (get(env), read::<f32, 3>(p)) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let Some(t) = abi::table32(e) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if !finite(&p) || !writable(inside) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    *inside = t.contains(p) as c_int;
+    code(CLAVEL_OK)
+}
+
+/// As `clavel_envelope_clip_f64`, in single precision on an `f32` table: the last point
+/// `out[0..3]` of the move from `p0` to `p1` up to which the move is inside the envelope, to
+/// single precision (`p1` when the whole move is); the point is one that
+/// `clavel_envelope_contains_f32`, and so `clavel_envelope_contains_f64`, accepts.
+/// `CLAVEL_OUTSIDE_ENVELOPE` when `clavel_envelope_contains_f32` refuses `p0`;
+/// `CLAVEL_BAD_INPUT` as `clavel_envelope_contains_f32`. `out` is written only on `CLAVEL_OK`.
+///
+/// # Safety
+/// As `clavel_envelope_contains_f32`, with 3 readable floats each in `p0`, `p1` and 3
+/// writable in `out`.
+#[no_mangle]
+pub unsafe extern "C" fn clavel_envelope_clip_f32(
+    env: *const clavel_envelope_f32,
+    p0: *const f32,
+    p1: *const f32,
+    out: *mut f32,
+) -> c_int {
+    let (Some(e), Some(p0), Some(p1)) = (get(env), read::<f32, 3>(p0), read::<f32, 3>(p1)) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    let Some(t) = abi::table32(e) else {
+        return code(CLAVEL_BAD_INPUT);
+    };
+    if !finite(&p0) || !finite(&p1) || !writable(out) {
+        return code(CLAVEL_BAD_INPUT);
+    }
+    if !t.contains(p0) {
+        return code(CLAVEL_OUTSIDE_ENVELOPE);
+    }
+    match t.clip(p0, p1) {
+        Some(q) if finite(&q) && t.contains(q) => {
+            write(out, q);
+            code(CLAVEL_OK)
+        }
+        // clip returns a contained point; were it ever not so, the start is the last point
+        // known inside.
+        _ => {
+            write(out, p0);
+            code(CLAVEL_OK)
+        }
+    }
+}

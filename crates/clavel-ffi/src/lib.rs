@@ -35,6 +35,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 }
 
 mod abi;
+pub mod envelope32;
 pub mod f32_api;
 pub mod f64_api;
 pub mod firmware;

@@ -263,6 +263,31 @@ pub struct clavel_envelope_f64 {
     pub len: usize,
 }
 
+/// A certified envelope table in `f32`, owned by the caller: the layout and arrays of
+/// `clavel_envelope_f64` in single precision, at most 2^20 slabs and 2^16 sectors. Write it
+/// from the `f64` table with `clavel_envelope_to_f32` (or as `clavel.conformance` does): `z0`
+/// and `dz` rounded to nearest, |rin| rounded up, rout rounded down, so that every `f32`
+/// piece lies inside its `f64` piece and `clavel_envelope_contains_f32` accepts only points
+/// that `clavel_envelope_contains_f64` accepts.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct clavel_envelope_f32 {
+    /// The bottom of slab 0.
+    pub z0: f32,
+    /// The slabs' height (> 0).
+    pub dz: f32,
+    /// The number of slabs (1 to 2^20).
+    pub slabs: usize,
+    /// The number of sectors, a positive multiple of 4, at most 2^16.
+    pub sectors: usize,
+    /// Inner radii, `len` values.
+    pub rin: *const f32,
+    /// Outer radii, `len` values.
+    pub rout: *const f32,
+    /// The length of each array: slabs * sectors * 2.
+    pub len: usize,
+}
+
 /// The Jacobians of a pose in `f32` (written by `clavel_jacobians_f32`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
