@@ -428,6 +428,17 @@ pub(crate) fn c_limits32(l: &Limits) -> clavel_limits_f32 {
     }
 }
 
+/// [`c_robot32`], validated as `clavel_robot_update_f32` validates a robot: its rounded legs and
+/// limits, widened back, must still make a robot (a range such as [1e-39, 2e-39] rad, valid in
+/// f64, rounds to the empty [0, 0]). `CLAVEL_BAD_INPUT` when they do not.
+pub(crate) fn c_robot32_checked(g: &Geometry) -> Result<clavel_robot_f32, clavel_status> {
+    let r = c_robot32(g);
+    match geometry(&legs_widened(&r.legs), &limits_widened(&r.limits)) {
+        Ok(_) => Ok(r),
+        Err(_) => Err(CLAVEL_BAD_INPUT),
+    }
+}
+
 /// The C f32 struct of a validated geometry: its f64 derived data rounded to f32 (the nearest
 /// single-precision robot), with the default refusal thresholds.
 pub(crate) fn c_robot32(g: &Geometry) -> clavel_robot_f32 {

@@ -42,10 +42,13 @@ pub unsafe extern "C" fn clavel_paper_robot_f32(
         upper_arm.into(),
         forearm.into(),
     ) {
-        Ok(g) => {
-            *out = abi::c_robot32(&g);
-            code(CLAVEL_OK)
-        }
+        Ok(g) => match abi::c_robot32_checked(&g) {
+            Ok(r) => {
+                *out = r;
+                code(CLAVEL_OK)
+            }
+            Err(s) => code(s),
+        },
         Err(e) => code(abi::geometry_status(e)),
     }
 }
@@ -90,10 +93,13 @@ pub unsafe extern "C" fn clavel_robot_from_legs_f32(
         return code(CLAVEL_BAD_INPUT);
     }
     match abi::geometry(&abi::legs_widened(&legs), &limits) {
-        Ok(g) => {
-            *out = abi::c_robot32(&g);
-            code(CLAVEL_OK)
-        }
+        Ok(g) => match abi::c_robot32_checked(&g) {
+            Ok(r) => {
+                *out = r;
+                code(CLAVEL_OK)
+            }
+            Err(s) => code(s),
+        },
         Err(s) => code(s),
     }
 }

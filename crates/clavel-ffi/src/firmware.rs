@@ -213,7 +213,10 @@ fn finish(
                 if !out64.is_null() {
                     *out64 = abi::c_robot(&g);
                 } else {
-                    *out32 = abi::c_robot32(&g);
+                    match abi::c_robot32_checked(&g) {
+                        Ok(r) => *out32 = r,
+                        Err(s) => return code(s),
+                    }
                 }
             }
             code(CLAVEL_OK)

@@ -267,3 +267,61 @@ fn tutorial_and_grblhal_as_the_python_package() {
     assert_eq!(s, OK);
     assert_eq!(unsafe { r.assume_init() }.checks.active, 0);
 }
+
+/// An f32 constructor refuses (CLAVEL_BAD_INPUT, nothing written) a robot whose f32 rounding is
+/// no robot: an arm-angle range valid in f64 that rounds to the empty [0, 0] in f32 (a fuzz
+/// finding: the constructor wrote it, and clavel_robot_update_f32 then refused it). The f64
+/// twin builds it; a range f32 keeps still builds, and update accepts what the constructor
+/// wrote.
+#[test]
+fn f32_constructors_refuse_what_f32_cannot_hold() {
+    let (u, l, h, c) = (
+        [170.0, 171.0, 170.0],
+        [320.0, 320.0, 321.5],
+        [412.9, 413.4, 412.9],
+        [0.5, 0.0, 0.0],
+    );
+    let build = |a: [f64; 2]| {
+        let mut r64 = MaybeUninit::<clavel_robot_f64>::uninit();
+        let mut r32 = MaybeUninit::<clavel_robot_f32>::uninit();
+        let s64 = unsafe {
+            clavel_rrf_robot_f64(
+                33.9,
+                u.as_ptr(),
+                l.as_ptr(),
+                h.as_ptr(),
+                c.as_ptr(),
+                a.as_ptr(),
+                0.0,
+                r64.as_mut_ptr(),
+            )
+        };
+        // A sentinel in the output: it must stay on a refusal.
+        unsafe { std::ptr::write_bytes(r32.as_mut_ptr(), 0x5a, 1) };
+        let s32 = unsafe {
+            clavel_rrf_robot_f32(
+                33.9,
+                u.as_ptr(),
+                l.as_ptr(),
+                h.as_ptr(),
+                c.as_ptr(),
+                a.as_ptr(),
+                0.0,
+                r32.as_mut_ptr(),
+            )
+        };
+        (s64, s32, unsafe { r32.assume_init() })
+    };
+    // 1e-44 degrees is about 1.7e-46 rad: below f32's least subnormal, so the range rounds to
+    // [0, 0].
+    let (s64, s32, r) = build([1e-44, 1.2e-44]);
+    assert_eq!(s64, OK);
+    assert_eq!(s32, BAD);
+    assert_eq!(
+        r.near_singular_angle.to_bits(),
+        u32::from_ne_bytes([0x5a; 4])
+    );
+    let (s64, s32, mut r) = build([-60.0, 80.0]);
+    assert_eq!((s64, s32), (OK, OK));
+    assert_eq!(unsafe { clavel_robot_update_f32(&mut r) }, OK);
+}
