@@ -20,7 +20,8 @@ docs/CONVENTIONS.md):
   d theta1/dp = J_theta^-1 J_p, its 2-norm condition number and the singularity measure),
   ``segment_speed`` (the largest feed rate along moves, from :func:`segment_speed`, with the
   statuses a failing move may give), ``envelope`` (a certified table, small enough to ship, with
-  ``contains`` and ``clip`` queries).
+  ``contains`` and ``clip`` queries, and ``f32``: the table in float32 as
+  ``clavel_envelope_to_f32`` writes it, :func:`table_f32`).
 * ``bad_input``: inputs that every function must refuse with CLAVEL_BAD_INPUT.
 
 Each expected answer has ``status``, the name of the C status code (:data:`STATUS_OF_REASON` maps
@@ -342,11 +343,38 @@ def _envelope(env: Envelope, rng: np.random.Generator) -> dict[str, Any]:
         ok = bool(np.all(np.isfinite(c)))
         clip.append({"p0": nums(a), "p1": nums(b), "status": "CLAVEL_OK" if ok else "CLAVEL_OUTSIDE_ENVELOPE",
                      "p": nums(c) if ok else None})
+    rin32, rout32 = table_f32(env.rin.ravel(), env.rout.ravel())
     return {"z0": num(env.z0), "dz": num(env.dz), "slabs": env.slabs, "sectors": env.sectors,
             "pieces": int(env.rin.shape[2]), "condition_max": num(env.condition_max),
             "measure_min": num(env.measure_min), "branch": env.branch, "side": env.side,
             "rin": nums(env.rin.ravel()), "rout": nums(env.rout.ravel()),
+            "f32": {"z0": num(float(np.float32(env.z0))), "dz": num(float(np.float32(env.dz))),
+                    "rin": nums(rin32.astype(np.float64)), "rout": nums(rout32.astype(np.float64))},
             "contains": contains, "clip": clip}
+
+
+def _round_up_f32(x: F64) -> NDArray[np.float32]:
+    """``x`` rounded to the nearest float32 no smaller than it."""
+    f = x.astype(np.float32)
+    low = f.astype(np.float64) < x
+    f[low] = np.nextafter(f[low], np.float32(np.inf))
+    return f
+
+
+def table_f32(rin: F64, rout: F64) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+    """The conservative float32 pieces of an envelope table's (flat arrays of inner and outer
+    radii, m): |rin| rounded up and rout rounded down, and [inf, -inf] for a piece the double
+    query cannot use (rin > rout, rout <= 0, NaN), so that each float32 piece lies inside its
+    double one, as ``clavel_envelope_to_f32`` writes them (docs/FFI.md)."""
+    rin = np.asarray(rin, np.float64)
+    rout = np.asarray(rout, np.float64)
+    with np.errstate(invalid="ignore", over="ignore"):
+        used = (rin <= rout) & (rout > 0.0)
+        a = _round_up_f32(np.where(used, np.abs(rin), 0.0))
+        b = -_round_up_f32(np.where(used, -rout, 0.0))
+    used &= a <= b
+    return (np.where(used, a, np.float32(np.inf)).astype(np.float32),
+            np.where(used, b, np.float32(-np.inf)).astype(np.float32))
 
 
 # -- the largest feed rate along a segment -----------------------------------------------------

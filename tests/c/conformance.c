@@ -740,10 +740,23 @@ static int read_table(const struct json *e, struct table *t)
         return 0;
     vec(rin, t->rin, t->len);
     vec(rout, t->rout, t->len);
-    for (size_t i = 0; i < t->len; i++) {
-        t->rin32[i] = (float)t->rin[i];
-        t->rout32[i] = (float)t->rout[i];
-    }
+#if CLAVEL_TEST_ENVELOPE_F32
+    /* The f32 table as the Python package writes it (conservative: |rin| rounded up, rout down). */
+    const struct json *f32 = field(e, "f32");
+    const struct json *rin32 = field(f32, "rin"), *rout32 = field(f32, "rout");
+    if (count(rin32) != t->len || count(rout32) != t->len)
+        return 0;
+    double *tmp = malloc(t->len * sizeof(double));
+    if (!tmp)
+        return 0;
+    vec(rin32, tmp, t->len);
+    for (size_t i = 0; i < t->len; i++)
+        t->rin32[i] = (float)tmp[i];
+    vec(rout32, tmp, t->len);
+    for (size_t i = 0; i < t->len; i++)
+        t->rout32[i] = (float)tmp[i];
+    free(tmp);
+#endif
     t->env.z0 = num(field(e, "z0"));
     t->env.dz = num(field(e, "dz"));
     t->env.slabs = (size_t)integer(field(e, "slabs"));
@@ -752,8 +765,8 @@ static int read_table(const struct json *e, struct table *t)
     t->env.rout = t->rout;
     t->env.len = t->len;
 #if CLAVEL_TEST_ENVELOPE_F32
-    t->env32.z0 = (float)t->env.z0;
-    t->env32.dz = (float)t->env.dz;
+    t->env32.z0 = (float)num(field(f32, "z0"));
+    t->env32.dz = (float)num(field(f32, "dz"));
     t->env32.slabs = t->env.slabs;
     t->env32.sectors = t->env.sectors;
     t->env32.rin = t->rin32;
@@ -792,6 +805,38 @@ static void check_envelope(const struct json *e)
         free_table(&t);
         return;
     }
+#if CLAVEL_TEST_ENVELOPE_F32
+    {
+        /* clavel_envelope_to_f32 writes the Python package's f32 table, bit for bit. */
+        float *a = malloc(t.len * sizeof(float)), *b = malloc(t.len * sizeof(float));
+        clavel_envelope_f32 conv;
+        memset(&conv, 0, sizeof conv);
+        if (check(K_ENV_F32, a && b && clavel_envelope_to_f32(&t.env, a, b, t.len, &conv) == CLAVEL_OK,
+                  "clavel_envelope_to_f32 refused the table")) {
+            size_t differ = 0;
+            for (size_t i = 0; i < t.len; i++)
+                differ += memcmp(&a[i], &t.rin32[i], sizeof(float)) != 0 || memcmp(&b[i], &t.rout32[i], sizeof(float)) != 0;
+            check(K_ENV_F32, differ == 0 && conv.z0 == t.env32.z0 && conv.dz == t.env32.dz && conv.slabs == t.env.slabs
+                                 && conv.sectors == t.env.sectors && conv.len == t.len && conv.rin == a && conv.rout == b,
+                  "clavel_envelope_to_f32 differs from the vectors' f32 table (%zu of %zu pieces)", differ, t.len);
+            for (size_t i = 0; i < t.len; i++)
+                if (t.rin[i] <= t.rout[i] && t.rout[i] > 0.0 && a[i] <= b[i])
+                    check(K_ENV_F32, (double)a[i] >= fabs(t.rin[i]) && (double)b[i] <= t.rout[i],
+                          "f32 piece %zu [%.9g, %.9g] not inside [%.17g, %.17g]", i, (double)a[i], (double)b[i], t.rin[i],
+                          t.rout[i]);
+        }
+        float junk[1] = {0.0f};
+        clavel_envelope_f32 untouched = conv;
+        check(K_ENV_F32, clavel_envelope_to_f32(&t.env, a, b, t.len - 1, &conv) == CLAVEL_BAD_INPUT
+                             && clavel_envelope_to_f32(&t.env, NULL, b, t.len, &conv) == CLAVEL_BAD_INPUT
+                             && clavel_envelope_to_f32(&t.env, a, b, t.len, NULL) == CLAVEL_BAD_INPUT
+                             && clavel_envelope_to_f32(NULL, junk, junk, 1, &conv) == CLAVEL_BAD_INPUT
+                             && memcmp(&conv, &untouched, sizeof conv) == 0,
+              "clavel_envelope_to_f32 accepted a bad argument, or wrote on a refusal");
+        free(a);
+        free(b);
+    }
+#endif
     const struct json *contains = field(e, "contains");
     for (size_t n = 0; n < count(contains); n++) {
         const struct json *c = json_at(contains, n);
@@ -810,9 +855,19 @@ static void check_envelope(const struct json *e)
         int in32 = -7;
         s = clavel_envelope_contains_f32(&t.env32, p32, &in32);
         if (check(K_ENV_F32, s == status, "clavel_envelope_contains_f32: %s, expected %s", status_text(s),
-                  status_text(status)) && status == CLAVEL_OK && settled(&t.env, p, 1e-5, want))
-            check(K_ENV_F32, in32 == want, "contains_f32(%.9g, %.9g, %.9g) = %d, expected %d", (double)p32[0],
-                  (double)p32[1], (double)p32[2], in32, want);
+                  status_text(status)) && status == CLAVEL_OK) {
+            /* Conservative always: f32 inside => f64 inside (at the float point itself). */
+            double w[3] = {p32[0], p32[1], p32[2]};
+            int in64 = 0;
+            check(K_ENV_F32, !in32 || (clavel_envelope_contains_f64(&t.env, w, &in64) == CLAVEL_OK && in64),
+                  "contains_f32(%.9g, %.9g, %.9g) = 1 where contains_f64 = 0", w[0], w[1], w[2]);
+            /* And the same answer away from the boundary. */
+            if (settled(&t.env, p, 1e-5, want))
+                check(K_ENV_F32, in32 == want, "contains_f32(%.9g, %.9g, %.9g) = %d, expected %d", (double)p32[0],
+                      (double)p32[1], (double)p32[2], in32, want);
+        } else if (status != CLAVEL_OK) {
+            check(K_ENV_F32, in32 == -7, "clavel_envelope_contains_f32 wrote on %s", status_text(s));
+        }
 #endif
     }
     const struct json *clip = field(e, "clip");
@@ -842,11 +897,26 @@ static void check_envelope(const struct json *e)
         if (status == CLAVEL_OK && s == CLAVEL_OK) {
             double g[3] = {g32[0], g32[1], g32[2]};
             int in32 = 0;
-            /* The f32 table's own clip: inside its own table, and on the move within 1e-5 of the f64 clip. */
-            check(K_ENV_F32, worst_abs(g, want, 3) <= 1e-5 * (1.0 + fabs(want[2])), "clip_f32 off by %.3g m",
-                  worst_abs(g, want, 3));
+            /* The f32 clip is conservative (docs/FFI.md): never more than 2 um beyond the f64 clip's
+             * point along the move, and short of it only in the band about a cell boundary where the
+             * f32 query refuses (the f64 answer changes within 4 um of the point halfway between). */
+            double d[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+            double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            double ahead = 0.0;
+            if (len > 0.0)
+                for (int i = 0; i < 3; i++)
+                    ahead += (g[i] - want[i]) * d[i] / len;
+            check(K_ENV_F32, ahead <= 2e-6, "clip_f32 beyond the f64 clip by %.3g m", ahead);
+            if (ahead < -1e-5) {
+                double mid[3] = {0.5 * (g[0] + want[0]), 0.5 * (g[1] + want[1]), 0.5 * (g[2] + want[2])};
+                check(K_ENV_F32, !settled(&t.env, mid, 4e-6, 1), "clip_f32 short of the f64 clip by %.3g m, far from a boundary",
+                      -ahead);
+            }
             check(K_ENV_F32, clavel_envelope_contains_f32(&t.env32, g32, &in32) == CLAVEL_OK && in32,
                   "the f32 clipped point is not inside the f32 table");
+            int in64 = 0;
+            check(K_ENV_F32, clavel_envelope_contains_f64(&t.env, g, &in64) == CLAVEL_OK && in64,
+                  "the f32 clipped point is not inside the f64 table");
         } else {
             check(K_ENV_F32, s == status || settled(&t.env, p0, 1e-5, status == CLAVEL_OK) == 0,
                   "clavel_envelope_clip_f32: %s, expected %s", status_text(s), status_text(status));
@@ -871,6 +941,27 @@ static void check_envelope(const struct json *e)
         check(K_ENV_F64, clavel_envelope_clip_f64(&bad[i], mid, mid, out) == CLAVEL_BAD_INPUT && out[0] == SENTINEL,
               "clip accepts bad table %d", i);
     }
+#if CLAVEL_TEST_ENVELOPE_F32
+    clavel_envelope_f32 bad32[6];
+    for (int i = 0; i < 6; i++)
+        bad32[i] = t.env32;
+    bad32[0].len = t.len - 1;
+    bad32[1].rout = NULL;
+    bad32[2].slabs = 0;
+    bad32[3].dz = -t.env32.dz;
+    bad32[4].z0 = NAN;
+    bad32[5].sectors = t.env.sectors + 2; /* not a multiple of 4 */
+    const float mid32[3] = {0.0f, 0.0f, (float)mid[2]};
+    for (int i = 0; i < 6; i++) {
+        int in = -7;
+        float out[3] = {(float)SENTINEL, (float)SENTINEL, (float)SENTINEL};
+        check(K_ENV_F32, clavel_envelope_contains_f32(&bad32[i], mid32, &in) == CLAVEL_BAD_INPUT && in == -7,
+              "contains_f32 accepts bad table %d", i);
+        check(K_ENV_F32,
+              clavel_envelope_clip_f32(&bad32[i], mid32, mid32, out) == CLAVEL_BAD_INPUT && out[0] == (float)SENTINEL,
+              "clip_f32 accepts bad table %d", i);
+    }
+#endif
     free_table(&t);
 }
 
