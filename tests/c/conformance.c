@@ -19,11 +19,11 @@
 #include "json.h"
 
 /* The families of functions checked: every one the header declares (a missing function is a
- * compile error). The f32 envelope queries are checked where the header declares them
- * (tests/c/test_c_library.py defines CLAVEL_TEST_ENVELOPE_F32 then). */
+ * compile error). */
 #define CLAVEL_TEST_F32 1
 #define CLAVEL_TEST_JACOBIANS 1
 #define CLAVEL_TEST_ENVELOPE 1
+#define CLAVEL_TEST_ENVELOPE_F32 1
 #define CLAVEL_TEST_FIRMWARE 1
 
 /* f64: the Python API's answers to 1e-12 (absolute, radians and metres; relative for values

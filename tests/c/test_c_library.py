@@ -55,24 +55,17 @@ def library(gcc: str) -> pathlib.Path:
     return lib
 
 
-#: The kinds of checks the program must run (its summary lines), and the f32 envelope queries,
-#: checked where the header declares them (tests/c/conformance.c: every other family of the
-#: header is checked unconditionally, a missing function being a compile error).
+#: The kinds of checks the program must run (its summary lines): every family of the header (a
+#: missing function is a compile error of tests/c/conformance.c).
 KINDS = ["status_names", "constructors_f64", "constructors_f32", "ik_f64", "ik_f32", "fk_f64", "fk_f32",
          "leg_angle_f64", "leg_angle_f32", "jacobians_f64", "jacobians_f32", "segment_speed_f64",
-         "segment_speed_f32", "envelope_f64", "bad_input", "arbitrary_bytes"]
-ENVELOPE_F32 = "int clavel_envelope_contains_f32("
-
-
-def families() -> list[str]:
-    header = (INCLUDE / "clavel.h").read_text(encoding="utf-8")
-    return ["CLAVEL_TEST_ENVELOPE_F32"] if ENVELOPE_F32 in header else []
+         "segment_speed_f32", "envelope_f64", "envelope_f32", "bad_input", "arbitrary_bytes"]
 
 
 @pytest.fixture(scope="module")
 def program(gcc: str, library: pathlib.Path, tmp_path_factory: pytest.TempPathFactory) -> pathlib.Path:
     out = tmp_path_factory.mktemp("c") / "conformance"
-    _run([gcc, *WARNINGS, *SANITIZE, *(f"-D{f}=1" for f in families()), "-I", str(INCLUDE),
+    _run([gcc, *WARNINGS, *SANITIZE, "-I", str(INCLUDE),
           *(str(HERE / s) for s in SOURCES), str(library), *LIBS, "-o", str(out)], "compiling tests/c")
     return out
 
@@ -93,7 +86,7 @@ def test_c_program_matches_the_vectors(program: pathlib.Path, vectors: dict[str,
     assert done.returncode == 0, f"tests/c failed (exit {done.returncode}):\n{done.stdout}\n{done.stderr}"
     summary = dict(re.findall(r"^(\w+): (\d+) checks", done.stdout, re.M))
     assert summary.get("total") and "total: " in done.stdout and ", 0 failed" in done.stdout.splitlines()[-1]
-    for kind in KINDS + (["envelope_f32"] if families() else []):
+    for kind in KINDS:
         assert int(summary.get(kind, 0)) > 0, f"no {kind} checks ran:\n{done.stdout}"
 
 
