@@ -286,6 +286,32 @@ pub(crate) unsafe fn table<'a>(e: &clavel_envelope_f64) -> Option<Table<'a>> {
     t.is_valid().then_some(t)
 }
 
+/// The `f32` table of a C envelope, or `None` when its layout or lengths are invalid.
+///
+/// # Safety
+/// Non-null, aligned arrays must hold `len` readable floats.
+pub(crate) unsafe fn table32<'a>(
+    e: &clavel_envelope_f32,
+) -> Option<crate::envelope32::Table32<'a>> {
+    let n = e.slabs.checked_mul(e.sectors)?.checked_mul(PIECES)?;
+    if n != e.len || n > (isize::MAX as usize) / 4 {
+        return None;
+    }
+    let ok = |ptr: *const f32| !ptr.is_null() && (ptr as usize).is_multiple_of(4);
+    if !ok(e.rin) || !ok(e.rout) {
+        return None;
+    }
+    let t = crate::envelope32::Table32 {
+        z0: e.z0,
+        dz: e.dz,
+        slabs: e.slabs,
+        sectors: e.sectors,
+        rin: core::slice::from_raw_parts(e.rin, n),
+        rout: core::slice::from_raw_parts(e.rout, n),
+    };
+    t.is_valid().then_some(t)
+}
+
 // -- f32 ----------------------------------------------------------------------------------------
 
 use clavel_core::generic;
@@ -399,6 +425,17 @@ pub(crate) fn c_limits32(l: &Limits) -> clavel_limits_f32 {
         elbow_axis: l.elbow_axis.map(n3),
         platform_cone: n3(l.platform_cone),
         platform_axis: l.platform_axis.map(n3),
+    }
+}
+
+/// [`c_robot32`], validated as `clavel_robot_update_f32` validates a robot: its rounded legs and
+/// limits, widened back, must still make a robot (a range such as [1e-39, 2e-39] rad, valid in
+/// f64, rounds to the empty [0, 0]). `CLAVEL_BAD_INPUT` when they do not.
+pub(crate) fn c_robot32_checked(g: &Geometry) -> Result<clavel_robot_f32, clavel_status> {
+    let r = c_robot32(g);
+    match geometry(&legs_widened(&r.legs), &limits_widened(&r.limits)) {
+        Ok(_) => Ok(r),
+        Err(_) => Err(CLAVEL_BAD_INPUT),
     }
 }
 
