@@ -644,6 +644,8 @@ pub fn in_envelope_abs(t: &Table, p: [f64; 3], tol: f64, abs: f64) -> bool {
     } else {
         0.0
     };
+    let e = if r > 0.0 { libm::frexp(r).1 } else { 0 };
+    let sc = |x: f64| libm::scalbn(x, -e);
     let turn = if tol > 0.0 && r > 0.0 {
         2.0 * slack / r
     } else {
@@ -667,7 +669,10 @@ pub fn in_envelope_abs(t: &Table, p: [f64; 3], tol: f64, abs: f64) -> bool {
             for q in 0..PIECES {
                 let i = (k * l.sectors + j) * PIECES + q;
                 let (a, b) = (t.rin[i], t.rout[i]);
-                if a <= b && r >= a * (1.0 - tol) - slack && r <= b * (1.0 + tol) + slack {
+                // Compared scaled by the point's radius (a power of two), so that the relative
+                // tolerance keeps its meaning for subnormal radii.
+                let (rs, as_, bs, ss) = (sc(r), sc(a), sc(b), sc(slack));
+                if a <= b && rs >= as_ * (1.0 - tol) - ss && rs <= bs * (1.0 + tol) + ss {
                     return true;
                 }
             }
