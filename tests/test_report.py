@@ -132,7 +132,8 @@ def test_the_figure_check_fails_on_an_empty_plot():
     svg = figures.svg_bytes(fig)
     # The old check (enough non-white pixels and shades in a PNG) passes such a plot: it has a
     # frame, ticks, labels and a colour bar. What is inside the plot area is empty.
-    assert drawn == [{"title": "empty", "mesh_cells": 0, "points": 0, "lines": 0, "near_regions": 0}]
+    assert drawn == [{"title": "empty", "mesh_cells": 0, "points": 0, "lines": 0, "near_regions": 0, "ylabel": "y",
+                      "levels": []}]
     assert _panel_share(_svg_panels(svg)[0]) == 0.0
     full = dict(empty, condition=np.where(np.hypot(*np.meshgrid(u, u)) < 400, 3.0, np.nan))
     fig = figures.slices_figure([full])
@@ -589,9 +590,31 @@ def test_a_printers_report_is_in_its_frame_with_the_bed_and_its_assumptions(tmp_
     # not checked here (viser encodes it); the builder was given the bed.
     r = report.build_report(f.robot, "printer", quick=True, bed_z=-h)
     assert "on the bed" in html.unescape(_visible_text(r.html))
-    # Without a bed frame nothing of it.
-    plain = report.build_report(clavel.preset("default"), "default", quick=True)
+    # Without a bed frame nothing of it: the same robot in clavel's base frame.
+    plain = report.build_report(f.robot, "printer", quick=True)
     assert "In the printer's frame" not in plain.html and "Assumed:" not in plain.html
+    # The maps from the bed up: the vertical slice and the envelope in heights above the bed
+    # (labelled so, in mm) with the bed's line at 0; in the base frame z and no line.
+    for key in ("slice_xz", "envelope"):
+        (ax,) = r.drawn[key]
+        assert ax["ylabel"] == "height above the bed (mm)" and ax["levels"] == [0.0], key
+        assert plain.drawn[key][0]["ylabel"] == "z (mm)" and plain.drawn[key][0]["levels"] == [], key
+    # The same slice, moved: as many cells drawn.
+    assert r.drawn["slice_xz"][0]["mesh_cells"] == plain.drawn["slice_xz"][0]["mesh_cells"] > 0
+    # The horizontal slices named by their height above the bed: each the base frame's slice
+    # height plus the shoulder height.
+    import re
+
+    heights = [float(re.fullmatch(r"(-?\d+) mm above the bed", ax["title"]).group(1))  # type: ignore[union-attr]
+               for ax in r.drawn["slices_z"]]
+    zs = [float(re.fullmatch(r"z = (-?\d+) mm", ax["title"]).group(1))  # type: ignore[union-attr]
+          for ax in plain.drawn["slices_z"]]
+    assert len(heights) == len(zs) == 3
+    assert all(abs(hb - (z + h * 1e3)) <= 1.0 for hb, z in zip(heights, zs))  # both rounded to 1 mm
+    assert all(hb > 0 for hb in heights)  # the workspace's slices are above this printer's bed
+    bed_text, plain_text = html.unescape(_visible_text(r.html)), html.unescape(_visible_text(plain.html))
+    assert "mm above the bed (z = " in bed_text and "the bed's line at 0" in bed_text
+    assert "above the bed" not in plain_text
 
 
 def test_the_full_report_as_the_command_writes_it_stays_within_its_budget(tmp_path, capsys):

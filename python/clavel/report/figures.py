@@ -84,6 +84,10 @@ class Drawn(TypedDict):
     points: int
     lines: int
     near_regions: int
+    #: The axes' y label.
+    ylabel: str
+    #: The heights (data y) of its level lines (a slice's ``levels``, the bed's line), in order.
+    levels: list[float]
 
 
 def drawn(fig: Figure) -> list[Drawn]:
@@ -124,8 +128,10 @@ def drawn(fig: Figure) -> list[Drawn]:
         for coll in ax.collections:
             if coll.get_gid() == NEAR_SINGULAR_GID:
                 near += sum(1 for path in coll.get_paths() if np.asarray(path.vertices).size)
+        levels = [float(np.asarray(line.get_ydata(), dtype=float)[0]) for line in ax.get_lines()
+                  if line.get_gid() == LEVEL_GID]
         out.append({"title": ax.get_title(), "mesh_cells": cells, "points": points, "lines": lines,
-                    "near_regions": near})
+                    "near_regions": near, "ylabel": ax.get_ylabel(), "levels": levels})
     return out
 
 
@@ -211,12 +217,19 @@ class SlicePanel(_PanelRequired, total=False):
     """One panel of :func:`slices_figure`: ``u``, ``v`` (mm, 1-D), ``condition`` (nv, nu; NaN
     unreachable), the labels and title; optional ``measure`` (nv, nu; the singularity measure,
     NaN unreachable: nodes below :data:`clavel.MEASURE_MIN` are hatched), ``loci`` [(label,
-    (m, 2) mm, colour)] and ``shapes`` (:data:`Shape`)."""
+    (m, 2) mm, colour)], ``shapes`` (:data:`Shape`) and ``levels`` [(label, v mm, colour)]:
+    horizontal lines across the panel (a printer's bed on a vertical slice)."""
 
     measure: NDArray[np.floating[Any]]
     loci: Sequence[tuple[str, NDArray[np.floating[Any]], str]]
     shapes: Sequence[Shape]
+    levels: Sequence[tuple[str, float, str]]
 
+
+#: The gid of a panel's level lines (a slice's ``levels``: the bed), what :func:`drawn` reads.
+LEVEL_GID = "level"
+#: The colour of the bed's line.
+BED_COLOUR = "#7f4f24"
 
 #: The gid of the hatched regions near a singularity (what :func:`drawn` counts).
 NEAR_SINGULAR_GID = "near-singular"
@@ -299,7 +312,8 @@ def slices_figure(panels: Sequence[SlicePanel], *, condition_max: Optional[float
     ``xlabel``, ``ylabel``, ``title``; optional ``measure`` (nv, nu), the singularity measure:
     the nodes below :data:`clavel.MEASURE_MIN` are hatched, whatever their condition number (it
     stays small where every leg stretches together); ``loci``: [(label, (m, 2) mm, colour)] and
-    ``shapes``: [("circle", label, (cx, cy, r)) or ("rect", label, (x0, y0, w, h))] in mm. With
+    ``shapes``: [("circle", label, (cx, cy, r)) or ("rect", label, (x0, y0, w, h))] in mm;
+    ``levels``: [(label, v, colour)], horizontal lines at v mm (the bed on a vertical slice). With
     ``condition_max`` the bound of the usable workspace is drawn as a contour.
     """
     n = len(panels)
@@ -334,6 +348,9 @@ def slices_figure(panels: Sequence[SlicePanel], *, condition_max: Optional[float
                     ax.plot(pts[:, 0], pts[:, 1], ".", ms=2.2, color=colour, rasterized=True)
                     handles.setdefault(label, Line2D([], [], ls="", marker="o", ms=5, color=colour, label=label))
             _shape_patches(ax, panel.get("shapes", ()), handles)
+            for label, height, colour in panel.get("levels", ()):
+                ax.axhline(float(height), color=colour, lw=1.6, ls="-", gid=LEVEL_GID)
+                handles.setdefault(label, Line2D([], [], color=colour, lw=1.6, label=label))
             ax.set_xlabel(panel["xlabel"])
             ax.set_ylabel(panel["ylabel"])
             ax.set_aspect("equal")
@@ -354,15 +371,17 @@ def slices_figure(panels: Sequence[SlicePanel], *, condition_max: Optional[float
     return fig
 
 
-def envelope_figure(env: Any, cylinder: Any, box: Any) -> Figure:
+def envelope_figure(env: Any, cylinder: Any, box: Any, bed_z: Optional[float] = None) -> Figure:
     """The certified envelope seen from the side, in mm: per height slab, the polar radii its cells
     reach (the band between the smallest and the largest outer radius over the directions, its
     inner edge where the axis is out) and the largest disc about the axis, with the cylinder and
-    the box cut from it."""
+    the box cut from it. With ``bed_z`` (a printer's bed, m in the base frame) the heights are
+    above the bed and the bed is drawn at 0; else they are the base frame's z."""
     fig = _figure(7.0, 3.6)
     ax = fig.add_subplot(1, 1, 1)
     mm = 1000.0
-    z = env.z0 + (np.arange(env.slabs + 1)) * env.dz
+    off = 0.0 if bed_z is None else -float(bed_z)  # m added to a base-frame z
+    z = env.z0 + off + (np.arange(env.slabs + 1)) * env.dz
     ok = env.rout > env.rin
     outer = np.where(ok, env.rout, np.nan)
     inner = np.where(ok, env.rin, np.nan)
@@ -379,14 +398,17 @@ def envelope_figure(env: Any, cylinder: Any, box: Any) -> Figure:
                      label="certified cells (over the directions)")
     ax.plot(steps(disc) * mm, zz, color="#08519c", lw=1.2, label="largest certified disc about z")
     if cylinder.radius > 0:
-        ax.add_patch(Rectangle((0, cylinder.z_min * mm), cylinder.radius * mm, (cylinder.z_max - cylinder.z_min) * mm,
+        ax.add_patch(Rectangle((0, (cylinder.z_min + off) * mm), cylinder.radius * mm,
+                               (cylinder.z_max - cylinder.z_min) * mm,
                                fill=False, ec=CYLINDER_COLOUR, lw=1.6, ls=shape_style("cylinder"), label="cylinder"))
     if box.volume > 0:
         hx = float(np.hypot(*box.half_widths))
-        ax.add_patch(Rectangle((0, box.z_min * mm), hx * mm, (box.z_max - box.z_min) * mm, fill=False,
+        ax.add_patch(Rectangle((0, (box.z_min + off) * mm), hx * mm, (box.z_max - box.z_min) * mm, fill=False,
                                ec=BOX_COLOUR, lw=1.6, ls=shape_style("box"), label="box (to its corner)"))
+    if bed_z is not None:
+        ax.axhline(0.0, color=BED_COLOUR, lw=1.6, gid=LEVEL_GID, label="the bed")
     ax.set_xlabel("polar radius (mm)")
-    ax.set_ylabel("z (mm)")
+    ax.set_ylabel("z (mm)" if bed_z is None else "height above the bed (mm)")
     ax.set_xlim(left=0)
     ax.legend(loc="lower right", fontsize="small")
     return fig

@@ -400,9 +400,10 @@ class ReportBuilder:
                  "envelope, is proven (interval arithmetic, docs/ANALYSIS.md) reachable with every knee out, "
                  f"away from singularities (singularity measure at least {env.measure_min:g}) and within the "
                  "condition bound.</p>")
-        body += self.figure("envelope", figures.envelope_figure(env, cyl, box),
-                            "The certified envelope from the side: the radii its cells reach at each height, the "
-                            "largest certified disc about the z axis, and the cylinder and box inside it.")
+        body += self.figure("envelope", figures.envelope_figure(env, cyl, box, bed_z=self.bed_z),
+                            "The certified envelope from the side: the radii its cells reach at each height"
+                            + (" above the bed (the bed's line at 0)" if self.bed_z is not None else "")
+                            + ", the largest certified disc about the z axis, and the cylinder and box inside it.")
         body += self.scene_figure(cyl, box)
         self.section(SECTIONS[4], body)
 
@@ -442,6 +443,8 @@ class ReportBuilder:
         r = self.robot
         lo, hi = an.bounding_box(r, "below")
         cyl, box = self.cylinder, self.box
+        bed = self.bed_z is not None
+        up = 0.0 if self.bed_z is None else -float(self.bed_z)  # m: a base-frame z plus this is above the bed
         quarters = np.linspace(lo[2], hi[2], 5)
         mid = 0.5 * (cyl.z_min + cyl.z_max) if cyl is not None and cyl.radius > 0 else float(quarters[2])
         zs = sorted({round(float(quarters[3]), 6), round(float(mid), 6), round(float(quarters[1]), 6)}, reverse=True)
@@ -460,10 +463,13 @@ class ReportBuilder:
                 hx, hy = box.half_widths[0] * MM, box.half_widths[1] * MM
                 shapes.append(("rect", "inscribed box", (-hx, -hy, 2 * hx, 2 * hy)))
             panels.append({"u": sl.u * MM, "v": sl.v * MM, "condition": sl.condition, "measure": sl.measure,
-                           "xlabel": "x (mm)", "ylabel": "y (mm)", "title": f"z = {fixed(z * MM, 0)} mm",
+                           "xlabel": "x (mm)", "ylabel": "y (mm)", "title": self._height_title(z),
                            "loci": self._loci(sl), "shapes": shapes})
+        where = (f"{', '.join(fixed((z + up) * MM, 0) for z in zs)} mm above the bed (z = "
+                 f"{', '.join(fixed(z * MM, 0) for z in zs)} mm in clavel's base frame)" if bed
+                 else f"{', '.join(fixed(z * MM, 0) for z in zs)} mm")
         figs = self.figure("slices_z", figures.slices_figure(panels, condition_max=condition_max),
-                           f"Horizontal slices at {', '.join(fixed(z * MM, 0) for z in zs)} mm, every knee out; "
+                           f"Horizontal slices at {where}, every knee out; "
                            "white: out of reach. Where the colour darkens the robot moves unevenly; the red edge is "
                            "where a leg stretches or folds (type 1), black points where the motors lose control "
                            f"(type 2); hatched: near a singularity (singularity measure below {MEASURE_MIN:g}), "
@@ -482,18 +488,26 @@ class ReportBuilder:
                             f"{num(worst, 3)} (bound {condition_max:g})", "good" if worst <= condition_max else "bad")
         shapes = []
         if cyl is not None and cyl.radius > 0:
-            shapes.append(("rect", "inscribed cylinder", (-cyl.radius * MM, cyl.z_min * MM, 2 * cyl.radius * MM,
-                                                          (cyl.z_max - cyl.z_min) * MM)))
+            shapes.append(("rect", "inscribed cylinder", (-cyl.radius * MM, (cyl.z_min + up) * MM,
+                                                          2 * cyl.radius * MM, (cyl.z_max - cyl.z_min) * MM)))
         if box is not None:
             hx = box.half_widths[0] * MM
-            shapes.append(("rect", "inscribed box", (-hx, box.z_min * MM, 2 * hx, (box.z_max - box.z_min) * MM)))
-        panel: SlicePanel = {"u": sl.u * MM, "v": sl.v * MM, "condition": sl.condition, "measure": sl.measure,
-                             "xlabel": "x (mm)", "ylabel": "z (mm)",
+            shapes.append(("rect", "inscribed box", (-hx, (box.z_min + up) * MM, 2 * hx,
+                                                     (box.z_max - box.z_min) * MM)))
+        loci = [(label, np.asarray(uv, dtype=np.float64).reshape(-1, 2) + np.array([0.0, up * MM]), colour)
+                for label, uv, colour in self._loci(sl)]
+        panel: SlicePanel = {"u": sl.u * MM, "v": (sl.v + up) * MM, "condition": sl.condition,
+                             "measure": sl.measure, "xlabel": "x (mm)",
+                             "ylabel": "height above the bed (mm)" if bed else "z (mm)",
                              "title": "vertical slice through the z axis (y = 0)",
-                             "loci": self._loci(sl), "shapes": shapes}
+                             "loci": loci, "shapes": shapes}
+        if bed:
+            panel["levels"] = [("the bed", 0.0, figures.BED_COLOUR)]
         figs += self.figure("slice_xz", figures.slices_figure([panel], condition_max=condition_max, panel_height=4.4),
                             "The plane y = 0, every knee out, on the same colour scale and with the same "
-                            "hatching near a singularity.")
+                            "hatching near a singularity"
+                            + (f"; heights above the bed ({fixed(up * MM, 1)} mm below the shoulders' plane), "
+                               "the bed's line at 0." if bed else "."))
         body = (f"<p>Colour: {esc(CONDITION_SCALE_TEXT)}. The white line is the usable limit (condition number "
                 f"{condition_max:g}); dashed outlines are the inscribed cylinder and box where the slice cuts them. "
                 f"Hatched: the poses near a singularity, whose singularity measure is below {MEASURE_MIN:g} "
@@ -504,6 +518,12 @@ class ReportBuilder:
                 "slice's edge by bisection); black points: where the motors lose control of the platform (the type-2 "
                 "locus, det J_p = 0, located by root finding between grid nodes of opposite sign).</p>") + figs
         self.section(SECTIONS[5], body)
+
+    def _height_title(self, z: float) -> str:
+        """A horizontal slice's name: its height above the bed for a printer's frame, else z (base frame)."""
+        if self.bed_z is None:
+            return f"z = {fixed(z * MM, 0)} mm"
+        return f"{fixed((z - self.bed_z) * MM, 0)} mm above the bed"
 
     def _loci(self, sl: an.Slice) -> list[tuple[str, NDArray[np.float64], str]]:
         inv = an.inverse_locus(self.robot, sl)
