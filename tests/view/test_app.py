@@ -267,6 +267,27 @@ def test_a_printer_is_viewed_with_its_bed_and_its_frame():
         pos = v.frame.convention.p_to_position(v.last_pose.p, f.shoulder_height)
         assert pos[2] == pytest.approx(v.last_pose.p[2] + f.shoulder_height)
         assert f"{pos[2] * 1e3:.1f} (z up from the bed)" in v.readout_html.content
+        # The typed target is in Klipper's frame (its labels say so, its fields show the pose
+        # drawn in it): (0, 0, z) puts the platform z above the bed, shoulder_height - z below the
+        # shoulders, where the convention's own IK puts it.
+        assert all("Klipper" in h.label for h in v.target)
+        np.testing.assert_allclose([h.value for h in v.target], pos * 1e3, atol=1e-3)
+        z = (p[2] + f.shoulder_height) + 0.02  # m above the bed: 20 mm over the home pose
+        for h, value in zip(v.target, (0.0, 0.0, z * 1e3)):
+            h.value = value
+        v._on_target(None)  # type: ignore[arg-type]  # the form's commit (Enter or the button)
+        assert v.readout.reachable and v.readout.mode == "ik"
+        np.testing.assert_allclose(v.last_pose.p, [0.0, 0.0, -(f.shoulder_height - z)], atol=1e-12)
+        kl = f.robot.in_convention("klipper", shoulder_height=f.shoulder_height)
+        np.testing.assert_allclose(kl.convention.theta1_to_angles(v.last_pose.theta1), kl.ik([0.0, 0.0, z]),
+                                   atol=1e-12)
+        assert f"0.0, 0.0, {z * 1e3:.1f} (z up from the bed)" in v.readout_html.content
+        # An unreachable typed target is read back in Klipper's frame too.
+        for h, value in zip(v.target, (0.0, 0.0, -500.0)):
+            h.value = value
+        v._on_target(None)  # type: ignore[arg-type]
+        assert not v.readout.reachable
+        assert "target in Klipper's frame (mm): 0.0, 0.0, -500.0" in v.readout_html.content
     finally:
         v.stop()
     plain = Viewer(clavel.preset("default"), "plain", port=0, inscribed=False, cells=16, slice_n=21)

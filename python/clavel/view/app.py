@@ -177,9 +177,14 @@ class Viewer:
             self.readout_html = gui.add_html(readout_html(self.readout, LEG_COLOURS))
         # A form: the typed target is solved when it is committed (Enter in a box, or the button),
         # not at each keystroke (typing 900 would solve 9, then 90, then 900).
-        with gui.add_form("Move the platform (inverse kinematics)") as self.target_form:
-            p = self.readout.p * 1e3
-            self.target = [gui.add_number(f"target {axis} (mm)", float(round(v, 3)), step=1.0)
+        # In a firmware's frame the target is typed in its coordinates (the numbers its G-code and
+        # ``clavel ik --convention`` take), and the labels say so.
+        with gui.add_form("Move the platform (inverse kinematics)"
+                          + ("" if self.frame is None else f", in {self.frame.convention.title}'s frame")
+                          ) as self.target_form:
+            p = self._to_frame(self.readout.p) * 1e3
+            where = "mm" if self.frame is None else f"mm, {self.frame.convention.title}"
+            self.target = [gui.add_number(f"target {axis} ({where})", float(round(v, 3)), step=1.0)
                            for axis, v in zip("xyz", p)]
             self.target_button = gui.add_button("move to the target (or Enter)")
         with gui.add_folder("Knees (the inverse kinematics' branch)", expand_by_default=False):
@@ -308,7 +313,7 @@ class Viewer:
             # The controls' values are set through viser's value property; its type stubs show it
             # read-only (the setter does not follow the getter), hence the ignores.
             if source != "target":
-                for number, v in zip(self.target, r.p * 1e3):
+                for number, v in zip(self.target, self._to_frame(r.p) * 1e3):
                     number.value = float(round(v, 3))  # type: ignore[misc]  # viser's value setter
             if source != "motors":
                 self._sync_motors(r)
@@ -318,8 +323,18 @@ class Viewer:
             self.drawing.show_target(r.target)
             # The sliders are the pose still drawn, whatever was solved in between.
             self._sync_motors(self.last_pose)
-        self.readout_html.content = readout_html(r, LEG_COLOURS) + self._frame_html(self.last_pose)
+        self.readout_html.content = (readout_html(r, LEG_COLOURS) + self._target_html(r)
+                                     + self._frame_html(self.last_pose))
         self._remember()
+
+    def _target_html(self, r: Readout) -> str:
+        """An unreachable target of ``r`` in the firmware's frame, mm, as it was typed ("" without
+        a frame, or for a pose or motor angles)."""
+        if self.frame is None or r.reachable or r.mode != "ik":
+            return ""
+        pos = self._to_frame(r.target)
+        return (f'<div id="clavel-frame-target" style="font-size:0.85em;padding:0 0.6em">target in '
+                f"{self.frame.convention.title}'s frame (mm): {', '.join(fixed(v * 1e3, 1) for v in pos)}</div>")
 
     def _frame_html(self, r: Readout) -> str:
         """The platform of ``r`` (the pose drawn) in the firmware's frame, mm ("" without one)."""
@@ -407,7 +422,25 @@ class Viewer:
         # The form's commit: Enter in a box (the client's) or the button (form.submit(), no client).
         if not self._accept(self.target):
             return
-        self.move_to(np.array([h.value for h in self.target], float) * 1e-3, source="target")
+        self.move_to(self._from_frame(np.array([h.value for h in self.target], float) * 1e-3), source="target")
+
+    def _to_frame(self, p: NDArray[np.float64]) -> NDArray[np.float64]:
+        """clavel's p (m, base frame) -> the position the target form shows (m: the firmware's
+        frame when the view runs in one, else p itself)."""
+        q = np.asarray(p, dtype=np.float64).reshape(3)
+        if self.frame is None:
+            return q
+        return np.asarray(self.frame.convention.p_to_position(q, self.frame.shoulder_height),
+                          dtype=np.float64).reshape(3)
+
+    def _from_frame(self, position: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The target form's position (m, the firmware's frame when the view runs in one) ->
+        clavel's p (m, base frame)."""
+        q = np.asarray(position, dtype=np.float64).reshape(3)
+        if self.frame is None:
+            return q
+        return np.asarray(self.frame.convention.position_to_p(q, self.frame.shoulder_height),
+                          dtype=np.float64).reshape(3)
 
     def _on_knee(self, event: viser.GuiEvent[viser.GuiDropdownHandle[str]]) -> None:
         if event.client is None or not self._accept(self.knees):
