@@ -229,7 +229,7 @@ class SlicePanel(_PanelRequired, total=False):
 #: The gid of a panel's level lines (a slice's ``levels``: the bed), what :func:`drawn` reads.
 LEVEL_GID = "level"
 #: The colour of the bed's line.
-BED_COLOUR = "#7f4f24"
+BED_COLOUR = "#444444"
 
 #: The gid of the hatched regions near a singularity (what :func:`drawn` counts).
 NEAR_SINGULAR_GID = "near-singular"
