@@ -126,6 +126,18 @@ def _precision(text: str) -> int:
     return int(text)
 
 
+def _json_safe(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None (JSON null), through dicts, lists
+    and tuples."""
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def _add_robot_options(p: argparse.ArgumentParser) -> None:
     g = p.add_mutually_exclusive_group()
     g.add_argument("--robot", metavar="FILE", help="a robot file (TOML, docs/ROBOT-FILES.md)")

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 from ..conventions import CONVENTIONS, Convention
 from ._common import (CONVENTION_NAMES, EXIT_NO, EXIT_OK, UsageError, _add_robot_options, _choice, _emit, _metavar,
                       _Parser, _robot_file, _stage)
-from .workspace import _json_safe
+from ._common import _json_safe
 
 if TYPE_CHECKING:
     from ..calibration import Suggestion

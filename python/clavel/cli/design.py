@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 from typing import Any, TextIO
 
-from ._common import EXIT_OK, UsageError, _Parser, _stage
+from ._common import EXIT_OK, UsageError, _json_safe, _Parser, _stage
 
 _COMPARE_EPILOG = """\
 examples:
@@ -43,16 +42,6 @@ def add_compare_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
     c.add_argument("--sectors", type=int, default=24, metavar="N",
                    help="the certified envelope's sectors, a multiple of 4 (default: 24)")
     c.set_defaults(_parser=c)
-
-
-def _json_safe(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def _run_compare(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:

@@ -70,7 +70,7 @@ def _known(text: str | None) -> dict[str, float]:
 
 def _run_identify(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from ..calibration.identifiability import IdentifiabilityError
-    from ..motion.identify import PARAMETER_UNITS, base_parameters, identify, read_identification_csv
+    from ..motion.identify import base_parameters, identify, read_identification_csv
     from ..motion.params import STANDARD_GRAVITY
 
     robot, params = _robot_and_dynamics(args)

@@ -14,7 +14,7 @@ import numpy as np
 
 from ._common import (EXIT_OK, UsageError, _add_robot_options, _choice, _emit, _format_from_extension, _metavar,
                       _Parser, _read_file, _robot, _stage)
-from .workspace import _json_safe
+from ._common import _json_safe
 
 _FORMATS = ("text", "json", "csv")
 _EPILOG = """\

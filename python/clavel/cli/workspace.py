@@ -18,7 +18,7 @@ import numpy as np
 from .. import conventions as cv
 from .. import firmware
 from ..analysis.envelope import MEASURE_MIN
-from ._common import (EXIT_OK, UsageError, _add_convention_options, _add_robot_options, _add_unit_options, _choice,
+from ._common import (EXIT_OK, UsageError, _add_convention_options, _add_robot_options, _add_unit_options, _choice, _json_safe,
                       _emit, _format_from_extension, _metavar, _Parser, _Progress, _robot_file, _shoulder_height,
                       _units, from_si_text)
 
@@ -63,17 +63,6 @@ def add_workspace_parser(sub: argparse._SubParsersAction[_Parser]) -> None:
                         "csv: one quantity per row)")
     w.add_argument("--output", metavar="FILE", help="write the results to FILE instead of stdout")
     w.set_defaults(_parser=w)
-
-
-def _json_safe(value: object) -> object:
-    """``value`` with every non-finite float replaced by None (JSON null)."""
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def _run_workspace(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
