@@ -12,6 +12,7 @@
 //! (bench/run.py reads it); otherwise a table.
 
 use clavel_core::batch::{self, Analysis};
+use clavel_core::design::{self, ScreenSettings};
 use clavel_core::linalg::cos_two_thirds_acos;
 use clavel_core::math::{atan2, sin_cos_reduced};
 use clavel_core::{Assembly, Branch, Geometry};
@@ -123,6 +124,20 @@ on_paths!(fk_position, (g: &Geometry, theta1: &[f64], p: &mut [f64], status: &mu
 on_paths!(analyse, (g: &Geometry, p: &[f64], out: Analysis<'_>) {
     batch::analyse(g, Branch::OUT, 1e-6, p, out)
 });
+on_paths!(screen_lean, (g: &Geometry, soa: [&[f64]; 3], out: &mut f64) {
+    let s = ScreenSettings {
+        branch: Branch::OUT,
+        tol: 1e-6,
+        condition_max: 5.0,
+        measure_min: 0.05,
+    };
+    // In slices of 1000 points, as a design search screens each design.
+    for k in (0..soa[0].len()).step_by(1000) {
+        let e = (k + 1000).min(soa[0].len());
+        let r = design::screen_lean(g, &s, &soa[0][k..e], &soa[1][k..e], &soa[2][k..e]);
+        *out += r.inverse_condition_sum;
+    }
+});
 
 /// The elementary operations, in the order of [`Counts`].
 const ELEMENTARY: [&str; 5] = ["sqrt", "division", "atan2", "sin_cos", "eigen_poly"];
@@ -134,7 +149,7 @@ const ELEMENTARY: [&str; 5] = ["sqrt", "division", "atan2", "sin_cos", "eigen_po
 type Counts = [u32; 5];
 
 /// The counts of each kernel: key, label, counts.
-const COUNTS: [(&str, &str, Counts); 4] = [
+const COUNTS: [(&str, &str, Counts); 5] = [
     // Per leg: rho = sqrt(b^2 - y^2), sqrt of the product of the reach margins; one atan2.
     ("ik", "(a) IK theta1", [6, 0, 3, 0, 0]),
     // Per leg: as (a), and |(cx, cz)| with its reciprocal; atan2 of theta1, theta2, theta3.
@@ -147,6 +162,12 @@ const COUNTS: [(&str, &str, Counts); 4] = [
     // and sigma_min(J_p) of the singularity measure: one more eigenvalue (p, u, r and the
     // polynomial), then |w . c_0| / (|r_1|^2 sqrt(lambda)).
     ("analyse", "(d) analysis", [17, 8, 9, 0, 3]),
+    // The lean screening kernel (design::screen_lean): per leg S = sqrt(d^2 - K^2) and 1 / d^2;
+    // the three 1 / J_theta_ii from one division; two closed-form eigenvalue problems (J_p J_p^T
+    // and J J^T), each p = sqrt(p^2), r = det / (2 p^3), u = sqrt((1 + r) / 2), the polynomial,
+    // det / lambda_max, the quadratic's square root and det / (lambda_max lambda_mid); then
+    // sigma_min = sqrt(lambda_min) and 1 / kappa = sqrt(lambda_min / lambda_max).
+    ("screen", "(e) screen", [11, 11, 0, 0, 2]),
 ];
 
 /// The best of 7 runs of `f`, in ns per item.
@@ -183,8 +204,8 @@ fn elementary(path: Path, y: &[f64], x: &[f64], out: &mut [f64]) -> [f64; 5] {
     })
 }
 
-/// ns per pose of the four kernels on `path` over `p` (3N positions), whose theta1 feeds FK.
-fn kernels(path: Path, g: &Geometry, p: &[f64]) -> [f64; 4] {
+/// ns per pose of the five kernels on `path` over `p` (3N positions), whose theta1 feeds FK.
+fn kernels(path: Path, g: &Geometry, p: &[f64]) -> [f64; 5] {
     let n = p.len() / 3;
     let (mut t1, mut t2, mut t3, mut q) = (
         vec![0.0; 3 * n],
@@ -223,13 +244,19 @@ fn kernels(path: Path, g: &Geometry, p: &[f64]) -> [f64; 4] {
             },
         )
     });
-    [ik, chain, fk, analysis]
+    let soa: [Vec<f64>; 3] = [0, 1, 2].map(|k| p.iter().skip(k).step_by(3).copied().collect());
+    let mut sum = 0.0;
+    let screen = best(n, || {
+        screen_lean(path, g, [&soa[0], &soa[1], &soa[2]], &mut sum)
+    });
+    black_box(sum);
+    [ik, chain, fk, analysis, screen]
 }
 
 /// ns per pose of moving each kernel's data alone: its input copied into each of its outputs
 /// (the same arrays and sizes as [`kernels`], outputs preallocated), what the kernel's loads
 /// and stores cost when the batch does not fit in the caches.
-fn memory(p: &[f64]) -> [f64; 4] {
+fn memory(p: &[f64]) -> [f64; 5] {
     let n = p.len() / 3;
     let (mut t1, mut t2, mut t3) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
     let (mut dp, mut dt, mut c, mut lm, mut mu) = (
@@ -264,11 +291,15 @@ fn memory(p: &[f64]) -> [f64; 4] {
         st.fill(black_box(0));
     });
     black_box((&t1, &t2, &t3, &dp, &dt, &c, &lm, &kind, &st));
-    [one, three, one, analysis]
+    // The screen writes no array: its input read once.
+    let read = best(n, || {
+        black_box(p.iter().sum::<f64>());
+    });
+    [one, three, one, analysis, read]
 }
 
 /// The floor of each kernel: its counts times the elementary costs.
-fn floors(costs: &[f64; 5]) -> [f64; 4] {
+fn floors(costs: &[f64; 5]) -> [f64; 5] {
     COUNTS.map(|(_, _, n)| n.iter().zip(costs).map(|(k, c)| *k as f64 * c).sum())
 }
 
@@ -304,7 +335,7 @@ fn main() {
     let mut out = vec![0.0; 4096];
 
     let paths = Path::supported();
-    let results: Vec<(Path, [f64; 5], [f64; 4])> = paths
+    let results: Vec<(Path, [f64; 5], [f64; 5])> = paths
         .iter()
         .map(|&path| {
             let costs = elementary(path, &y, &x, &mut out);

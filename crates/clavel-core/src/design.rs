@@ -227,9 +227,10 @@ fn lean_leg(g: &Geometry, leg: usize, branch: Branch) -> LeanLeg {
 }
 
 /// One leg over one point, branch-free: whether it is reached within the limits, the unit
-/// forearm (row of J_p, base frame) and J_theta_ii.
+/// forearm (row of J_p, base frame) and J_theta_ii. Without `CONES` the elbow and platform
+/// cones are not tested (for a design that has none: a sixth of the kernel's arithmetic).
 #[inline(always)]
-fn lean_leg_point(l: &LeanLeg, p: [f64; 3]) -> (bool, [f64; 3], f64) {
+fn lean_leg_point<const CONES: bool>(l: &LeanLeg, p: [f64; 3]) -> (bool, [f64; 3], f64) {
     let x = p[0] * l.x[0] + p[1] * l.x[1] + p[2] * l.x[2] + l.offset[0];
     let y = p[0] * l.y[0] + p[1] * l.y[1] + p[2] * l.y[2] + l.offset[1];
     let z = p[0] * l.z[0] + p[1] * l.z[1] + p[2] * l.z[2] + l.offset[2];
@@ -247,16 +248,18 @@ fn lean_leg_point(l: &LeanLeg, p: [f64; 3]) -> (bool, [f64; 3], f64) {
     let fx = x - l.a * cos1;
     let fz = z - l.a * sin1;
     let in_range = cos1 * l.cos_mid + sin1 * l.sin_mid >= l.cos_half;
-    let [ae, ay, an] = l.elbow_axis;
-    let elbow = (fx * (ae * cos1 - an * sin1) + y * ay + fz * (ae * sin1 + an * cos1)) * l.inv_b;
-    let [px, py, pz] = l.platform_axis;
-    let platform = -(fx * px + y * py + fz * pz) * l.inv_b;
-    let ok = (rho2_raw >= -l.tol_across)
+    let mut ok = (rho2_raw >= -l.tol_across)
         & (s2_raw >= -l.tol_plane)
         & (d2 >= f64::MIN_POSITIVE)
-        & in_range
-        & (elbow >= l.elbow_cos)
-        & (platform >= l.platform_cos);
+        & in_range;
+    if CONES {
+        let [ae, ay, an] = l.elbow_axis;
+        let elbow =
+            (fx * (ae * cos1 - an * sin1) + y * ay + fz * (ae * sin1 + an * cos1)) * l.inv_b;
+        let [px, py, pz] = l.platform_axis;
+        let platform = -(fx * px + y * py + fz * pz) * l.inv_b;
+        ok &= (elbow >= l.elbow_cos) & (platform >= l.platform_cos);
+    }
     let u = [
         l.inv_b * (fx * l.x[0] + y * l.y[0] + fz * l.z[0]),
         l.inv_b * (fx * l.x[1] + y * l.y[1] + fz * l.z[1]),
@@ -319,7 +322,7 @@ fn extremes(m: &[f64; 6], det: f64) -> (f64, f64, bool) {
 ///
 /// * the inverse kinematics of each leg in closed form through the elbow's (cos, sin) theta1
 ///   (no atan2: the actuator range is tested as cos(theta1 - mid) >= cos(half width), the cones
-///   as in [`crate::limits`]), with the reach tolerances of [`crate::ik`] applied to
+///   as in [`crate::limits`] when the design has any), with the reach tolerances of [`crate::ik`] applied to
 ///   b^2 - y^2 and d^2 - K^2 (the reach test of the full kernel is on the two margins
 ///   (a +- rho)^2 - d^2, whose product is 4 a^2 (d^2 - K^2): the two agree except within
 ///   about 1e-12 reach of the boundary);
@@ -348,6 +351,25 @@ pub fn screen_lean(
     z: &[f64],
 ) -> Screen {
     let legs = [0, 1, 2].map(|leg| lean_leg(g, leg, settings.branch));
+    let cones = legs
+        .iter()
+        .any(|l| l.elbow_cos > f64::NEG_INFINITY || l.platform_cos > f64::NEG_INFINITY);
+    if cones {
+        lean_points::<true>(&legs, settings, x, y, z)
+    } else {
+        lean_points::<false>(&legs, settings, x, y, z)
+    }
+}
+
+/// [`screen_lean`] once its legs are derived, with or without the cones.
+#[inline(always)]
+fn lean_points<const CONES: bool>(
+    legs: &[LeanLeg; 3],
+    settings: &ScreenSettings,
+    x: &[f64],
+    y: &[f64],
+    z: &[f64],
+) -> Screen {
     let n = x.len().min(y.len()).min(z.len());
     let (inv_cmax, mmin) = (1.0 / settings.condition_max, settings.measure_min);
     let inv_a = [1.0 / legs[0].a, 1.0 / legs[1].a, 1.0 / legs[2].a];
@@ -384,7 +406,7 @@ pub fn screen_lean(
         let mut jt = [[0.0; LEAN_CHUNK]; 3];
         for (leg, l) in legs.iter().enumerate() {
             for i in 0..LEAN_CHUNK {
-                let (good, v, j) = lean_leg_point(l, [px[i], py[i], pz[i]]);
+                let (good, v, j) = lean_leg_point::<CONES>(l, [px[i], py[i], pz[i]]);
                 ok[i] &= good;
                 u[leg][0][i] = v[0];
                 u[leg][1][i] = v[1];
