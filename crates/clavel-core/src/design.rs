@@ -316,6 +316,27 @@ fn extremes(m: &[f64; 6], det: f64) -> (f64, f64, bool) {
     (top, low, accurate)
 }
 
+/// [`extremes`] of a Gram matrix of unit vectors, `[1, 1, 1, m01, m02, m12]`, given by its
+/// off-diagonal entries: q = 1 and m - q I has a zero diagonal, so p^2 = (m01^2 + m02^2 +
+/// m12^2) / 3 and det(m - q I) = 2 m01 m02 m12 (the diagonal of J_p J_p^T is 1 to rounding:
+/// its rows are unit forearms).
+#[inline(always)]
+fn extremes_unit(m01: f64, m02: f64, m12: f64, det: f64) -> (f64, f64, bool) {
+    const THIRD: f64 = 1.0 / 3.0;
+    let p2 = (m01 * m01 + m02 * m02 + m12 * m12) * THIRD;
+    let p = sqrt(p2);
+    // p = 0 (m = I) gives NaN: flagged below.
+    let r = (m01 * m02 * m12 / (p * p2)).clamp(-1.0, 1.0);
+    let top = 1.0 + 2.0 * p * linalg::cos_two_thirds_acos(sqrt((1.0 + r) * 0.5));
+    let rest = 3.0 - top;
+    let product = det / top;
+    let gap = sqrt((rest * rest - 4.0 * product).max(0.0));
+    let mid = 0.5 * (rest + gap);
+    let low = det / (top * mid);
+    let accurate = (1.0 + r >= CLOSE_TOP) & (gap >= CLOSE_BOTTOM * top) & low.is_finite();
+    (top, low, accurate)
+}
+
 /// Screens design `g` over the points (`x`, `y`, `z`: N each, m, base frame) with the lean
 /// kernel: the same metrics as [`screen`] without the full analysis. Per point, branch-free and
 /// in chunks of [`LEAN_CHUNK`] lanes the compiler vectorises:
@@ -387,23 +408,33 @@ fn lean_points<const CONES: bool>(
         [0.0; LEAN_CHUNK],
         [0.0; LEAN_CHUNK],
     );
+    // The stages' arrays, every lane written in each chunk before it is read: set up once.
+    let (mut px, mut py, mut pz): (Lane, Lane, Lane) =
+        ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+    let mut u = [[[0.0; LEAN_CHUNK]; 3]; 3];
+    let mut jt = [[0.0; LEAN_CHUNK]; 3];
+    let mut bm = [[0.0; LEAN_CHUNK]; 3];
+    let mut am = [[0.0; LEAN_CHUNK]; 6];
+    let (mut det_p, mut det_j) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+    let (mut top_b, mut low_b) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+    let (mut top_a, mut low_a) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+    let (mut redo_b, mut redo_a) = ([false; LEAN_CHUNK], [false; LEAN_CHUNK]);
+    let (mut sig, mut ik, mut legmin) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
     let mut start = 0;
     while start < n {
         let m = LEAN_CHUNK.min(n - start);
-        // The tail of the last chunk is NaN: unreachable, so it adds nothing.
-        let (mut px, mut py, mut pz): (Lane, Lane, Lane) = (
-            [f64::NAN; LEAN_CHUNK],
-            [f64::NAN; LEAN_CHUNK],
-            [f64::NAN; LEAN_CHUNK],
-        );
         px[..m].copy_from_slice(&x[start..start + m]);
         py[..m].copy_from_slice(&y[start..start + m]);
         pz[..m].copy_from_slice(&z[start..start + m]);
+        if m < LEAN_CHUNK {
+            // The tail of the last chunk is NaN: unreachable, so it adds nothing.
+            px[m..].fill(f64::NAN);
+            py[m..].fill(f64::NAN);
+            pz[m..].fill(f64::NAN);
+        }
         // In stages, each a short loop over the chunk's lanes: the processor overlaps the
         // lanes of a short loop body, not those of one long chain of square roots and divisions.
         let mut ok = [true; LEAN_CHUNK];
-        let mut u = [[[0.0; LEAN_CHUNK]; 3]; 3];
-        let mut jt = [[0.0; LEAN_CHUNK]; 3];
         for (leg, l) in legs.iter().enumerate() {
             for i in 0..LEAN_CHUNK {
                 let (good, v, j) = lean_leg_point::<CONES>(l, [px[i], py[i], pz[i]]);
@@ -419,18 +450,13 @@ fn lean_points<const CONES: bool>(
             start += m;
             continue;
         }
-        // B = J_p J_p^T, det J_p, A = D^-1 B D^-1, det J.
-        let mut bm = [[0.0; LEAN_CHUNK]; 6];
-        let mut am = [[0.0; LEAN_CHUNK]; 6];
-        let (mut det_p, mut det_j) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+        // B = J_p J_p^T (its diagonal 1: unit rows), det J_p, A = D^-1 B D^-1, det J.
         for i in 0..LEAN_CHUNK {
             let u0 = [u[0][0][i], u[0][1][i], u[0][2][i]];
             let u1 = [u[1][0][i], u[1][1][i], u[1][2][i]];
             let u2 = [u[2][0][i], u[2][1][i], u[2][2][i]];
+            // B's off-diagonal entries (m01, m02, m12).
             let b = [
-                u0[0] * u0[0] + u0[1] * u0[1] + u0[2] * u0[2],
-                u1[0] * u1[0] + u1[1] * u1[1] + u1[2] * u1[2],
-                u2[0] * u2[0] + u2[1] * u2[1] + u2[2] * u2[2],
                 u0[0] * u1[0] + u0[1] * u1[1] + u0[2] * u1[2],
                 u0[0] * u2[0] + u0[1] * u2[1] + u0[2] * u2[2],
                 u1[0] * u2[0] + u1[1] * u2[1] + u1[2] * u2[2],
@@ -448,28 +474,26 @@ fn lean_points<const CONES: bool>(
             let inv01 = inv_all * j2;
             let (i0, i1, i2) = (inv01 * j1, inv01 * j0, inv_all * j01);
             let a = [
-                b[0] * (i0 * i0),
-                b[1] * (i1 * i1),
-                b[2] * (i2 * i2),
-                b[3] * (i0 * i1),
-                b[4] * (i0 * i2),
-                b[5] * (i1 * i2),
+                i0 * i0,
+                i1 * i1,
+                i2 * i2,
+                b[0] * (i0 * i1),
+                b[1] * (i0 * i2),
+                b[2] * (i1 * i2),
             ];
-            for k in 0..6 {
+            for k in 0..3 {
                 bm[k][i] = b[k];
+            }
+            for k in 0..6 {
                 am[k][i] = a[k];
             }
             det_p[i] = dp;
             det_j[i] = dp * inv_all;
         }
         // The extreme eigenvalues of B and of A.
-        let (mut top_b, mut low_b) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
-        let (mut top_a, mut low_a) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
-        let (mut redo_b, mut redo_a) = ([false; LEAN_CHUNK], [false; LEAN_CHUNK]);
         let mut any_redo = false;
         for i in 0..LEAN_CHUNK {
-            let m = [bm[0][i], bm[1][i], bm[2][i], bm[3][i], bm[4][i], bm[5][i]];
-            let (t, l, good) = extremes(&m, det_p[i] * det_p[i]);
+            let (t, l, good) = extremes_unit(bm[0][i], bm[1][i], bm[2][i], det_p[i] * det_p[i]);
             (top_b[i], low_b[i], redo_b[i]) = (t, l, !good);
             any_redo |= !good;
         }
@@ -479,8 +503,6 @@ fn lean_points<const CONES: bool>(
             (top_a[i], low_a[i], redo_a[i]) = (t, l, !good);
             any_redo |= !good;
         }
-        let (mut sig, mut ik, mut legmin) =
-            ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
         for i in 0..LEAN_CHUNK {
             let dp = det_p[i];
             let sigma = sqrt(low_b[i].max(0.0));
