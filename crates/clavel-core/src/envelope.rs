@@ -666,53 +666,51 @@ impl Table<'_> {
             let rmax = self.largest_radius();
             let lo = [-rmax, -rmax, lay0.z0];
             let hi = [rmax, rmax, top];
-            // Liang-Barsky on s in [0, 1], with dp = 2 half.
+            // Liang-Barsky on s in [0, 1], with dp = p1 - p0 (exact where the ends are
+            // subnormal, which half is not: 0.5 p rounds away a subnormal's last bit).
+            let dp = [0, 1, 2].map(|i| p1[i] - p0[i]);
             let mut s_out = 1.0f64;
             for i in 0..3 {
-                let d = 2.0 * half[i];
-                if d > 0.0 {
-                    s_out = s_out.min((hi[i] - p0[i]) / d);
-                } else if d < 0.0 {
-                    s_out = s_out.min((lo[i] - p0[i]) / d);
-                }
+                let d = dp[i];
                 if !d.is_finite() {
-                    // 2 half overflows: the same with half and s / 2.
+                    // p1 - p0 overflows: the same with half (exact at that size) and s / 2.
                     let t = if half[i] > 0.0 {
                         (0.5 * hi[i] - 0.5 * p0[i]) / half[i]
                     } else {
                         (0.5 * lo[i] - 0.5 * p0[i]) / half[i]
                     };
                     s_out = s_out.min(t);
+                } else if d > 0.0 {
+                    s_out = s_out.min((hi[i] - p0[i]) / d);
+                } else if d < 0.0 {
+                    s_out = s_out.min((lo[i] - p0[i]) / d);
                 }
             }
             let s_out = s_out.max(0.0);
             if s_out < 1.0 {
-                p1 = [0, 1, 2].map(|i| p0[i] + (2.0 * s_out) * half[i]);
+                p1 = [0, 1, 2].map(|i| {
+                    if dp[i].is_finite() {
+                        p0[i] + s_out * dp[i]
+                    } else {
+                        p0[i] + (2.0 * s_out) * half[i]
+                    }
+                });
                 if !p1.iter().all(|v| v.is_finite()) {
                     return Some(p0);
                 }
             }
         }
-        // One power of two for every length: the move's size (its ends), raised where the
-        // layout's heights would overflow (a move 2^1000 times smaller than them).
-        let exponent = |x: f64| {
-            if x > 0.0 && x.is_finite() {
-                libm::frexp(x).1
-            } else {
-                i32::MIN / 2
-            }
+        // One power of two for every length: the move's size (its ends). The layout is not
+        // scaled (its heights could overflow where the move is 2^1000 times smaller): the slab
+        // planes are taken relative to the start before scaling (below).
+        let e = if inf_norm(p0).max(inf_norm(p1)) > 0.0 {
+            libm::frexp(inf_norm(p0).max(inf_norm(p1))).1
+        } else {
+            0
         };
-        let e = exponent(inf_norm(p0).max(inf_norm(p1)))
-            .max(exponent(lay0.z0.abs().max(top.abs())) - 1000)
-            .max(-1074);
-        let e = if e == i32::MIN / 2 { 0 } else { e };
         let sc = |v: f64| libm::scalbn(v, -e);
         let unsc = |v: Vec3| v.map(|x| libm::scalbn(x, e));
-        let lay = Layout {
-            z0: sc(lay0.z0),
-            dz: sc(lay0.dz),
-            ..lay0
-        };
+        let lay = lay0;
         let (a0, a1) = (p0.map(sc), p1.map(sc));
         let dp = [a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]];
         let at = |s: f64| [a0[0] + s * dp[0], a0[1] + s * dp[1], a0[2] + s * dp[2]];
@@ -811,11 +809,14 @@ impl Table<'_> {
             }
             let eps = eps_h(s);
             // Where the move leaves the cell's slab, sector, or passes the axis.
+            // The plane's height above the start, unscaled (within the slab's height, so
+            // finite), then scaled: the same bits as the scaled difference where nothing
+            // overflows or underflows, and no overflow of the plane itself.
             let [za, zb] = lay.slab_range(k);
             let s_z = if dp[2] > 0.0 {
-                (zb - a0[2]) / dp[2]
+                sc(zb - p0[2]) / dp[2]
             } else if dp[2] < 0.0 {
-                (za - a0[2]) / dp[2]
+                sc(za - p0[2]) / dp[2]
             } else {
                 f64::INFINITY
             };

@@ -1,4 +1,4 @@
-//! Regression tests of the fuzzer's findings 6, 7, 9, 10 and 11 (docs/FUZZING.md), each an
+//! Regression tests of the fuzzer's findings 6, 7, 9 to 15, 18 and 19 (docs/FUZZING.md), each an
 //! input the fuzz targets found (or its distilled form) that failed before its fix.
 
 use clavel_core::envelope::{Layout, Table, PIECES};
@@ -505,4 +505,95 @@ fn clip_from_a_tiny_start_in_a_tall_table_returns_a_contained_point() {
     let q = t.clip(p0, p1).unwrap();
     assert!(t.contains(q), "{q:?}");
     assert!(q[1] <= 0.033294132399208407, "{q:?}");
+}
+
+/// Finding 18 (the campaign on 2b3e9f3): a move about 1e-320 from the origin (subnormal ends)
+/// in a table 1e303 high. The walk's scale was raised to keep the layout's heights from
+/// overflowing, which pushed the move deeper into the subnormals (2^-7 of it): its points
+/// rounded to a grid of 2^7 subnormal steps, and the point returned lay outside the box of the
+/// move's ends. The walk now scales the move alone (the slab planes are taken relative to the
+/// start before scaling), so the move's points keep every bit.
+#[test]
+fn clip_of_a_subnormal_move_in_a_huge_table_stays_on_the_move() {
+    let layout = Layout {
+        z0: 2.61022060381e-312,
+        dz: 1.0288078406899751e303,
+        slabs: 1,
+        sectors: 4,
+    };
+    let rin = [
+        -6.99590547949551e307,
+        -1.5873688947595983e-151,
+        1.390671161567e-309,
+        5.3049894774e-313,
+        1.295163e-318,
+        -6.805904827753029e-145,
+        -8577.54687034525,
+        0.0,
+    ];
+    let rout = [
+        -1.587276758030839e-151,
+        8.442544528114931e-227,
+        0.0,
+        3.23791e-318,
+        0.00047683692698896607,
+        -2.3088867467649684e305,
+        0.0,
+        5.3049894774e-313,
+    ];
+    assert_eq!(rin.len(), 4 * PIECES);
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    assert!(t.is_valid());
+    let p0 = [1.265e-320, 5.06e-321, 0.0];
+    // The two inputs the campaign stopped on.
+    for p1 in [[0.0, 0.0, 5.73e-322], [0.0, 7.4e-323, 0.0]] {
+        let q = t.clip(p0, p1).expect("p0 is contained");
+        assert!(t.contains(q), "{q:?}");
+        // In the box of the ends, exactly: at this scale no tolerance is representable.
+        for k in 0..3 {
+            let (lo, hi) = (p0[k].min(p1[k]), p0[k].max(p1[k]));
+            assert!(q[k] >= lo && q[k] <= hi, "clip({p0:?}, {p1:?}) = {q:?}");
+        }
+    }
+}
+
+/// Finding 19 (a check run of core_envelope after the fix of 18): a move from a subnormal start
+/// (9.4e-315, 0, 1.24e-321) to (-4.9e-63, 0, 0), both ends inside a cylinder whose four slabs are
+/// 9.3e-320 high. The move is far longer than the table, so it is first cut at the table's
+/// bounding box, and that cut took the direction as 2 (p1 / 2 - p0 / 2): halving the start's
+/// z (an odd number of subnormal steps) rounds, the cut fell at s = 0.996 instead of 1, and the
+/// move inside the cylinder was clipped. The cut now takes p1 - p0 (exact here), and the halves
+/// only where that difference overflows.
+#[test]
+fn clip_of_a_long_move_from_a_subnormal_start_is_not_cut_short() {
+    let layout = Layout {
+        z0: 0.0,
+        dz: 9.3146e-320,
+        slabs: 4,
+        sectors: 4,
+    };
+    let n = 4 * 4;
+    let (mut rin, mut rout) = (
+        vec![f64::INFINITY; n * PIECES],
+        vec![f64::NEG_INFINITY; n * PIECES],
+    );
+    for c in 0..n {
+        rin[c * PIECES] = 0.0;
+        rout[c * PIECES] = 0.0409375000072032;
+    }
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    assert!(t.is_valid());
+    let p0 = [9.36662268e-315, 0.0, 1.24e-321];
+    let p1 = [-4.861730688871159e-63, 0.0, 0.0];
+    assert!(t.contains(p0) && t.contains(p1));
+    // The cylinder is convex and holds both ends: nothing to cut.
+    assert_eq!(t.clip(p0, p1), Some(p1));
 }
