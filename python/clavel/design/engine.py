@@ -63,17 +63,23 @@ def sweep_designs(problem: Problem, n: int, seed: int) -> F64:
     return x
 
 
-def screen_task(problem: Problem, designs: F64, first_id: int, points: F64, threads: int) -> dict[str, NDArray[Any]]:
+def screen_task(problem: Problem, designs: F64, points: F64, threads: int) -> dict[str, NDArray[Any]]:
     """One task, run on a worker: the screening of ``designs`` (D, 4) over ``points``, on
-    ``threads`` of the core's threads; the columns of the Parquet dataset."""
+    ``threads`` of the core's threads; the metric columns (:data:`SCREEN_COLUMNS`, D values
+    each). The client, which has the designs, adds their ids and variables (:func:`_columns`),
+    so that a task ships back only what it computed."""
     import clavel
     clavel.set_num_threads(threads)
     m = screen(problem, designs, points)
+    return {name: m[name] for name in SCREEN_COLUMNS}
+
+
+def _columns(designs: F64, first_id: int, metrics: dict[str, NDArray[Any]]) -> dict[str, NDArray[Any]]:
+    """The columns of one Parquet file: ``design_id``, the variables and the metrics."""
     cols: dict[str, NDArray[Any]] = {"design_id": np.arange(first_id, first_id + len(designs), dtype=np.int64)}
     for k, name in enumerate(VARIABLES):
         cols[name] = designs[:, k]
-    for name in SCREEN_COLUMNS:
-        cols[name] = m[name]
+    cols.update(metrics)
     return cols
 
 
@@ -90,11 +96,17 @@ def _part(out: pathlib.Path, task: int) -> pathlib.Path:
     return out / f"part-{task:06d}.parquet"
 
 
+#: The columns of few distinct values, dictionary-encoded in the Parquet files.
+_DICTIONARY_COLUMNS = ("geometry_ok", "feasible")
+
+
 def _write_part(out: pathlib.Path, task: int, cols: dict[str, NDArray[Any]]) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
     tmp = out / f".part-{task:06d}.parquet.tmp"
-    pq.write_table(pa.table(cols), tmp)
+    # Dictionary encoding only for the 0/1 columns: on the metrics (distinct floats) it is tried,
+    # found useless and dropped, which took two thirds of the client's time per task.
+    pq.write_table(pa.table(cols), tmp, use_dictionary=[c for c in _DICTIONARY_COLUMNS if c in cols])
     os.replace(tmp, _part(out, task))
 
 
@@ -186,16 +198,16 @@ def run_sweep(problem: Problem, output: PathLike, *, designs: Optional[int] = No
         futures = {}
         for t in todo:
             lo, hi = t * per, min(n, (t + 1) * per)
-            f = client.submit(screen_task, prob_future, x[lo:hi], lo, p_future, threads_per_worker,
+            f = client.submit(screen_task, prob_future, x[lo:hi], p_future, threads_per_worker,
                               key=f"clavel-design-{t}-{time.monotonic_ns()}", pure=False)
-            futures[f] = (t, hi - lo)
-        finished = n - sum(c for _, c in futures.values())
+            futures[f] = (t, lo, hi)
+        finished = n - sum(hi - lo for _, lo, hi in futures.values())
         if progress is not None:
             progress(finished, n)
         for f in as_completed(futures):
-            t, count = futures[f]
-            _write_part(out, t, f.result())
-            finished += count
+            t, lo, hi = futures[f]
+            _write_part(out, t, _columns(x[lo:hi], lo, f.result()))
+            finished += hi - lo
             if progress is not None:
                 progress(finished, n)
     return out
