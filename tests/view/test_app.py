@@ -22,6 +22,7 @@ from clavel.view.readout import fk_readout, ik_readout
 def viewer():
     # The inscribed cylinder and box are computed in the background while the tests run.
     v = Viewer(clavel.preset("default"), "default", port=0)
+    assert v.wait_for_scene(120)  # the slice and the workspace boundary, drawn after the first readout
     yield v
     v.stop()
 
@@ -31,8 +32,9 @@ def _drawn_at(v: Viewer, p, theta1) -> None:
     np.testing.assert_allclose(v.drawing.platform.position, p, atol=1e-12)
     for i in range(3):
         np.testing.assert_allclose(v.drawing.elbows[i].position, pts["B"][i], atol=1e-12)
-        verts, _ = v.drawing._leg_mesh(i, p, theta1)
-        np.testing.assert_array_equal(v.drawing.legs[i].vertices, verts)
+    # Each rod as drawn (its rigid mesh's pose) ends where the geometry of the pose puts it.
+    for drawn, seg in zip(v.drawing.rod_segments(), geo.leg_segments(v.robot, p, theta1)):
+        np.testing.assert_allclose(drawn, np.concatenate([seg["arm"], seg["bars"]]), atol=1e-9)
 
 
 def test_it_starts_at_the_home_pose(viewer):
@@ -108,6 +110,8 @@ def test_the_callbacks_answer_the_browser_and_ignore_the_server(viewer):
     # A drag of the platform's handle: the pose follows the handle.
     viewer._on_drag(SimpleNamespace(client=browser.client, target=SimpleNamespace(position=(0.05, 0.02, -0.75))))
     np.testing.assert_array_equal(viewer.readout.target, [0.05, 0.02, -0.75])
+    viewer._on_drag(SimpleNamespace(client=browser.client, phase="end",
+                                    target=SimpleNamespace(position=(0.05, 0.02, -0.75))))
     assert viewer.readout.reachable and viewer.readout.mode == "ik"
     # An event the server caused itself (an assignment) has no client and changes nothing.
     viewer._on_drag(SimpleNamespace(client=None, target=SimpleNamespace(position=(0.3, 0.0, -0.5))))
@@ -205,6 +209,7 @@ def test_the_first_slice_is_below_the_platform(viewer):
     assert lo[2] < z <= p[2] - 0.1 * viewer.robot.reach or z == pytest.approx(lo[2] + 0.02 * (hi[2] - lo[2]))
     fresh = Viewer(viewer.robot, "fresh", port=0, inscribed=False, cells=16, slice_n=21)
     try:
+        assert fresh.wait_for_scene(120)
         assert fresh.slice_z.value == pytest.approx(round(slice_height(fresh.robot, fresh.last_pose.p) * 1e3))
         assert fresh.layers.handles["slice"][0].position[2] == pytest.approx(fresh.slice_z.value * 1e-3)
         assert fresh.layers.handles["slice"][0].position[2] < fresh.last_pose.p[2] - 0.1 * fresh.robot.reach
@@ -221,13 +226,13 @@ def test_a_fast_drag_is_coalesced_to_its_newest_position(viewer, monkeypatch):
 
     home = viewer.last_pose.p.copy()
     targets = [home + np.array([0.002 * k, 0.0, 0.0]) for k in range(1, 21)]
-    original = viewer.move_to
+    original = viewer._move
 
     def slow(p, *args, **kwargs):
         time.sleep(0.05)
         return original(p, *args, **kwargs)
 
-    monkeypatch.setattr(viewer, "move_to", slow)
+    monkeypatch.setattr(viewer, "_move", slow)
     shown0 = viewer.drags_shown
     client = object()
     threads = []
@@ -295,3 +300,133 @@ def test_a_printer_is_viewed_with_its_bed_and_its_frame():
         assert "clavel-frame-position" not in plain.readout_html.content
     finally:
         plain.stop()
+
+
+def _drag(v: Viewer, p, phase: str) -> None:
+    from types import SimpleNamespace
+
+    v._on_drag(SimpleNamespace(client=_CLIENT, phase=phase, target=SimpleNamespace(position=tuple(p))))
+
+
+_CLIENT = object()
+
+
+def _shown(v: Viewer, name: str) -> bool:
+    return all(h.visible for h in v.layers.handles[name])
+
+
+def test_a_drag_draws_a_lighter_scene_and_puts_every_layer_back_at_its_end(viewer, monkeypatch):
+    import clavel.view.app as app
+
+    # The panel's refresh interval made long, so that the positions below come within one
+    # whatever the machine's load.
+    monkeypatch.setattr(app, "DRAG_PANEL_S", 600.0)
+    home = viewer.last_pose.p.copy()
+    viewer.layers.show("box", False)  # a layer switched off stays off after the drag
+    try:
+        _drag(viewer, home, "start")
+        _drag(viewer, home + [0.01, 0.0, 0.0], "update")
+        for name in viewer.layers.DRAG_HIDDEN:
+            assert not any(h.visible for h in viewer.layers.handles[name]), name
+        # The robot is drawn at each position at once; the panel follows every DRAG_PANEL_S.
+        last = home + [0.02, 0.01, 0.0]
+        _drag(viewer, last, "update")
+        np.testing.assert_allclose(viewer.drawing.platform.position, last, atol=1e-12)
+        assert viewer.panel_stale
+        stale_html = viewer.readout_html.content
+        _drag(viewer, last, "end")
+        for name in set(viewer.layers.NAMES) - {"box"}:
+            assert _shown(viewer, name), name
+        assert not any(h.visible for h in viewer.layers.handles["box"])
+        # The panel is the pose drawn: its readout, fields and sliders.
+        assert not viewer.panel_stale and viewer.readout_html.content != stale_html
+        expected = ik_readout(viewer.robot, last, 0, 1.0, viewer.near_condition)
+        np.testing.assert_allclose([h.value for h in viewer.target], np.round(last * 1e3, 3), atol=1e-9)
+        np.testing.assert_allclose([h.value for h in viewer.motors],
+                                   np.round(np.degrees(expected.theta1), 1), atol=1e-9)
+    finally:
+        viewer.layers.show("box", True)
+        viewer.move_to(home)
+
+
+def test_a_drag_whose_release_never_comes_ends_by_itself(viewer):
+    import time
+
+    from clavel.view.app import DRAG_SETTLE_S
+
+    home = viewer.last_pose.p.copy()
+    _drag(viewer, home, "start")
+    _drag(viewer, home + [0.0, 0.01, 0.0], "update")
+    assert not _shown(viewer, "workspace")
+    deadline = time.monotonic() + DRAG_SETTLE_S + 10.0  # generous: the machine may be loaded
+    while not _shown(viewer, "workspace") and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert all(_shown(viewer, name) for name in viewer.layers.NAMES)
+    assert not viewer.panel_stale
+    viewer.move_to(home)
+
+
+def test_without_the_light_drag_the_scene_stays_whole():
+    v = Viewer(clavel.preset("default"), "default", port=0, inscribed=False, light_drag=False)
+    try:
+        home = v.last_pose.p.copy()
+        _drag(v, home, "start")
+        _drag(v, home + [0.01, 0.0, 0.0], "update")
+        assert all(_shown(v, name) for name in ("workspace", "slice", "grid")) and not v.panel_stale
+        _drag(v, home + [0.01, 0.0, 0.0], "end")
+    finally:
+        v.stop()
+
+
+def test_the_first_readout_does_not_wait_for_the_slice_and_the_workspace(monkeypatch):
+    # The constructor returns with the robot, its readout and the panel served; the slice and
+    # the workspace boundary follow from a background thread (held back here until released).
+    import threading
+
+    import clavel.view.app as app
+
+    release = threading.Event()
+    surface = app.workspace_surface
+
+    def held(*args, **kwargs):
+        assert release.wait(60)
+        return surface(*args, **kwargs)
+
+    monkeypatch.setattr(app, "workspace_surface", held)
+    v = Viewer(clavel.preset("default"), "default", port=0, inscribed=False, cells=16, slice_n=21)
+    try:
+        assert v.readout.reachable and "clavel-readout" in v.readout_html.content
+        assert not v.layers.handles["workspace"] and not v.wait_for_scene(0.2)
+        release.set()
+        assert v.wait_for_scene(60) and v.layers.handles["workspace"] and v.layers.handles["slice"]
+        assert v.wait_for_layers(60)
+        assert set(v.timings) >= {"server", "first_solve", "panel", "readout", "total", "slice", "workspace"}
+    finally:
+        release.set()
+        v.stop()
+
+
+def test_the_focus_out_script_runs_through_names_viser_still_has(viewer):
+    # viser has no public API to run a script in its client: the view uses its private message
+    # and queue. Should a viser release drop either, this test fails (and the view falls back).
+    import viser
+    from viser import _messages
+
+    assert viewer.focus_out
+    assert hasattr(_messages, "RunJavascriptMessage") and "source" in _messages.RunJavascriptMessage.__annotations__
+    assert callable(getattr(viewer.server.gui._websock_interface, "queue_message", None))
+    assert isinstance(viewer.server, viser.ViserServer)
+
+
+def test_without_viser_s_script_message_the_form_says_how_to_solve(monkeypatch):
+    from viser import _messages
+
+    monkeypatch.delattr(_messages, "RunJavascriptMessage")
+    v = Viewer(clavel.preset("default"), "default", port=0, inscribed=False, cells=16, slice_n=21)
+    try:
+        assert not v.focus_out
+        assert "Press Enter or the button" in v.focus_note.content
+        r = v.move_to([0.02, 0.0, -0.7])  # the view works without it
+        assert r.reachable
+    finally:
+        v.stop()

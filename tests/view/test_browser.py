@@ -25,6 +25,7 @@ WIDTH, HEIGHT = 1400, 900  # the window the panel must fit
 @pytest.fixture(scope="module")
 def served():
     v = Viewer(ROBOT, "default", port=0, inscribed=False)
+    assert v.wait_for_scene(120)
     yield v
     v.stop()
 
@@ -261,28 +262,65 @@ def test_the_readout_rounds_to_what_is_meaningful(view):
     assert log.errors == []
 
 
-def test_the_panel_fits_a_1400_by_900_window_and_no_preset_is_cut_off(view):
-    # With the readout and the target open (the other groups folded), the panel needs no
-    # scrolling in a 1400 x 900 window; opened, the presets' labels are whole (wrapped, not
-    # cut off at the button's edge).
-    page, log, served = view
-    served.move_to(clavel.view.home_pose(ROBOT))
-    page.wait_for_function("JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
-    page.wait_for_timeout(500)
+def _fold_all(page) -> None:
     for folder in _PROBES:  # fold every group that a test opened
         if page.locator(_PROBES[folder]).first.is_visible():
             page.get_by_text(folder, exact=True).first.click()
             page.locator(_PROBES[folder]).first.wait_for(state="hidden", timeout=10000)
+
+
+def _panel_fits(page) -> tuple[bool, list]:
+    """Whether the panel as it stands needs no scrolling in the window (and ends inside it), and
+    the presets' buttons with a label longer than 20 characters: (label, how far its label and
+    its button overflow, px), the Presets group opened for it."""
     sizes = page.evaluate("() => { const v = document.querySelector('.mantine-ScrollArea-viewport');"
                           " return [v.scrollHeight, v.clientHeight, v.getBoundingClientRect().bottom]; }")
-    assert sizes[0] <= sizes[1] and sizes[2] <= HEIGHT, sizes
     _open(page, "Presets")
     cut = page.locator("button").evaluate_all(
         "bs => bs.filter(b => b.offsetParent && b.textContent.trim().length > 20)"
         ".map(b => { const l = b.querySelector('.mantine-Button-label') || b;"
         " return [b.textContent.trim(), l.scrollWidth - l.clientWidth, b.scrollWidth - b.clientWidth]; })")
-    assert len(cut) >= 3 and all(a <= 1 and b <= 1 for _, a, b in cut), cut
     page.get_by_text("Presets", exact=True).first.click()
+    page.locator(_PROBES["Presets"]).first.wait_for(state="hidden", timeout=10000)
+    return sizes[0] <= sizes[1] and sizes[2] <= HEIGHT, cut
+
+
+def _whole(cut: list) -> bool:
+    return len(cut) >= 3 and all(a <= 1 and b <= 1 for _, a, b in cut)
+
+
+def test_the_panel_fits_a_1400_by_900_window_and_no_preset_is_cut_off(view):
+    # With the readout and the target open (the other groups folded), the panel needs no
+    # scrolling in a 1400 x 900 window; opened, the presets' labels are whole (wrapped, not
+    # cut off at the button's edge). The checks are first run on the panel as it was before
+    # (every group open, the buttons without the panel's style) and must find both defects.
+    from clavel.view.app import _PANEL_CSS
+
+    page, log, served = view
+    served.move_to(clavel.view.home_pose(ROBOT))
+    page.wait_for_function("JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
+    page.wait_for_timeout(500)
+    _fold_all(page)
+    intro = served.intro.content
+    assert _PANEL_CSS in intro
+    try:
+        served.intro.content = intro.replace(_PANEL_CSS, "")  # type: ignore[misc]
+        page.wait_for_function("css => ![...document.querySelectorAll('style')].some(s => s.textContent.includes(css))",
+                               arg=_PANEL_CSS[:40], timeout=10000)
+        for folder in _PROBES:
+            if folder != "Presets":
+                _open(page, folder)
+        fits, cut = _panel_fits(page)
+        assert not fits  # the check finds the old panel too tall
+        assert not _whole(cut), cut  # and its presets' labels cut off
+    finally:
+        served.intro.content = intro  # type: ignore[misc]
+        _fold_all(page)
+    page.wait_for_function("css => [...document.querySelectorAll('style')].some(s => s.textContent.includes(css))",
+                           arg=_PANEL_CSS[:40], timeout=10000)
+    page.wait_for_timeout(300)
+    fits, cut = _panel_fits(page)
+    assert fits and _whole(cut), cut
     assert log.errors == []
 
 
@@ -300,22 +338,70 @@ def _red(img: np.ndarray) -> np.ndarray:
     return (img[..., 0] > 0.45) & (img[..., 1] < 0.2) & (img[..., 2] < 0.3)
 
 
-@pytest.mark.parametrize("x_mm", [900.0, 1500.0])
-def test_a_target_out_of_reach_is_marked_visibly_with_a_line_to_the_platform(view, x_mm):
-    page, log, served = view
+def _mark(page, served, x_mm: float) -> tuple[int, int]:
+    """The out-of-reach mark of a target at x = ``x_mm``, y = 0, z = -700 mm, in the 3D view:
+    how many of its red pixels appeared, and how far they reach across (px)."""
     served.move_to(clavel.view.home_pose(ROBOT))
     page.wait_for_function("JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
     before = _changed(page, _scene(page), timeout=1.5)
     served.move_to([x_mm * 1e-3, 0.0, -0.7])
     page.wait_for_function("!JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
     after = _changed(page, before)
-    changed = np.abs(after - before).max(axis=-1) > 0.08
-    mark = changed & _red(after)
+    page.wait_for_timeout(300)
+    after = _scene(page)
+    mark = (np.abs(after - before).max(axis=-1) > 0.08) & _red(after)
+    if not mark.any():
+        return 0, 0
+    xs = np.nonzero(mark)[1]
+    return int(mark.sum()), int(xs.max() - xs.min())
+
+
+@pytest.mark.parametrize("x_mm", [900.0, 1500.0])
+def test_the_old_mark_of_a_target_out_of_reach_fails_the_check(view, x_mm):
+    # The check below, run on the mark as it was drawn before (a ball 1.6 joints across, no
+    # line, no label, the robot framed in the middle, under the panel's edge): it finds the
+    # sliver at 900 mm and nothing at 1500 mm.
+    from clavel.view import geometry as geo
+    from clavel.view.scene import set_camera
+
+    page, log, served = view
+    d = served.drawing
+    radius = d.target.radius
+    clients = list(served.server.get_clients().values())
+    assert clients
+    show = d.show_target
+
+    def old_show(p):
+        show(p)
+        d.target_line.visible = False  # type: ignore[misc]
+        d.target_label.visible = False  # type: ignore[misc]
+
+    try:
+        d.target.radius = 1.6 * geo.sizes(ROBOT)["joint"]  # type: ignore[misc]
+        d.target.opacity = 0.8  # type: ignore[misc]
+        d.show_target = old_show  # type: ignore[method-assign]
+        for c in clients:
+            set_camera(c.camera, ROBOT, shift=False)
+        count, span = _mark(page, served, x_mm)
+        assert not (count > 400 and span > 60), (count, span)
+    finally:
+        d.show_target = show  # type: ignore[method-assign]
+        d.target.radius = radius  # type: ignore[misc]
+        d.target.opacity = None  # type: ignore[misc]
+        for c in clients:
+            set_camera(c.camera, ROBOT)
+        served.move_to(clavel.view.home_pose(ROBOT))
+    assert log.errors == []
+
+
+@pytest.mark.parametrize("x_mm", [900.0, 1500.0])
+def test_a_target_out_of_reach_is_marked_visibly_with_a_line_to_the_platform(view, x_mm):
     # The sphere (scaled to the robot) and the line: hundreds of pixels in the 3D view, left of
     # the panel, and the line reaching from the mark toward the platform.
-    assert mark.sum() > 400, mark.sum()
-    ys, xs = np.nonzero(mark)
-    assert xs.max() - xs.min() > 60, (xs.min(), xs.max())
+    page, log, served = view
+    count, span = _mark(page, served, x_mm)
+    assert count > 400, count
+    assert span > 60, span
     assert log.errors == []
 
 

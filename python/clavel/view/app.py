@@ -15,6 +15,7 @@ import functools
 import json
 import math
 import threading
+import time
 from typing import TYPE_CHECKING, Any, Callable, Optional, Sequence, Union
 
 import numpy as np
@@ -33,7 +34,7 @@ from .style import (BOX_COLOUR, CONDITION_RANGE, CYLINDER_COLOUR, LEG_COLOURS, T
 if TYPE_CHECKING:  # imported by Viewer itself (the module docs of clavel.view)
     import viser
 
-__all__ = ["Viewer", "LAYER_LABELS"]
+__all__ = ["Viewer", "LAYER_LABELS", "DRAG_SETTLE_S", "DRAG_PANEL_S"]
 
 #: The layers' checkbox labels, by layer name.
 LAYER_LABELS = {
@@ -72,19 +73,38 @@ class Viewer:
     ``payload_kg``: the initial payload of the torque readout; ``near_condition``: the
     condition number above which a regular pose is marked near a singularity; ``cells``: the
     grid of the workspace boundary surface; ``slice_n``: nodes per axis of the slice. The
-    inscribed cylinder and box (``inscribed``) are computed in a background thread (a few
-    seconds; ``background=False``: before the constructor returns) and appear when ready
-    (:meth:`wait_for_layers`). :attr:`url` is the address to open; :meth:`stop`
+    constructor returns once the robot, its first readout and the panel are served; the slice
+    and the workspace boundary (:meth:`wait_for_scene`, about 2 s), then the inscribed cylinder
+    and box (``inscribed``, a few seconds more; :meth:`wait_for_layers`) are computed in a
+    background thread and appear when ready (``background=False``: all before the constructor
+    returns). :attr:`url` is the address to open; :meth:`stop`
     ends the server.
+
+    ``light_drag``: while the platform is dragged, the translucent layers and the slice
+    (:attr:`Layers.DRAG_HIDDEN <clavel.view.scene.Layers.DRAG_HIDDEN>`) are hidden and each
+    drag position's updates reach the browser as one batch, so that the drawn pose keeps up
+    with the pointer where WebGL runs in software; the layers come back when the drag ends (or
+    :data:`DRAG_SETTLE_S` after its last position). False: the whole scene throughout (what the
+    view did before; bench/view.py compares the two).
     """
 
     def __init__(self, robot: Delta, name: str = "robot", *, host: str = "127.0.0.1", port: int = 8080,
                  payload_kg: float = 1.0, near_condition: float = NEAR_CONDITION, cells: int = 56,
                  slice_n: int = 121, inscribed: bool = True, background: bool = True,
-                 convention: Optional[str] = None, shoulder_height: Optional[float] = None) -> None:
+                 convention: Optional[str] = None, shoulder_height: Optional[float] = None,
+                 light_drag: bool = True) -> None:
         import viser
 
         from .scene import check_host, free_port
+
+        t0 = time.perf_counter()
+        #: How long the start-up's phases took, s, by name: the constructor's ("server",
+        #: "first_solve", "robot", "panel", "grid", "readout"; "total" the constructor's
+        #: whole), then the background's ("slice", "workspace"): what bench/view.py reports.
+        self.timings: dict[str, float] = {}
+
+        def lap(name: str) -> None:
+            self.timings[name] = time.perf_counter() - t0 - sum(self.timings.values())
 
         check_host(host)  # once, before viser (which retries a bad host on every port)
         #: The firmware's frame the readout also gives the platform in (``convention``, e.g.
@@ -99,7 +119,14 @@ class Viewer:
         self._drag_pending: Optional[NDArray[np.float64]] = None
         #: How many drag positions were solved and shown (the others were replaced by newer ones).
         self.drags_shown = 0
+        self.light_drag = bool(light_drag)
+        self._last_drag = -math.inf  # time.monotonic() of the last drag event (light_drag)
+        self._dragging = False  # whether the scene is the drag's lighter one
+        self._drag_wake = threading.Event()
+        self._panel_at = -math.inf  # time.monotonic() of the panel's last refresh in a drag
+        self.panel_stale = False
         self._layers_ready = threading.Event()
+        self._scene_ready = threading.Event()
         self._stopped = threading.Event()
         #: The inscribed cylinder and box once computed (:class:`clavel.analysis.Cylinder`, ...).
         self.cylinder: Optional[an.Cylinder] = None
@@ -108,6 +135,7 @@ class Viewer:
                              label=f"clavel: {name}")
         self.host = host
         self.port = int(self.server.get_port())
+        lap("server")
         self.presets: list[PresetPose] = preset_poses(robot)
         home = home_pose(robot)
         if not np.isfinite(home).all():
@@ -123,22 +151,55 @@ class Viewer:
             raise InputError(f"the view found no reachable pose of {name} to start from: {first.message}")
         self.readout: Readout = first
         self.last_pose: Readout = first
+        lap("first_solve")
         self.drawing = RobotDrawing(scene, robot, first.p, first.theta1)
         self.handle = scene.add_transform_controls("/platform_handle", scale=0.3 * robot.reach, disable_rotations=True,
                                                    position=xyz(first.p), depth_test=False)
         self.layers = Layers(scene, robot)
+        lap("robot")
         self._build_gui(payload_kg)
-        self.layers.set_workspace(workspace_surface(robot, cells=cells))
+        lap("panel")
         bed = self.frame is not None and bool(self.frame.convention.bed_frame)
         self.grid_step = self.layers.set_grid(-float(shoulder_height) if bed and shoulder_height is not None else None,
                                               "the bed" if bed else None)
-        self._set_slice(self.slice_z.value * 1e-3)
+        lap("grid")
         self._show(first, source=None)
+        lap("readout")
+        self.timings["total"] = time.perf_counter() - t0
+        # The slice, the workspace boundary and the inscribed shapes come after the first readout
+        # (a browser that opens the view shows the robot and its readout while they are computed:
+        # about 2 s of the start-up before, docs/VIEW.md).
+        if background:
+            threading.Thread(target=self._build_layers, args=(cells, inscribed), daemon=True,
+                             name="clavel-view-layers").start()
+        else:
+            self._build_layers(cells, inscribed)
+
+    def _build_layers(self, cells: int, inscribed: bool) -> None:
+        """The slice and the workspace boundary (:meth:`wait_for_scene`), then the inscribed
+        cylinder and box (:meth:`wait_for_layers`)."""
+        t = time.perf_counter()
+        try:
+            if not self._stopped.is_set():
+                layer = slice_layer(self.robot, float(self.slice_z.value) * 1e-3, n=self.slice_n)
+                with self._lock:
+                    if not self.layers.handles["slice"] and not self._stopped.is_set():  # else the panel set one
+                        self.layers.set_slice(layer)
+                self.timings["slice"] = time.perf_counter() - t
+            if not self._stopped.is_set():
+                surface = workspace_surface(self.robot, cells=cells)
+                with self._lock:
+                    if not self._stopped.is_set():
+                        self.layers.set_workspace(surface)
+                self.timings["workspace"] = time.perf_counter() - t - self.timings["slice"]
+        except Exception as e:  # noqa: BLE001 - shown in the panel, the view keeps running
+            if not self._stopped.is_set():
+                self.layer_status.content = f"Workspace boundary or slice: not available ({type(e).__name__}: {e})"
+        finally:
+            self._scene_ready.set()
         if not inscribed:
             self.layer_status.content = "Inscribed cylinder and box: not computed."
             self._layers_ready.set()
-        elif background:
-            threading.Thread(target=self._inscribed, args=(0.3,), daemon=True, name="clavel-view-inscribed").start()
         else:
             self._inscribed()
 
@@ -232,7 +293,15 @@ class Viewer:
         self._check_of = {id(h): check for h, check in self._checks}
         self._valid: dict[int, object] = {id(h): h.value for h, _ in self._checks}
         self.target_form.on_submit(self._on_target)
-        _run_in_browsers(self.server, _FOCUS_OUT_JS.replace("__LABEL__", json.dumps(self.target_button.label)))
+        #: Whether a typed target is also solved when its box loses focus (a page script run
+        #: through viser's private API, which a viser upgrade may remove: then Enter and the
+        #: button still solve it, and the form says so).
+        self.focus_out = _run_in_browsers(self.server,
+                                          _FOCUS_OUT_JS.replace("__LABEL__", json.dumps(self.target_button.label)))
+        if not self.focus_out:
+            with self.target_form:
+                self.focus_note = gui.add_markdown("Press Enter or the button to solve the target (leaving a box does not, "
+                                                   "with this version of viser).")
         self.target_button.on_click(lambda _event: self.target_form.submit())
         for knee in self.knees:
             knee.on_update(self._on_knee)
@@ -298,10 +367,15 @@ class Viewer:
     def _branch(self) -> int:
         return branch_index(tuple(h.value for h in self.knees))
 
-    def _show(self, r: Readout, source: Optional[str]) -> None:
+    def _show(self, r: Readout, source: Optional[str], panel: bool = True) -> None:
         """Shows a readout; draws the robot where it is reachable, else marks the target; syncs the
-        controls that were not its source (their callbacks see a server event and ignore it)."""
+        controls that were not its source (their callbacks see a server event and ignore it).
+        ``panel`` False (a drag's position between two of the panel's refreshes): the scene only;
+        the panel follows at the next refresh or when the drag ends (:attr:`panel_stale`)."""
         self.readout = r
+        #: Whether the panel (readout, fields, sliders) shows an older pose than the scene: only
+        #: during a drag, between two refreshes.
+        self.panel_stale = not panel
         if r.reachable:
             # A reachable readout has its pose (readout._pose_readout sets all of it).
             assert r.p is not None and r.theta1 is not None and r.knees is not None
@@ -310,6 +384,8 @@ class Viewer:
             self.drawing.show_target(None)
             if source != "drag":
                 self.handle.position = xyz(r.p)
+            if not panel:
+                return
             # The controls' values are set through viser's value property; its type stubs show it
             # read-only (the setter does not follow the getter), hence the ignores.
             if source != "target":
@@ -321,8 +397,12 @@ class Viewer:
                 knee.value = k  # type: ignore[misc]  # viser's value setter
         elif r.mode == "ik":
             self.drawing.show_target(r.target)
+            if not panel:
+                return
             # The sliders are the pose still drawn, whatever was solved in between.
             self._sync_motors(self.last_pose)
+        elif not panel:
+            return
         self.readout_html.content = (readout_html(r, LEG_COLOURS) + self._target_html(r)
                                      + self._frame_html(self.last_pose))
         self._remember()
@@ -364,8 +444,12 @@ class Viewer:
             if knees is not None:
                 for knee, k in zip(self.knees, _knees(knees)):
                     knee.value = k  # type: ignore[misc]  # viser's value setter
+            return self._move(p, source)
+
+    def _move(self, p: ArrayLike, source: Optional[str], panel: bool = True) -> Readout:
+        with self._lock:
             r = ik_readout(self.robot, p, self._branch(), float(self.payload.value), float(self.near.value))
-            self._show(r, source)
+            self._show(r, source, panel)
             return r
 
     def set_angles(self, theta1: ArrayLike, assembly: Optional[str] = None,
@@ -399,24 +483,76 @@ class Viewer:
             return
         if p.shape != (3,) or not (np.isfinite(p).all() and np.abs(p).max() <= _MAX_MM * 1e-3):
             return  # a crafted message: the platform stays where it was
+        ended = getattr(event, "phase", "update") == "end"
+        if self.light_drag and not ended:
+            self._drag_event()
         # Coalesced: a drag sends positions faster than a machine without a GPU draws them; the
         # newest waits while one is being solved and shown, and the ones it replaced are
         # dropped, so the picture follows the mouse instead of lagging behind a queue.
         with self._drag_lock:
             busy = self._drag_pending is not None
             self._drag_pending = p
-            if busy:
+        if not busy:
+            while True:
+                with self._drag_lock:
+                    target = self._drag_pending
+                assert target is not None
+                if self.light_drag:
+                    # One batch per position, applied and drawn at once by the browser; the panel
+                    # (whose redraw costs a browser without a GPU as much as the scene) every
+                    # DRAG_PANEL_S, and at the drag's end.
+                    now = time.monotonic()
+                    panel = not self._dragging or now - self._panel_at >= DRAG_PANEL_S
+                    with self.server.atomic():
+                        self._move(target, "drag", panel)
+                    if panel:
+                        self._panel_at = now
+                else:
+                    self.move_to(target, source="drag")
+                self.drags_shown += 1
+                with self._drag_lock:
+                    if self._drag_pending is target:
+                        self._drag_pending = None
+                        break
+        if self.light_drag and ended:
+            self._end_drag()
+
+    def _drag_event(self) -> None:
+        """A drag position arrived: the scene becomes the drag's lighter one
+        (:meth:`Layers.lighten <clavel.view.scene.Layers.lighten>`) until the drag ends
+        (:meth:`_end_drag`) or :data:`DRAG_SETTLE_S` pass without a position (a release the
+        browser did not report: its tab closed mid-drag), when a thread ends it."""
+        with self._drag_lock:
+            self._last_drag = time.monotonic()
+            if self._dragging:
                 return
+            self._dragging = True
+            self.layers.lighten(True)
+        threading.Thread(target=self._end_when_still, daemon=True, name="clavel-view-drag").start()
+
+    def _end_when_still(self) -> None:
         while True:
             with self._drag_lock:
-                target = self._drag_pending
-            assert target is not None
-            self.move_to(target, source="drag")
-            self.drags_shown += 1
-            with self._drag_lock:
-                if self._drag_pending is target:
-                    self._drag_pending = None
+                if not self._dragging:
                     return
+                left = self._last_drag + DRAG_SETTLE_S - time.monotonic()
+                self._drag_wake.clear()
+            if left <= 0 or self._stopped.is_set():
+                self._end_drag()
+                return
+            self._drag_wake.wait(left)
+
+    def _end_drag(self) -> None:
+        """The drag is over: the panel to the pose drawn, every layer as its switch says."""
+        with self._drag_lock:
+            if not self._dragging:
+                return
+            self._dragging = False
+            self._drag_wake.set()
+            with self._lock, self.server.atomic():
+                if self.panel_stale:
+                    self._show(self.readout, "drag")
+                self.layers.lighten(False)
 
     def _on_target(self, event: viser.GuiEvent[viser.GuiFormHandle]) -> None:
         # The form's commit: Enter in a box (the client's) or the button (form.submit(), no client).
@@ -498,8 +634,14 @@ class Viewer:
             host = f"[{host}]"
         return f"http://{host}:{self.port}/"
 
+    def wait_for_scene(self, timeout: Optional[float] = None) -> bool:
+        """Waits until the slice and the workspace boundary are drawn (computed after the first
+        readout); True if they are."""
+        return self._scene_ready.wait(timeout)
+
     def wait_for_layers(self, timeout: Optional[float] = None) -> bool:
-        """Waits until the inscribed cylinder and box are computed; True if they are."""
+        """Waits until every layer is drawn, the inscribed cylinder and box computed; True if
+        they are."""
         return self._layers_ready.wait(timeout)
 
     def stop(self) -> None:
@@ -553,13 +695,33 @@ _FOCUS_OUT_JS = """
 """
 
 
-def _run_in_browsers(server: viser.ViserServer, source: str) -> None:
+def _run_in_browsers(server: viser.ViserServer, source: str) -> bool:
     """Runs ``source`` (JavaScript) in every browser that shows the view, now and later: viser's
-    own message for it (the one that loads Plotly into its client), kept for new clients."""
+    own message for it (the one that loads Plotly into its client), kept for new clients.
+    viser (1.1) has no public API for it: the message and the GUI's message queue are private
+    names (``viser._messages.RunJavascriptMessage``, ``server.gui._websock_interface``), checked
+    here; False (nothing run) where a viser release no longer has them (the tests fail then,
+    so that the change is seen)."""
     from viser import _messages
 
-    server.gui._websock_interface.queue_message(_messages.RunJavascriptMessage(source=source))
+    message = getattr(_messages, "RunJavascriptMessage", None)
+    queue = getattr(getattr(server.gui, "_websock_interface", None), "queue_message", None)
+    if message is None or not callable(queue):
+        return False
+    try:
+        queue(message(source=source))
+    except TypeError:  # the message's fields changed
+        return False
+    return True
 
+
+#: How long after a drag's last position the lighter scene of a drag stays without the
+#: release being reported, s (viser's client reports the release: the layers come back at once).
+DRAG_SETTLE_S = 0.5
+
+#: How often the panel (readout, target fields, motor sliders) follows a drag, s: between two
+#: refreshes only the scene moves (with ``light_drag``).
+DRAG_PANEL_S = 0.25
 
 #: The largest |coordinate| a browser may send for the platform, mm (a kilometre).
 _MAX_MM = 1e6

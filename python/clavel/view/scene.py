@@ -69,13 +69,31 @@ class RobotDrawing:
                                               position=tuple(pts["P"]))
         scene.add_icosphere(f"{root}/platform/centre", radius=self.size["joint"] * 0.9, color=(20, 20, 20),
                             position=(0.0, 0.0, -self.size["plate"]))
-        self.legs: list[viser.MeshHandle] = []
+        # Each rod (the upper arm, the parallelogram's two bars and its two short sides) is rigid:
+        # its mesh is sent once, along z from its origin, and a pose moves it (a position and an
+        # orientation), so that a drag sends no geometry. The motors do not move.
+        segs = geo.leg_segments(robot, p, theta1)
+        #: Per leg, its rods' meshes (arm, bar, bar, elbow side, wrist side) and their lengths, m.
+        self.rods: list[list[viser.MeshHandle]] = []
+        self.rod_lengths: list[NDArray[np.float64]] = []
         self.elbows: list[viser.IcosphereHandle] = []
         for i in range(3):
-            v, f = self._leg_mesh(i, p, theta1)
-            self.legs.append(scene.add_mesh_simple(f"{root}/leg{i + 1}", v, f, color=rgb(LEG_COLOURS[i]), side="double"))
+            colour = rgb(LEG_COLOURS[i])
+            rods = np.concatenate([segs[i]["arm"], segs[i]["bars"]])
+            lengths = np.linalg.norm(rods[:, 1] - rods[:, 0], axis=1)
+            radii = [self.size["arm"]] + [self.size["bar"]] * 4
+            handles = []
+            for k, (rod, length, radius) in enumerate(zip(rods, lengths, radii)):
+                v, f = geo.tubes(np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, length]]]), radius)
+                position, wxyz = _rod_pose(rod)
+                handles.append(scene.add_mesh_simple(f"{root}/leg{i + 1}/rod{k}", v, f, color=colour, side="double",
+                                                     position=position, wxyz=wxyz))
+            self.rods.append(handles)
+            self.rod_lengths.append(lengths)
+            mv, mf = geo.tubes(segs[i]["motor"], self.size["motor_radius"], sides=16)
+            scene.add_mesh_simple(f"{root}/leg{i + 1}/motor", mv, mf, color=colour, side="double")
             self.elbows.append(scene.add_icosphere(f"{root}/leg{i + 1}_elbow", radius=self.size["joint"],
-                                                   color=rgb(LEG_COLOURS[i]), position=tuple(pts["B"][i])))
+                                                   color=colour, position=tuple(pts["B"][i])))
         # The mark of a target out of reach: a sphere scaled to the robot (a 25th of its reach,
         # seen at a few metres), a line from the platform to it and a label, drawn over the scene
         # (the label) so that a target far outside the workspace stays visible.
@@ -88,28 +106,30 @@ class RobotDrawing:
                                             visible=False, anchor="bottom-left", font_screen_scale=1.0)
         self._p = np.asarray(p, float).reshape(3)
 
-    def _leg_mesh(self, i: int, p: ArrayLike, theta1: ArrayLike) -> tuple[NDArray[np.float32], NDArray[np.uint32]]:
-        seg = geo.leg_segments(self.robot, p, theta1)[i]
-        parts = [geo.tubes(seg["arm"], self.size["arm"]), geo.tubes(seg["bars"], self.size["bar"]),
-                 geo.tubes(seg["motor"], self.size["motor_radius"], sides=16)]
-        verts: list[NDArray[np.float32]] = []
-        faces: list[NDArray[np.uint32]] = []
-        base = 0
-        for v, f in parts:
-            verts.append(v)
-            faces.append(f + base)
-            base += len(v)
-        return np.concatenate(verts), np.concatenate(faces)
-
     def update(self, p: ArrayLike, theta1: ArrayLike) -> None:
-        """Redraws the robot with the platform at ``p`` (3,) m and the motors at ``theta1`` (3,) rad."""
+        """Redraws the robot with the platform at ``p`` (3,) m and the motors at ``theta1`` (3,) rad:
+        the rods' and joints' poses only (no geometry is sent)."""
         pts = geo.robot_points(self.robot, p, theta1)
+        segs = geo.leg_segments(self.robot, p, theta1)
         self._p = np.asarray(p, float).reshape(3)
         self.platform.position = xyz(pts["P"])
         for i in range(3):
-            v, _ = self._leg_mesh(i, p, theta1)
-            self.legs[i].vertices = v
+            for h, rod in zip(self.rods[i], np.concatenate([segs[i]["arm"], segs[i]["bars"]])):
+                h.position, h.wxyz = _rod_pose(rod)
             self.elbows[i].position = xyz(pts["B"][i])
+
+    def rod_segments(self) -> list[NDArray[np.float64]]:
+        """Per leg, its rods as drawn, (5, 2, 3) m: each rod's ends from its mesh's pose (the arm,
+        the parallelogram's bars, its elbow and wrist sides, as :func:`geometry.leg_segments
+        <clavel.view.geometry.leg_segments>`'s ``arm`` then ``bars``)."""
+        out = []
+        for handles, lengths in zip(self.rods, self.rod_lengths):
+            ends = []
+            for h, length in zip(handles, lengths):
+                start = np.asarray(h.position, float)
+                ends.append([start, start + _rotate(np.asarray(h.wxyz, float), np.array([0.0, 0.0, length]))])
+            out.append(np.array(ends))
+        return out
 
     def show_target(self, p: Optional[NDArray[np.float64]]) -> None:
         """Marks ``p`` (3,) m as a target out of reach, with a line from the platform (where it
@@ -140,6 +160,8 @@ class Layers:
         self.robot = robot
         self.root = root
         self.visible = {name: True for name in self.NAMES}
+        #: Whether the scene is the lighter one of a drag (:meth:`lighten`).
+        self.light = False
         self.handles: dict[str, list[viser.SceneNodeHandle]] = {name: [] for name in self.NAMES}
         #: The translucent meshes as sent (vertices (n, 3) m, faces (m, 3)), by layer name: a
         #: glTF node does not give them back.
@@ -154,14 +176,33 @@ class Layers:
 
     def _store(self, name: str, handles: list[viser.SceneNodeHandle]) -> None:
         self.handles[name] = handles
+        shown = self.visible[name] and not (self.light and name in self.DRAG_HIDDEN)
         for h in handles:
-            h.visible = self.visible[name]
+            h.visible = shown
+
+    #: The layers a drag hides (:meth:`lighten`): the translucent surfaces, the slice and the
+    #: grid, which cost most of a frame where WebGL runs in software (docs/VIEW.md, "Without a GPU").
+    DRAG_HIDDEN = ("workspace", "slice", "loci", "cylinder", "box", "grid")
 
     def show(self, name: str, visible: bool) -> None:
-        """Shows or hides layer ``name``."""
+        """Shows or hides layer ``name`` (while :attr:`light` holds, a layer of
+        :attr:`DRAG_HIDDEN` is shown when the drag ends)."""
         self.visible[name] = bool(visible)
+        shown = bool(visible) and not (self.light and name in self.DRAG_HIDDEN)
         for h in self.handles[name]:
-            h.visible = bool(visible)
+            h.visible = shown
+
+    def lighten(self, light: bool) -> None:
+        """``light``: the scene of a drag, the layers of :attr:`DRAG_HIDDEN` hidden (the robot,
+        and its marks stay); False: every layer as its switch says again."""
+        light = bool(light)
+        if light == self.light:
+            return
+        self.light = light
+        for name in self.DRAG_HIDDEN:
+            shown = self.visible[name] and not light
+            for h in self.handles[name]:
+                h.visible = shown
 
     def set_workspace(self, surface: Surface, opacity: float = 0.5) -> None:
         """The workspace boundary surface, translucent, its far side only (the inside of its
@@ -247,6 +288,29 @@ class Layers:
     def set_box(self, half_widths: ArrayLike, z_min: float, z_max: float) -> None:
         """The inscribed box (translucent, with its edges)."""
         self._solid("box", box_mesh(half_widths, z_min, z_max), box_edges(half_widths, z_min, z_max), BOX_COLOUR, 0.15)
+
+
+def _rod_pose(rod: NDArray[np.float64]) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+    """The pose that puts a rod drawn along z from its origin onto ``rod`` (2, 3) m: its start
+    and the unit quaternion (w, x, y, z) turning z onto the rod's direction."""
+    start, end = np.asarray(rod, float)
+    d = end - start
+    n = float(np.linalg.norm(d))
+    d = d / n if n > 0 else np.array([0.0, 0.0, 1.0])
+    # The shortest rotation from z to d: axis z x d = (-d_y, d_x, 0), w = 1 + z . d (halved angle).
+    q = np.array([1.0 + d[2], -d[1], d[0], 0.0])
+    qn = float(np.linalg.norm(q))
+    if qn < 1e-9:  # d = -z: half a turn about x
+        q, qn = np.array([0.0, 1.0, 0.0, 0.0]), 1.0
+    w, x, y, z = (float(c) for c in q / qn)
+    return xyz(start), (w, x, y, z)
+
+
+def _rotate(wxyz: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``v`` (3,) turned by the unit quaternion ``wxyz``."""
+    w, u = float(wxyz[0]), np.asarray(wxyz[1:], float)
+    out: NDArray[np.float64] = v + 2.0 * np.cross(u, np.cross(u, v) + w * v)
+    return out
 
 
 def translucent_glb(vertices: ArrayLike, faces: ArrayLike, colour: str, opacity: float, *,
