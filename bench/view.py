@@ -3,11 +3,11 @@ tests run it), at 1400 x 900: how long until the first readout shows, against vi
 client with one line of HTML measured in the same run (the floor: loading viser's web client),
 and how the drawn pose follows a drag, before and after the drag's lighter scene, in one run.
 
-The start-up, from the command to the first readout as a user sees it (the server built, the
-page opened, the readout shown), with every layer built before the server is served (as the
-view started before) and with the slice and the workspace after the first readout (as now),
-alternated with the floor; the server's own phases (:attr:`clavel.view.Viewer.timings`) and
-the page's load event are given too.
+The start-up, from starting a fresh Python to the first readout in the page as a user sees it
+(Python and clavel imported, the server built and served, the page opened, the readout shown),
+with the slice and the workspace built before the server is served (as the view started
+before) and after the first readout (as now), alternated with the floor (viser's own server
+and client, one line of HTML, the same way); the page's load event is given too.
 
 The drag: the platform is moved along a circle 30 times a second through the view's own drag
 callback (what a mouse drag on the handle sends: a "start", positions, an "end"), for
@@ -26,6 +26,7 @@ alternated ``--reps`` times. Measured:
 
     python3 bench/view.py                  # prints the numbers (JSON), with the processor
     python3 bench/view.py --skip-start     # the drag only
+    python3 bench/view.py --skip-drag      # the start-up only
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ import math
 import os
 import platform
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -83,6 +85,23 @@ PAGE_PROBE = """
   };
 })();
 """
+
+
+#: The start-up's three servers, each run in a fresh Python (as ``clavel view`` starts): they
+#: print the address once served. "before": the slice and the workspace built before the server
+#: is served, as the view started before (the inscribed shapes, computed in the background then
+#: too, left out: their cost falls on "after" alone); "after": as the view starts now.
+_START = {
+    "floor": ("import time, viser\nfrom clavel.view.scene import free_port, quiet\n"
+              "s = quiet(viser.ViserServer, host='127.0.0.1', port=free_port(), verbose=False)\n"
+              "s.gui.add_html('<div id=\"bare\">viser</div>')\nprint(f'http://127.0.0.1:{s.get_port()}/', flush=True)\n"
+              "time.sleep(600)\n"),
+    "before": ("import time, clavel\nfrom clavel.view import Viewer\n"
+               "v = Viewer(clavel.preset('default'), 'default', port=0, background=False, inscribed=False)\n"
+               "print(v.url, flush=True)\ntime.sleep(600)\n"),
+    "after": ("import time, clavel\nfrom clavel.view import Viewer\n"
+              "v = Viewer(clavel.preset('default'), 'default', port=0)\nprint(v.url, flush=True)\ntime.sleep(600)\n"),
+}
 
 
 def _processor() -> str:
@@ -179,6 +198,7 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=4.0, help="each drag's length, s (default 4)")
     ap.add_argument("--reps", type=int, default=2, help="start-ups and drags per variant, alternated (default 2)")
     ap.add_argument("--skip-start", action="store_true", help="measure the drag only")
+    ap.add_argument("--skip-drag", action="store_true", help="measure the start-up only")
     args = ap.parse_args()
 
     import viser
@@ -192,46 +212,39 @@ def main() -> None:
         with sync_playwright() as pw:
             browser = pw.chromium.launch(executable_path=chromium_path(), headless=True, args=LAUNCH_ARGS)
             if not args.skip_start:
-                # From the command to the first readout in the page, as a user sees it: the
-                # server built, the page opened, the readout shown. "before": every layer built
-                # before the server is served (background=False, as the view started before);
-                # "after": the slice and the workspace after the first readout. The floor:
-                # viser's own server with one line of HTML, the same way. Alternated, so that
-                # the load on the machine falls on all three.
+                # From a fresh Python to the first readout in the page (_START). Alternated, so
+                # that the load on the machine falls on all three.
                 runs: dict[str, list[dict[str, float]]] = {"floor": [], "before": [], "after": []}
                 for _ in range(args.reps):
-                    t = time.perf_counter()
-                    bare = quiet(viser.ViserServer, host="127.0.0.1", port=free_port(), verbose=False)
-                    bare.gui.add_html('<div id="bare">viser</div>')
-                    built = time.perf_counter() - t
-                    page, times = _open(browser, f"http://127.0.0.1:{bare.get_port()}/", "#bare")
-                    page.close()
-                    quiet(bare.stop)
-                    runs["floor"].append({"server_s": built, **times, "total_s": built + times["shown_s"]})
-                    for key, background in (("before", False), ("after", True)):
+                    for key in ("floor", "before", "after"):
                         t = time.perf_counter()
-                        v = Viewer(clavel.preset("default"), "default", port=0, background=background)
-                        built = time.perf_counter() - t
-                        page, times = _open(browser, v.url, "#clavel-readout")
-                        v.wait_for_scene(180)
-                        scene = time.perf_counter() - t
-                        page.close()
-                        runs[key].append({"server_s": built, **times, "total_s": built + times["shown_s"],
-                                          "scene_s": scene, "timings_s": dict(v.timings)})
-                        v.stop()
+                        proc = subprocess.Popen([sys.executable, "-c", _START[key]], stdout=subprocess.PIPE, text=True,
+                                                env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+                        try:
+                            assert proc.stdout is not None
+                            url = proc.stdout.readline().strip()
+                            served = time.perf_counter() - t
+                            page, times = _open(browser, url, "#bare" if key == "floor" else "#clavel-readout")
+                            total = time.perf_counter() - t
+                            page.close()
+                        finally:
+                            proc.terminate()
+                            proc.wait(30)
+                        runs[key].append({"served_s": served, **times, "total_s": total})
                 out["first_readout"] = runs
                 med = {k: statistics.median(r["total_s"] for r in rs) for k, rs in runs.items()}
                 out["first_readout_median_s"] = med
                 out["first_readout_ratio_to_floor"] = {k: med[k] / med["floor"] for k in ("before", "after")}
             drags: dict[str, list[dict[str, float]]] = {"full": [], "light": []}
-            for _ in range(args.reps):
+            for _ in range(0 if args.skip_drag else args.reps):
                 for key in ("full", "light"):
                     page, _times = _open(browser, views[key].url, "#clavel-readout")
                     page.wait_for_timeout(2000)
                     drags[key].append(_drag(views[key], page, args.seconds))
                     page.close()
-            out["drag_full_scene"] = drags["full"]
-            out["drag_light_scene"] = drags["light"]
+            if not args.skip_drag:
+                out["drag_full_scene"] = drags["full"]
+                out["drag_light_scene"] = drags["light"]
             browser.close()
     finally:
         for view in views.values():

@@ -21,7 +21,7 @@ from clavel.view.readout import fk_readout, ik_readout
 @pytest.fixture(scope="module")
 def viewer():
     # The inscribed cylinder and box are computed in the background while the tests run.
-    v = Viewer(clavel.preset("default"), "default", port=0)
+    v = Viewer(clavel.preset("default"), "default", port=0, layers_wait=0.0)  # no browser to wait for
     assert v.wait_for_scene(120)  # the slice and the workspace boundary, drawn after the first readout
     yield v
     v.stop()
@@ -207,7 +207,7 @@ def test_the_first_slice_is_below_the_platform(viewer):
     z = slice_height(viewer.robot, p)
     lo, hi = clavel.analysis.bounding_box(viewer.robot, "below")
     assert lo[2] < z <= p[2] - 0.1 * viewer.robot.reach or z == pytest.approx(lo[2] + 0.02 * (hi[2] - lo[2]))
-    fresh = Viewer(viewer.robot, "fresh", port=0, inscribed=False, cells=16, slice_n=21)
+    fresh = Viewer(viewer.robot, "fresh", port=0, inscribed=False, cells=16, slice_n=21, layers_wait=0.0)
     try:
         assert fresh.wait_for_scene(120)
         assert fresh.slice_z.value == pytest.approx(round(slice_height(fresh.robot, fresh.last_pose.p) * 1e3))
@@ -393,7 +393,7 @@ def test_the_first_readout_does_not_wait_for_the_slice_and_the_workspace(monkeyp
         return surface(*args, **kwargs)
 
     monkeypatch.setattr(app, "workspace_surface", held)
-    v = Viewer(clavel.preset("default"), "default", port=0, inscribed=False, cells=16, slice_n=21)
+    v = Viewer(clavel.preset("default"), "default", port=0, inscribed=False, cells=16, slice_n=21, layers_wait=0.0)
     try:
         assert v.readout.reachable and "clavel-readout" in v.readout_html.content
         assert not v.layers.handles["workspace"] and not v.wait_for_scene(0.2)
@@ -428,5 +428,20 @@ def test_without_viser_s_script_message_the_form_says_how_to_solve(monkeypatch):
         assert "Press Enter or the button" in v.focus_note.content
         r = v.move_to([0.02, 0.0, -0.7])  # the view works without it
         assert r.reachable
+    finally:
+        v.stop()
+
+
+def test_the_layers_wait_for_a_browser_to_connect():
+    # Built in the background once a browser has connected (and 1 s more), or after layers_wait
+    # seconds without one: here none connects, and the layers come after the wait.
+    import time
+
+    t = time.monotonic()
+    v = Viewer(clavel.preset("default"), "default", port=0, inscribed=False, cells=16, slice_n=21, layers_wait=1.5)
+    try:
+        assert not v.wait_for_scene(0.5) and not v.layers.handles["workspace"]
+        assert v.wait_for_scene(60)
+        assert time.monotonic() - t >= 1.5
     finally:
         v.stop()

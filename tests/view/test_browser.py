@@ -24,7 +24,7 @@ WIDTH, HEIGHT = 1400, 900  # the window the panel must fit
 
 @pytest.fixture(scope="module")
 def served():
-    v = Viewer(ROBOT, "default", port=0, inscribed=False)
+    v = Viewer(ROBOT, "default", port=0, inscribed=False, layers_wait=0.0)  # the layers at once, before the page
     assert v.wait_for_scene(120)
     yield v
     v.stop()

@@ -77,7 +77,9 @@ class Viewer:
     and the workspace boundary (:meth:`wait_for_scene`, about 2 s), then the inscribed cylinder
     and box (``inscribed``, a few seconds more; :meth:`wait_for_layers`) are computed in a
     background thread and appear when ready (``background=False``: all before the constructor
-    returns). :attr:`url` is the address to open; :meth:`stop`
+    returns). The background waits, so as not to slow a browser loading the view on the same
+    machine, until a browser has connected and 1 s more, or ``layers_wait`` s without one.
+    :attr:`url` is the address to open; :meth:`stop`
     ends the server.
 
     ``light_drag``: while the platform is dragged, the translucent layers and the slice
@@ -92,7 +94,7 @@ class Viewer:
                  payload_kg: float = 1.0, near_condition: float = NEAR_CONDITION, cells: int = 56,
                  slice_n: int = 121, inscribed: bool = True, background: bool = True,
                  convention: Optional[str] = None, shoulder_height: Optional[float] = None,
-                 light_drag: bool = True) -> None:
+                 light_drag: bool = True, layers_wait: float = 8.0) -> None:
         import viser
 
         from .scene import check_host, free_port
@@ -170,14 +172,20 @@ class Viewer:
         # (a browser that opens the view shows the robot and its readout while they are computed:
         # about 2 s of the start-up before, docs/VIEW.md).
         if background:
-            threading.Thread(target=self._build_layers, args=(cells, inscribed), daemon=True,
-                             name="clavel-view-layers").start()
+            client_seen = threading.Event()
+            self.server.on_client_connect(lambda _client: client_seen.set())
+            threading.Thread(target=self._build_layers, args=(cells, inscribed, client_seen, float(layers_wait)),
+                             daemon=True, name="clavel-view-layers").start()
         else:
             self._build_layers(cells, inscribed)
 
-    def _build_layers(self, cells: int, inscribed: bool) -> None:
+    def _build_layers(self, cells: int, inscribed: bool, client_seen: Optional[threading.Event] = None,
+                      wait: float = 0.0) -> None:
         """The slice and the workspace boundary (:meth:`wait_for_scene`), then the inscribed
-        cylinder and box (:meth:`wait_for_layers`)."""
+        cylinder and box (:meth:`wait_for_layers`); after ``client_seen`` and 1 s more, or
+        ``wait`` s without it."""
+        if client_seen is not None and client_seen.wait(wait):
+            self._stopped.wait(1.0)  # the browser shows its first readout meanwhile
         t = time.perf_counter()
         try:
             if not self._stopped.is_set():
@@ -198,7 +206,8 @@ class Viewer:
         finally:
             self._scene_ready.set()
         if not inscribed:
-            self.layer_status.content = "Inscribed cylinder and box: not computed."
+            if not self._stopped.is_set():
+                self.layer_status.content = "Inscribed cylinder and box: not computed."
             self._layers_ready.set()
         else:
             self._inscribed()
