@@ -51,7 +51,6 @@ import numpy as np  # noqa: E402
 import clavel  # noqa: E402
 from browser import LAUNCH_ARGS, chromium_path  # noqa: E402
 from clavel.view import Viewer  # noqa: E402
-from clavel.view.scene import free_port, quiet  # noqa: E402
 
 #: Counts, in the page, the animation frames in which WebGL drew (their draw calls' first and
 #: last times) and the arrival of the web socket's messages (the client's worker hands them to
@@ -201,7 +200,6 @@ def main() -> None:
     ap.add_argument("--skip-drag", action="store_true", help="measure the start-up only")
     args = ap.parse_args()
 
-    import viser
     from playwright.sync_api import sync_playwright
 
     out: dict[str, Any] = {"processor": _processor(), "cpus": os.cpu_count()}
