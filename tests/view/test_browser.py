@@ -346,14 +346,21 @@ def _mark(page, served, x_mm: float) -> tuple[int, int]:
     before = _changed(page, _scene(page), timeout=1.5)
     served.move_to([x_mm * 1e-3, 0.0, -0.7])
     page.wait_for_function("!JSON.parse(document.querySelector('#clavel-readout').dataset.readout).reachable")
-    after = _changed(page, before)
-    page.wait_for_timeout(300)
-    after = _scene(page)
-    mark = (np.abs(after - before).max(axis=-1) > 0.08) & _red(after)
+    # Until the mark's red pixels are there and the same in two screenshots in a row (a wait: 10 s
+    # at most, the whole of it only where no red pixel ever comes).
+    end, last = time.time() + 10.0, -1
+    while True:
+        after = _scene(page)
+        mark = (np.abs(after - before).max(axis=-1) > 0.08) & _red(after)
+        count = int(mark.sum())
+        if (count > 0 and count == last) or time.time() > end:
+            break
+        last = count
+        page.wait_for_timeout(250)
     if not mark.any():
         return 0, 0
     xs = np.nonzero(mark)[1]
-    return int(mark.sum()), int(xs.max() - xs.min())
+    return count, int(xs.max() - xs.min())
 
 
 @pytest.mark.parametrize("x_mm", [900.0, 1500.0])
