@@ -183,13 +183,17 @@ def _drag(view: Viewer, page: Any, seconds: float) -> dict[str, float]:
         shown = next((f[1] for f in probe["frames"] if f[0] >= arrival), None)
         if shown is not None:
             lags.append(shown - given)
+    # The 3D canvas's drawing buffer over its CSS width: the pixel ratio viser's client drew at
+    # (it lowers it, to 0.75 at the least, after 2.5 s of frames slower than it wants).
+    ratio = page.evaluate("() => Math.max(...[...document.querySelectorAll('canvas')].map("
+                          "c => c.clientWidth ? c.width / c.clientWidth : 0))")
     event(home, "start")  # back home for the next run
     event(home, "end")
     return {"drag_events": k, "server_ms_median": 1e3 * statistics.median(per_event),
             "server_ms_max": 1e3 * max(per_event), "frames_per_s": len(frames) / elapsed,
             "browser_cpu_s_per_s": cpu / elapsed, "browser_cpu_ms_per_frame": 1e3 * cpu / max(len(frames), 1),
             "lag_ms_median": statistics.median(lags) if lags else math.nan,
-            "lag_ms_p90": float(np.percentile(lags, 90)) if lags else math.nan}
+            "lag_ms_p90": float(np.percentile(lags, 90)) if lags else math.nan, "pixel_ratio_at_end": ratio}
 
 
 def main() -> None:
@@ -238,6 +242,9 @@ def main() -> None:
                 for key in ("full", "light"):
                     page, _times = _open(browser, views[key].url, "#clavel-readout")
                     page.wait_for_timeout(2000)
+                    # Two drags on one page: the first as a fresh page draws it, the second once
+                    # the client has adapted its pixel ratio to the frame rate.
+                    drags[key].append(_drag(views[key], page, args.seconds))
                     drags[key].append(_drag(views[key], page, args.seconds))
                     page.close()
             if not args.skip_drag:

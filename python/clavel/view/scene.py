@@ -71,7 +71,9 @@ class RobotDrawing:
                             position=(0.0, 0.0, -self.size["plate"]))
         # Each rod (the upper arm, the parallelogram's two bars and its two short sides) is rigid:
         # its mesh is sent once, along z from its origin, and a pose moves it (a position and an
-        # orientation), so that a drag sends no geometry. The motors do not move.
+        # orientation), so that a drag sends no geometry. The motors do not move. The rods'
+        # tubes face outward and are drawn front faces only: in software WebGL, double-sided
+        # they cost about a sixth more of a frame (docs/VIEW.md).
         segs = geo.leg_segments(robot, p, theta1)
         #: Per leg, its rods' meshes (arm, bar, bar, elbow side, wrist side) and their lengths, m.
         self.rods: list[list[viser.MeshHandle]] = []
@@ -86,7 +88,7 @@ class RobotDrawing:
             for k, (rod, length, radius) in enumerate(zip(rods, lengths, radii)):
                 v, f = geo.tubes(np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, length]]]), radius)
                 position, wxyz = _rod_pose(rod)
-                handles.append(scene.add_mesh_simple(f"{root}/leg{i + 1}/rod{k}", v, f, color=colour, side="double",
+                handles.append(scene.add_mesh_simple(f"{root}/leg{i + 1}/rod{k}", v, f, color=colour, side="front",
                                                      position=position, wxyz=wxyz))
             self.rods.append(handles)
             self.rod_lengths.append(lengths)
