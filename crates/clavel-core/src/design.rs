@@ -305,6 +305,12 @@ fn extremes(m: &[f64; 6], det: f64) -> (f64, f64, bool) {
         d0 * (d1 * d2 - s12 * s12) - s01 * (s01 * d2 - s12 * s02) + s02 * (s01 * s12 - d1 * s02);
     // p = 0 (m = q I) gives NaN: flagged below.
     let r = (0.5 * dq / (p * p2)).clamp(-1.0, 1.0);
+    extremes_from(trace, q, p, r, det)
+}
+
+/// [`extremes`] from the trace, q, p and r of the matrix and its determinant.
+#[inline(always)]
+fn extremes_from(trace: f64, q: f64, p: f64, r: f64, det: f64) -> (f64, f64, bool) {
     let top = q + 2.0 * p * linalg::cos_two_thirds_acos(sqrt((1.0 + r) * 0.5));
     let rest = trace - top;
     let product = det / top;
@@ -325,16 +331,9 @@ fn extremes_unit(m01: f64, m02: f64, m12: f64, det: f64) -> (f64, f64, bool) {
     const THIRD: f64 = 1.0 / 3.0;
     let p2 = (m01 * m01 + m02 * m02 + m12 * m12) * THIRD;
     let p = sqrt(p2);
-    // p = 0 (m = I) gives NaN: flagged below.
+    // p = 0 (m = I) gives NaN: flagged.
     let r = (m01 * m02 * m12 / (p * p2)).clamp(-1.0, 1.0);
-    let top = 1.0 + 2.0 * p * linalg::cos_two_thirds_acos(sqrt((1.0 + r) * 0.5));
-    let rest = 3.0 - top;
-    let product = det / top;
-    let gap = sqrt((rest * rest - 4.0 * product).max(0.0));
-    let mid = 0.5 * (rest + gap);
-    let low = det / (top * mid);
-    let accurate = (1.0 + r >= CLOSE_TOP) & (gap >= CLOSE_BOTTOM * top) & low.is_finite();
-    (top, low, accurate)
+    extremes_from(3.0, 1.0, p, r, det)
 }
 
 /// Screens design `g` over the points (`x`, `y`, `z`: N each, m, base frame) with the lean
