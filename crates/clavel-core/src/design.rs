@@ -342,10 +342,10 @@ fn extremes_unit(m01: f64, m02: f64, m12: f64, det: f64) -> (f64, f64, bool) {
 ///
 /// * the inverse kinematics of each leg in closed form through the elbow's (cos, sin) theta1
 ///   (no atan2: the actuator range is tested as cos(theta1 - mid) >= cos(half width), the cones
-///   as in [`crate::limits`] when the design has any), with the reach tolerances of [`crate::ik`] applied to
-///   b^2 - y^2 and d^2 - K^2 (the reach test of the full kernel is on the two margins
-///   (a +- rho)^2 - d^2, whose product is 4 a^2 (d^2 - K^2): the two agree except within
-///   about 1e-12 reach of the boundary);
+///   as in [`crate::limits`] when the design has any), with the reach tolerances of
+///   [`crate::ik`] applied to b^2 - y^2 and d^2 - K^2 (the reach test of the full kernel is on
+///   the two margins (a +- rho)^2 - d^2, whose product is 4 a^2 (d^2 - K^2): the two agree
+///   except within about 1e-12 reach of the boundary);
 /// * the 2-norm condition number of J = J_theta^-1 J_p exactly, from the eigenvalues of
 ///   A = J J^T = D^-1 (J_p J_p^T) D^-1 (D = diag J_theta): lambda_max in closed form, then
 ///   lambda_mid from the quadratic of the other two (their sum tr A - lambda_max, their

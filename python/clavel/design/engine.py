@@ -106,7 +106,7 @@ def _write_part(out: pathlib.Path, task: int, cols: dict[str, NDArray[Any]]) -> 
     tmp = out / f".part-{task:06d}.parquet.tmp"
     # Dictionary encoding only for the 0/1 columns: on the metrics (distinct floats) it is tried,
     # found useless and dropped, which took two thirds of the client's time per task.
-    pq.write_table(pa.table(cols), tmp, use_dictionary=[c for c in _DICTIONARY_COLUMNS if c in cols])
+    pq.write_table(pa.table(cols), tmp, use_dictionary=list(_DICTIONARY_COLUMNS))
     os.replace(tmp, _part(out, task))
 
 
