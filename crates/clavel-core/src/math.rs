@@ -124,6 +124,46 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     }
 }
 
+/// [`atan2`] for one value at a time: the same bits, without a branch. Compiled alone, atan2's
+/// selects become branches, and the octant of the poses a caller sends is rarely predictable: a
+/// mispredicted branch costs more than the polynomial. In loops that vectorise, atan2's selects
+/// are blends, cheaper than the products this one chooses by; so each has its place.
+#[inline(always)]
+pub fn atan2_scalar(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let swap = ay > ax;
+    let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
+    // Every choice below is arithmetic with 0 or 1 (exact: the same values as atan2's selects)
+    // or a sign bit, not a branch. (LLVM turns atan2's selects into branches in scalar code;
+    // products it keeps.)
+    let big = f64::from(u8::from(num > TAN_PI_8 * den));
+    let n = num - den * big;
+    let d = den + num * big;
+    // d = 0 only when x = y = 0 (then n = 0): u = 0 / 1, and atan2 is 0 (or pi by the sign of
+    // x, below). Otherwise d + 0 = d.
+    let u = n / (d + f64::from(u8::from(d == 0.0)));
+    let s = u * u;
+    let r = u + u * (s * estrin12(s, &ATAN_POLY));
+    // The result is c + sigma t with t = atan(num / den) = base + r in [0, pi/4]: c = pi/2 when
+    // swapped, else pi when x < 0, else 0; sigma = -1 when exactly one of the two holds. The
+    // offsets are chosen off the polynomial's chain, so only four additions follow it.
+    let negative_x = x.is_sign_negative();
+    let (sw, nx) = (
+        f64::from(u8::from(swap)),
+        f64::from(u8::from(negative_x & !swap)),
+    );
+    let t = PI_4_HI * big + (r + PI_4_LO * big);
+    let t = negate_if(swap != negative_x, t);
+    let v = (PI_2_HI * sw + PI_HI * nx) + (t + (PI_2_LO * sw + PI_LO * nx));
+    negate_if(y.is_sign_negative(), v)
+}
+
+/// `-v` if `cond`, else `v`, by the sign bit (no branch).
+#[inline(always)]
+fn negate_if(cond: bool, v: f64) -> f64 {
+    f64::from_bits(v.to_bits() ^ (u64::from(cond) << 63))
+}
+
 /// sin x = x + x s S(s) and cos x = 1 - s/2 + s^2 C(s), s = x^2, on |x| <= pi/4 (degree-6
 /// Chebyshev interpolants, tools/atan_coefficients.py; relative errors 6e-18 and 1e-18).
 const SIN_POLY: [f64; 7] = [

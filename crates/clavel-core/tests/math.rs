@@ -1,4 +1,4 @@
-//! The core's own atan2 and sin/cos polynomials against libm (itself within 1 ulp of the
+//! The core's own atan2 (both forms) and sin/cos polynomials against libm (itself within 1 ulp of the
 //! correctly rounded value), over many random and special arguments.
 
 mod common;
@@ -64,6 +64,39 @@ fn atan2_is_within_three_ulps_of_libm() {
         assert!(
             ulps(ours, reference) <= 1 && ours.is_sign_negative() == reference.is_sign_negative(),
             "atan2({y}, {x}) = {ours} vs {reference}"
+        );
+    }
+}
+
+#[test]
+fn atan2_scalar_gives_atan2s_bits() {
+    let mut rng = Rng::new(7);
+    let mut special = vec![0.0, -0.0, 1.0, -1.0, 1e-310, -1e-310, 5e-324, 1e300, -1e300];
+    // Both sides of the reduction's boundary tan(pi/8) and of |y| = |x|.
+    let t8 = (std::f64::consts::PI / 8.0).tan();
+    for t in [t8, 1.0] {
+        for k in -3..=3 {
+            special.push(t + k as f64 * f64::EPSILON);
+        }
+    }
+    let mut pairs: Vec<(f64, f64)> = Vec::new();
+    for &y in &special {
+        for &x in &special {
+            pairs.push((y, x));
+            pairs.push((-y, x));
+            pairs.push((y, -x));
+        }
+    }
+    for _ in 0..1_000_000 {
+        let scale = 10f64.powf(rng.uniform(-8.0, 8.0));
+        pairs.push((rng.uniform(-1.0, 1.0) * scale, rng.uniform(-1.0, 1.0)));
+    }
+    for (y, x) in pairs {
+        let (v, s) = (math::atan2(y, x), math::atan2_scalar(y, x));
+        assert_eq!(
+            v.to_bits(),
+            s.to_bits(),
+            "atan2({y:e}, {x:e}): {v:e} vs {s:e}"
         );
     }
 }
