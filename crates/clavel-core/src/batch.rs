@@ -2,7 +2,8 @@
 //! arrays, with branch-free inner loops the compiler vectorises (the square root is the hardware
 //! instruction with the `std` feature; atan2, sine and cosine are the crate's own polynomials).
 //! Each kernel gives, pose by pose, the same bits as the scalar function it names: both run the
-//! same per-leg code.
+//! same per-leg code. (The inverse kinematics' lanes take the usual way to S; the rare poses near
+//! a reach limit are solved again one by one, by the scalar path: [`crate::ik`].)
 //!
 //! Inputs and outputs are flat row-major slices: positions and angle triples of `3 N` values,
 //! per-pose scalars of `N`. `status[i]` is 0 or the [`crate::PoseError::code`] of pose i, whose
@@ -140,6 +141,38 @@ fn solve_leg_chunk(
     }
 }
 
+/// Lane `i` of [`ik_leg_chunk`]'s outputs from one leg's raw solution.
+#[inline(always)]
+fn put_raw(out: &mut [Lanes; 10], codes: &mut [u64; CHUNK], i: usize, r: &ik::LegRaw) {
+    out[0][i] = r.cos1;
+    out[1][i] = r.sin1;
+    out[2][i] = r.rho;
+    out[3][i] = r.sin2_rho;
+    out[4][i] = r.cos2_rho;
+    out[5][i] = r.w[0];
+    out[6][i] = r.w[1];
+    out[7][i] = r.w[2];
+    out[8][i] = r.cx;
+    out[9][i] = r.cz;
+    codes[i] = r.code;
+}
+
+/// Whether any of the first `m` lanes was left near a reach limit (a reduction without an
+/// early exit, so that it vectorises).
+#[inline(always)]
+fn any_near_limit(codes: &[u64; CHUNK], m: usize) -> bool {
+    codes[..m]
+        .iter()
+        .fold(false, |any, &c| any | (c == ik::NEAR_LIMIT))
+}
+
+/// Lane `i`'s pose, which [`ik::leg_raw`] left near a reach limit, solved on its own (the
+/// scalar path, the same bits). Such poses are rare: the loops over the chunk stay vectorised.
+#[inline(always)]
+fn near_limit(g: &Geometry, leg: usize, xyz: &[Lanes; 3], i: usize, sign: f64) -> ik::LegRaw {
+    ik::leg_raw_in(g.frame(leg), [xyz[0][i], xyz[1][i], xyz[2][i]], sign)
+}
+
 /// One leg's raw inverse kinematics over a chunk, in lanes: cos theta1, sin theta1, rho,
 /// rho sin theta2, rho cos theta2, the wrist (x, y, z) in the leg frame, and the unnormalised
 /// (cos theta1, sin theta1) of which theta1 is the atan2.
@@ -154,19 +187,19 @@ fn ik_leg_chunk(
     status: &mut [u8; CHUNK],
 ) {
     let mut codes = [0u64; CHUNK];
+    // The index also addresses the ten output lanes, in put_raw.
+    #[allow(clippy::needless_range_loop)]
     for i in 0..m {
         let r = ik::leg_raw(g, leg, [xyz[0][i], xyz[1][i], xyz[2][i]], sign);
-        out[0][i] = r.cos1;
-        out[1][i] = r.sin1;
-        out[2][i] = r.rho;
-        out[3][i] = r.sin2_rho;
-        out[4][i] = r.cos2_rho;
-        out[5][i] = r.w[0];
-        out[6][i] = r.w[1];
-        out[7][i] = r.w[2];
-        out[8][i] = r.cx;
-        out[9][i] = r.cz;
-        codes[i] = r.code;
+        put_raw(out, &mut codes, i, &r);
+    }
+    if any_near_limit(&codes, m) {
+        for i in 0..m {
+            if codes[i] == ik::NEAR_LIMIT {
+                let r = near_limit(g, leg, xyz, i, sign);
+                put_raw(out, &mut codes, i, &r);
+            }
+        }
     }
     merge_status(&codes, leg, m, status);
 }
@@ -194,6 +227,16 @@ pub fn ik_theta1(g: &Geometry, branch: Branch, p: &[f64], theta1: &mut [f64], st
                 s1[i] = r.cz;
                 codes[i] = r.code;
             }
+            if any_near_limit(&codes, m) {
+                for i in 0..m {
+                    if codes[i] == ik::NEAR_LIMIT {
+                        let r = near_limit(g, leg, &xyz, i, sign);
+                        c1[i] = r.cx;
+                        s1[i] = r.cz;
+                        codes[i] = r.code;
+                    }
+                }
+            }
             merge_status(&codes, leg, m, &mut st);
             for i in 0..m {
                 lane[i] = atan2(s1[i], c1[i]);
@@ -203,7 +246,8 @@ pub fn ik_theta1(g: &Geometry, branch: Branch, p: &[f64], theta1: &mut [f64], st
                 let mut codes = [0u64; CHUNK];
                 for i in 0..m {
                     if st[i] == 0 {
-                        let r = ik::leg_raw(g, leg, [xyz[0][i], xyz[1][i], xyz[2][i]], sign);
+                        let p = [xyz[0][i], xyz[1][i], xyz[2][i]];
+                        let r = ik::leg_raw_in(g.frame(leg), p, sign);
                         (codes[i], lane[i]) = ik::limit_code(g, leg, r.w, r.cos1, r.sin1, lane[i]);
                     }
                 }

@@ -18,6 +18,7 @@
 
 use crate::chain::Knee;
 use crate::error::Reason;
+use crate::ik::{FAST_INNER, FAST_OUTER};
 use crate::real::Real;
 
 /// A 3-vector of `R`.
@@ -273,31 +274,42 @@ pub fn leg<R: Real>(
     let tol_plane = R::REACH_TOLERANCE * (f.reach * f.reach);
     let rho2_raw = (b - y) * (b + y);
     let rho2 = rho2_raw.max(R::ZERO);
-    let rho = rho2.sqrt();
     let d2 = x * x + z * z;
-    let outer_raw = (a + rho) * (a + rho) - d2;
-    let inner_raw = d2 - (a - rho) * (a - rho);
-    if rho2_raw < -tol_across {
-        return Err(Reason::ForearmTooShortAcrossY);
-    }
-    if outer_raw < -tol_plane {
-        return Err(Reason::TooFarInLegPlane);
-    }
-    if inner_raw < -tol_plane {
-        return Err(Reason::TooCloseInLegPlane);
-    }
+    let a2 = a * a;
+    let inv_2a = f.inv_2a;
+    let k = (d2 + a2 - rho2) * inv_2a;
+    // S^2 (2a)^2 = q - m^2 away from the reach limits, else the factored product of the two
+    // margins: the choice of the core's inverse kinematics (`FAST_OUTER` in crate::ik).
+    let m = d2 - a2 - rho2;
+    let q = (R::from_f64(4.0) * a2) * rho2;
+    let m2 = m * m;
+    let fast = m2 < R::from_f64(FAST_OUTER) * q
+        && (m >= R::ZERO || m2 < R::from_f64(FAST_INNER) * q || rho2 >= R::from_f64(4.0) * a2);
+    let s_abs = if fast {
+        (q - m2).sqrt() * inv_2a
+    } else {
+        let rho = rho2.sqrt();
+        let outer_raw = (a + rho) * (a + rho) - d2;
+        let inner_raw = d2 - (a - rho) * (a - rho);
+        if rho2_raw < -tol_across {
+            return Err(Reason::ForearmTooShortAcrossY);
+        }
+        if outer_raw < -tol_plane {
+            return Err(Reason::TooFarInLegPlane);
+        }
+        if inner_raw < -tol_plane {
+            return Err(Reason::TooCloseInLegPlane);
+        }
+        (outer_raw.max(R::ZERO) * inner_raw.max(R::ZERO)).sqrt() * inv_2a
+    };
     if !(d2 >= R::MIN_POSITIVE) {
         return Err(Reason::WristOnShoulderAxis);
     }
-    let outer = outer_raw.max(R::ZERO);
-    let inner = inner_raw.max(R::ZERO);
-    let inv_2a = f.inv_2a;
-    let k = (d2 + a * a - rho2) * inv_2a;
     let sign = match knee {
         Knee::Out => R::ONE,
         Knee::In => -R::ONE,
     };
-    let s = sign * ((outer * inner).sqrt() * inv_2a);
+    let s = sign * s_abs;
     let cx = x * k - z * s;
     let cz = z * k + x * s;
     let inv_h = R::ONE / (cx * cx + cz * cz).sqrt();
