@@ -128,21 +128,6 @@ pub(crate) fn frame_ref(f: &clavel_frame_f64) -> &LegFrame {
     unsafe { &*(f as *const clavel_frame_f64).cast::<LegFrame>() }
 }
 
-/// `f` applied to the core's limit checks of the C struct's: `Checks::NONE` itself when no
-/// limit is active (no copy), else a copy. `f` is called from one place, so that it is inlined
-/// (two calls, one per case, left it a function of its own, its arguments passed in memory).
-#[inline(always)]
-pub(crate) fn with_checks<T>(c: &clavel_checks_f64, f: impl FnOnce(&Checks) -> T) -> T {
-    let copy;
-    let checks: &Checks = if c.active == 0 {
-        &Checks::NONE
-    } else {
-        copy = checks(c);
-        &copy
-    };
-    f(checks)
-}
-
 /// The core's limit checks from the C struct's.
 #[inline(always)]
 pub(crate) fn checks(c: &clavel_checks_f64) -> Checks {

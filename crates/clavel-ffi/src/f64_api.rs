@@ -3,7 +3,11 @@
 use crate::abi::{self, code, finite, get, read, writable, write};
 use crate::clavel_status::*;
 use crate::types::*;
-use clavel_core::{fk, ik, segment, Assembly, Branch, Geometry, Jacobians, Knee, Limits};
+use clavel_core::limits::Checks;
+use clavel_core::math::Vec3;
+use clavel_core::{
+    fk, ik, segment, Assembly, Branch, Geometry, Jacobians, Knee, Limits, PoseError,
+};
 use core::ffi::{c_int, c_uint};
 
 /// Fills `out` with the paper's robot: legs at 0, 120 and 240 degrees counter-clockwise from
@@ -141,17 +145,15 @@ pub unsafe extern "C" fn clavel_ik_f64(
     if branch > 7 || !writable(theta1) {
         return code(CLAVEL_BAD_INPUT);
     }
-    let mut out = [0.0; 3];
-    let solved = abi::with_checks(&r.checks, |c| {
-        for (leg, t) in out.iter_mut().enumerate() {
-            let f = abi::frame_ref(&r.frames[leg]);
-            *t = ik::leg_theta1(f, c, leg, p, knee(branch, leg))?;
-        }
-        Ok(())
-    });
-    if let Err(e) = solved {
-        return code(abi::status_of(e));
-    }
+    let solved = if r.checks.active == 0 {
+        ik_legs(r, &Checks::NONE, p, branch)
+    } else {
+        ik_legs_limited(r, p, branch)
+    };
+    let out = match solved {
+        Ok(out) => out,
+        Err(e) => return code(abi::status_of(e)),
+    };
     if !finite(&out) {
         return code(CLAVEL_BAD_INPUT);
     }
@@ -181,10 +183,19 @@ pub unsafe extern "C" fn clavel_leg_angle_f64(
         return code(CLAVEL_BAD_INPUT);
     }
     let leg = leg as usize;
-    let f = abi::frame_ref(&r.frames[leg]);
-    match abi::with_checks(&r.checks, |c| {
-        ik::leg_theta1(f, c, leg, [x, y, z], Knee::Out)
-    }) {
+    let p = [x, y, z];
+    let solved = if r.checks.active == 0 {
+        ik::leg_theta1(
+            abi::frame_ref(&r.frames[leg]),
+            &Checks::NONE,
+            leg,
+            p,
+            Knee::Out,
+        )
+    } else {
+        leg_angle_limited(r, leg, p)
+    };
+    match solved {
         Ok(v) if v.is_finite() => {
             *theta1 = v;
             code(CLAVEL_OK)
@@ -192,6 +203,34 @@ pub unsafe extern "C" fn clavel_leg_angle_f64(
         Ok(_) => code(CLAVEL_BAD_INPUT),
         Err(e) => code(abi::status_of(e)),
     }
+}
+
+/// The three legs' theta1 at `p` on `branch`, with the limit checks `c`.
+#[inline(always)]
+fn ik_legs(r: &clavel_robot_f64, c: &Checks, p: Vec3, branch: c_uint) -> Result<Vec3, PoseError> {
+    let mut out = [0.0; 3];
+    for (leg, t) in out.iter_mut().enumerate() {
+        let f = abi::frame_ref(&r.frames[leg]);
+        *t = ik::leg_theta1(f, c, leg, p, knee(branch, leg))?;
+    }
+    Ok(out)
+}
+
+// The paths of a robot with limits are functions of their own: inlined, their copy of the
+// checks (240 bytes) gave every call a large stack frame, and with `Checks::NONE` known the
+// limit code of the usual path compiles away.
+
+/// [`ik_legs`] for a robot with a limit active.
+#[inline(never)]
+fn ik_legs_limited(r: &clavel_robot_f64, p: Vec3, branch: c_uint) -> Result<Vec3, PoseError> {
+    ik_legs(r, &abi::checks(&r.checks), p, branch)
+}
+
+/// `clavel_leg_angle_f64`'s solve for a robot with a limit active.
+#[inline(never)]
+fn leg_angle_limited(r: &clavel_robot_f64, leg: usize, p: Vec3) -> Result<f64, PoseError> {
+    let f = abi::frame_ref(&r.frames[leg]);
+    ik::leg_theta1(f, &abi::checks(&r.checks), leg, p, Knee::Out)
 }
 
 /// The assembly mode of `assembly` (0 below, 1 above).
