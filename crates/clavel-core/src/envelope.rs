@@ -902,7 +902,13 @@ impl Table<'_> {
             // Into the next cell, if the boundary point is in it.
             let mut nk = k;
             let mut nj = j;
-            if s_z <= s_end + eps_z(s_end) {
+            // A plane just after s_end (within eps_z, merged with a ray or the axis there) is
+            // crossed only if the point at s_end has left the slab: where the coordinates are
+            // a million times the slab's height, eps_z spans a millionth of the slab, more than
+            // the point's rounding, and a move ending that close to the plane was cut.
+            if s_z <= s_end
+                || s_z <= s_end + eps_z(s_end) && lay.slab(unsc(at(s_end))[2]) != Some(k)
+            {
                 let step = if dp[2] > 0.0 { 1 } else { -1 };
                 let kk = k as i64 + step;
                 if kk < 0 || kk >= lay.slabs as i64 {

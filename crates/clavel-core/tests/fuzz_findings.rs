@@ -597,3 +597,46 @@ fn clip_of_a_long_move_from_a_subnormal_start_is_not_cut_short() {
     // The cylinder is convex and holds both ends: nothing to cut.
     assert_eq!(t.clip(p0, p1), Some(p1));
 }
+
+/// Finding 20 (core_envelope, campaign on 0dbdfd8): a table of one slab 1.3e-65 high at
+/// z = -1.2e-59 (a million times its height from z = 0), and a move inside its cylinder
+/// ending 1e-6 of the slab above its floor. The move crosses a sector ray at s = 1 - 1e-6 and
+/// the floor's plane at s = 1 + 1.4e-6; the walk merged the two (its z events merge within
+/// 1e-12 of the coordinates' size, here 2.7e-6 in s) and cut the move at the ray.
+#[test]
+fn clip_does_not_cross_a_plane_merged_with_a_ray_while_the_point_is_still_in_its_slab() {
+    let layout = Layout {
+        z0: -1.2258853924317866e-59,
+        dz: 1.270497655002534e-65,
+        slabs: 1,
+        sectors: 4,
+    };
+    let n = 4;
+    let (mut rin, mut rout) = (
+        vec![f64::INFINITY; n * PIECES],
+        vec![f64::NEG_INFINITY; n * PIECES],
+    );
+    for c in 0..n {
+        rin[c * PIECES] = 0.0;
+        rout[c * PIECES] = 0.20494102376628226;
+    }
+    let t = Table {
+        layout,
+        rin: &rin,
+        rout: &rout,
+    };
+    assert!(t.is_valid());
+    let p0 = [
+        4.0988225253088086e-13,
+        -4.098818425913358e-7,
+        -1.225884500590172e-59,
+    ];
+    let p1 = [
+        4.098818425913358e-7,
+        4.098822524735883e-13,
+        -1.225885392430516e-59,
+    ];
+    assert!(t.contains(p0) && t.contains(p1));
+    // The cylinder is convex and holds both ends: nothing to cut.
+    assert_eq!(t.clip(p0, p1), Some(p1));
+}
