@@ -561,6 +561,20 @@ fn clip_of_a_subnormal_move_in_a_huge_table_stays_on_the_move() {
     }
 }
 
+/// The pieces of `cells` cells that each hold one piece, the disc of radius `r` (the rest
+/// unused): a cylinder.
+fn cylinder_pieces(cells: usize, r: f64) -> (Vec<f64>, Vec<f64>) {
+    let (mut rin, mut rout) = (
+        vec![f64::INFINITY; cells * PIECES],
+        vec![f64::NEG_INFINITY; cells * PIECES],
+    );
+    for c in 0..cells {
+        rin[c * PIECES] = 0.0;
+        rout[c * PIECES] = r;
+    }
+    (rin, rout)
+}
+
 /// Finding 19 (a check run of core_envelope after the fix of 18): a move from a subnormal start
 /// (9.4e-315, 0, 1.24e-321) to (-4.9e-63, 0, 0), both ends inside a cylinder whose four slabs are
 /// 9.3e-320 high. The move is far longer than the table, so it is first cut at the table's
@@ -576,15 +590,7 @@ fn clip_of_a_long_move_from_a_subnormal_start_is_not_cut_short() {
         slabs: 4,
         sectors: 4,
     };
-    let n = 4 * 4;
-    let (mut rin, mut rout) = (
-        vec![f64::INFINITY; n * PIECES],
-        vec![f64::NEG_INFINITY; n * PIECES],
-    );
-    for c in 0..n {
-        rin[c * PIECES] = 0.0;
-        rout[c * PIECES] = 0.0409375000072032;
-    }
+    let (rin, rout) = cylinder_pieces(4 * 4, 0.0409375000072032);
     let t = Table {
         layout,
         rin: &rin,
@@ -611,15 +617,7 @@ fn clip_does_not_cross_a_plane_merged_with_a_ray_while_the_point_is_still_in_its
         slabs: 1,
         sectors: 4,
     };
-    let n = 4;
-    let (mut rin, mut rout) = (
-        vec![f64::INFINITY; n * PIECES],
-        vec![f64::NEG_INFINITY; n * PIECES],
-    );
-    for c in 0..n {
-        rin[c * PIECES] = 0.0;
-        rout[c * PIECES] = 0.20494102376628226;
-    }
+    let (rin, rout) = cylinder_pieces(4, 0.20494102376628226);
     let t = Table {
         layout,
         rin: &rin,
