@@ -208,11 +208,14 @@ def design_screen(
     condition_max: float,
     measure_min: float,
     full: bool = False,
+    single: bool = False,
 ) -> ScreenDict:
     """Screens D designs (4 D values R, r, a, b, m) over N points (3 N, m): per design the
     counts of reachable / usable / clear points, the mean 1/kappa, the worst kappa and the
     smallest singularity measure over the reachable points, and whether the geometry is valid.
-    ``full``: the full analysis per point (the reference) instead of the lean kernel."""
+    ``full``: the full analysis per point (the reference) instead of the lean kernel;
+    ``single``: the lean kernel in single precision (the points rounding could decide redone in
+    double; not with ``full``)."""
 
 # The certified envelope (crates/clavel-python/src/envelope.rs; clavel.analysis.envelope).
 ENVELOPE_PIECES: int

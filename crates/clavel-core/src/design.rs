@@ -21,6 +21,7 @@ use crate::geometry::Geometry;
 use crate::ik::{knee_sign, Branch};
 use crate::linalg;
 use crate::math::{sin_cos, sqrt};
+use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// What one design's screening reduces to. Extrema are over reachable points.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -142,43 +143,228 @@ pub fn screen(g: &Geometry, settings: &ScreenSettings, p: &[f64]) -> Screen {
 /// Points per chunk of the lean kernel ([`screen_lean`]): a chunk's lanes stay in the L1 cache.
 pub const LEAN_CHUNK: usize = 64;
 
-type Lane = [f64; LEAN_CHUNK];
+/// The arithmetic the lean kernel is written in: `f64` ([`screen_lean`]) or `f32`
+/// ([`screen_lean_single`], twice the lanes per instruction).
+trait Lane:
+    Copy
+    + PartialOrd
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    const ZERO: Self;
+    const ONE: Self;
+    const NEG_INFINITY: Self;
+    const NAN: Self;
+    const MIN_POSITIVE: Self;
+    /// The closed form's thresholds at this precision (see [`extremes`]): below `CLOSE_TOP`
+    /// in 1 + r, below `CLOSE_BOTTOM` lambda_max in lambda_mid - lambda_min, a lane is not
+    /// accurate.
+    const CLOSE_TOP: Self;
+    const CLOSE_BOTTOM: Self;
+    /// Rounded to nearest from an `f64`.
+    fn of(x: f64) -> Self;
+    /// Exactly, as an `f64`.
+    fn wide(self) -> f64;
+    fn sqrt(self) -> Self;
+    fn abs(self) -> Self;
+    fn max(self, other: Self) -> Self;
+    fn min(self, other: Self) -> Self;
+    fn clamp(self, lo: Self, hi: Self) -> Self;
+    fn is_finite(self) -> bool;
+    /// self * b + c rounded once (the processor's fused multiply-add; called only where the
+    /// caller said it has one).
+    fn fused(self, b: Self, c: Self) -> Self;
+    /// cos(2/3 acos u) on 0 <= u <= 1, to this precision.
+    fn cos_two_thirds_acos(u: Self) -> Self;
+}
+
+impl Lane for f64 {
+    const ZERO: f64 = 0.0;
+    const ONE: f64 = 1.0;
+    const NEG_INFINITY: f64 = f64::NEG_INFINITY;
+    const NAN: f64 = f64::NAN;
+    const MIN_POSITIVE: f64 = f64::MIN_POSITIVE;
+    const CLOSE_TOP: f64 = CLOSE_TOP;
+    const CLOSE_BOTTOM: f64 = CLOSE_BOTTOM;
+    #[inline(always)]
+    fn of(x: f64) -> f64 {
+        x
+    }
+    #[inline(always)]
+    fn wide(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn max(self, other: f64) -> f64 {
+        f64::max(self, other)
+    }
+    #[inline(always)]
+    fn min(self, other: f64) -> f64 {
+        f64::min(self, other)
+    }
+    #[inline(always)]
+    fn clamp(self, lo: f64, hi: f64) -> f64 {
+        f64::clamp(self, lo, hi)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+    #[inline(always)]
+    fn fused(self, b: f64, c: f64) -> f64 {
+        #[cfg(feature = "std")]
+        {
+            f64::mul_add(self, b, c)
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            libm::fma(self, b, c)
+        }
+    }
+    #[inline(always)]
+    fn cos_two_thirds_acos(u: f64) -> f64 {
+        linalg::cos_two_thirds_acos(u)
+    }
+}
+
+impl Lane for f32 {
+    const ZERO: f32 = 0.0;
+    const ONE: f32 = 1.0;
+    const NEG_INFINITY: f32 = f32::NEG_INFINITY;
+    const NAN: f32 = f32::NAN;
+    const MIN_POSITIVE: f32 = f32::MIN_POSITIVE;
+    // In single precision an error of eps in r or in the quadratic's discriminant moves the
+    // eigenvalues by about eps / sqrt(2 (1 + r)) and 2 eps lambda_max / gap relative: 1e-3 keeps
+    // them within about 2e-6 and 1.2e-4.
+    const CLOSE_TOP: f32 = 1e-3;
+    const CLOSE_BOTTOM: f32 = 1e-3;
+    #[inline(always)]
+    fn of(x: f64) -> f32 {
+        x as f32
+    }
+    #[inline(always)]
+    fn wide(self) -> f64 {
+        f64::from(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f32 {
+        #[cfg(feature = "std")]
+        {
+            f32::sqrt(self)
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            libm::sqrtf(self)
+        }
+    }
+    #[inline(always)]
+    fn abs(self) -> f32 {
+        f32::abs(self)
+    }
+    #[inline(always)]
+    fn max(self, other: f32) -> f32 {
+        f32::max(self, other)
+    }
+    #[inline(always)]
+    fn min(self, other: f32) -> f32 {
+        f32::min(self, other)
+    }
+    #[inline(always)]
+    fn clamp(self, lo: f32, hi: f32) -> f32 {
+        f32::clamp(self, lo, hi)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+    #[inline(always)]
+    fn fused(self, b: f32, c: f32) -> f32 {
+        #[cfg(feature = "std")]
+        {
+            f32::mul_add(self, b, c)
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            libm::fmaf(self, b, c)
+        }
+    }
+    /// The first 12 terms of [`linalg::COS_THIRD_ACOS`] (the rest add at most 2e-8, a third of
+    /// an ulp of the result), in pairs.
+    #[inline(always)]
+    fn cos_two_thirds_acos(u: f32) -> f32 {
+        let c = &linalg::COS_THIRD_ACOS;
+        let x = 2.0 * u - 1.0;
+        let x2 = x * x;
+        let mut r = c[11] as f32 * x + c[10] as f32;
+        for k in (0..5).rev() {
+            r = r * x2 + (c[2 * k + 1] as f32 * x + c[2 * k] as f32);
+        }
+        r
+    }
+}
+
+/// a * b + c: fused where `FMA` (the caller's processor has the instruction), else a product
+/// then a sum (the same bits as writing `a * b + c`).
+#[inline(always)]
+fn fm<T: Lane, const FMA: bool>(a: T, b: T, c: T) -> T {
+    if FMA {
+        a.fused(b, c)
+    } else {
+        a * b + c
+    }
+}
 
 /// One leg of one design as the lean kernel reads it, derived once per design.
 #[derive(Clone, Copy, Debug)]
-struct LeanLeg {
+struct LeanLeg<T> {
     /// The leg frame's axes (base frame) and the wrist offset in the leg frame.
-    x: [f64; 3],
-    y: [f64; 3],
-    z: [f64; 3],
-    offset: [f64; 3],
-    a: f64,
-    a2_minus_b2: f64,
-    b2: f64,
-    inv_2a: f64,
-    inv_b: f64,
+    x: [T; 3],
+    y: [T; 3],
+    z: [T; 3],
+    offset: [T; 3],
+    a: T,
+    a2_minus_b2: T,
+    b2: T,
+    inv_2a: T,
+    inv_b: T,
     /// +1 knee out, -1 knee in.
-    sign: f64,
+    sign: T,
     /// J_theta_ii = coef * S (coef = -a / b).
-    coef: f64,
+    coef: T,
     /// Reach tolerances: across y_i (of b^2 - y^2) and in the leg plane (of d^2 - K^2).
-    tol_across: f64,
-    tol_plane: f64,
+    tol_across: T,
+    tol_plane: T,
     /// The actuator range as cos(theta1 - mid) >= cos_half, (cos mid, sin mid); cos_half = -inf
     /// for a range of 2 pi or more.
-    cos_mid: f64,
-    sin_mid: f64,
-    cos_half: f64,
+    cos_mid: T,
+    sin_mid: T,
+    cos_half: T,
     /// The cones (see [`crate::limits::Checks`]); -inf cosines for none.
-    elbow_axis: [f64; 3],
-    elbow_cos: f64,
-    platform_axis: [f64; 3],
-    platform_cos: f64,
+    elbow_axis: [T; 3],
+    elbow_cos: T,
+    platform_axis: [T; 3],
+    platform_cos: T,
     /// |J_theta_ii| at most this is an inverse singularity (as [`crate::batch::analyse`]).
-    tiny: f64,
+    tiny: T,
+    /// The single-precision kernel's band (m^2) around the reach tests within which rounding
+    /// could decide them ([`SINGLE_BAND`] times the leg's squared size); 0 in double.
+    band: T,
 }
 
-fn lean_leg(g: &Geometry, leg: usize, branch: Branch) -> LeanLeg {
+/// The values of one leg in double precision (see [`LeanLeg`]), and the leg's size for
+/// [`LeanLeg::band`]: |offset| + a + b.
+fn lean_leg(g: &Geometry, leg: usize, branch: Branch) -> (LeanLeg<f64>, f64) {
     let f = g.frame(leg);
     let c = g.checks();
     let (lo, hi) = if c.active {
@@ -201,7 +387,8 @@ fn lean_leg(g: &Geometry, leg: usize, branch: Branch) -> LeanLeg {
     } else {
         (f64::NEG_INFINITY, f64::NEG_INFINITY)
     };
-    LeanLeg {
+    let size = f.offset.iter().map(|o| o.abs()).sum::<f64>() + f.a + f.b;
+    let l = LeanLeg {
         x: f.x,
         y: f.y,
         z: f.z,
@@ -223,35 +410,93 @@ fn lean_leg(g: &Geometry, leg: usize, branch: Branch) -> LeanLeg {
         platform_axis: c.platform_axis[leg],
         platform_cos,
         tiny: 4.0 * f64::EPSILON * f.a,
+        band: 0.0,
+    };
+    (l, size)
+}
+
+impl LeanLeg<f64> {
+    /// The leg in single precision, with the band of points within `reach` (m) of the base
+    /// frame's origin along each axis.
+    fn single(&self, size: f64, reach: f64) -> LeanLeg<f32> {
+        let v = |a: [f64; 3]| a.map(|x| x as f32);
+        let s = |x: f64| x as f32;
+        // A leg-frame coordinate is at most sqrt 3 reach + |offset|.
+        let scale = 1.7320508075688772 * reach + size;
+        LeanLeg {
+            x: v(self.x),
+            y: v(self.y),
+            z: v(self.z),
+            offset: v(self.offset),
+            a: s(self.a),
+            a2_minus_b2: s(self.a2_minus_b2),
+            b2: s(self.b2),
+            inv_2a: s(self.inv_2a),
+            inv_b: s(self.inv_b),
+            sign: s(self.sign),
+            coef: s(self.coef),
+            tol_across: s(self.tol_across),
+            tol_plane: s(self.tol_plane),
+            cos_mid: s(self.cos_mid),
+            sin_mid: s(self.sin_mid),
+            cos_half: s(self.cos_half),
+            elbow_axis: v(self.elbow_axis),
+            elbow_cos: s(self.elbow_cos),
+            platform_axis: v(self.platform_axis),
+            platform_cos: s(self.platform_cos),
+            // An inverse singularity is decided in double (within the band of the reach test).
+            tiny: s(self.tiny),
+            band: s(SINGLE_BAND * scale * scale),
+        }
     }
 }
 
+/// The single-precision kernel's bands, relative: 64 epsilon of f32 (7.6e-6) of a leg's
+/// squared size around the reach tests, of 1 around the range and cone tests.
+const SINGLE_BAND: f64 = 64.0 * f32::EPSILON as f64;
+
+/// The single-precision kernel's relative band around the condition and measure bounds at
+/// kappa: 4e-4 + 4e-6 kappa = `[0] + [1] kappa`, twice the error the tests allow.
+const SINGLE_BOUND_BAND: [f64; 2] = [4e-4, 4e-6];
+
 /// One leg over one point, branch-free: whether it is reached within the limits, the unit
-/// forearm (row of J_p, base frame) and J_theta_ii. Without `CONES` the elbow and platform
-/// cones are not tested (for a design that has none: a sixth of the kernel's arithmetic).
+/// forearm (row of J_p, base frame), J_theta_ii, and (single precision) whether rounding could
+/// decide the reach, range or cone tests. Without `CONES` the elbow and platform cones are not
+/// tested (for a design that has none: a sixth of the kernel's arithmetic).
 #[inline(always)]
-fn lean_leg_point<const CONES: bool>(l: &LeanLeg, p: [f64; 3]) -> (bool, [f64; 3], f64) {
-    let x = p[0] * l.x[0] + p[1] * l.x[1] + p[2] * l.x[2] + l.offset[0];
-    let y = p[0] * l.y[0] + p[1] * l.y[1] + p[2] * l.y[2] + l.offset[1];
-    let z = p[0] * l.z[0] + p[1] * l.z[1] + p[2] * l.z[2] + l.offset[2];
+fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
+    l: &LeanLeg<T>,
+    p: [T; 3],
+) -> (bool, [T; 3], T, bool) {
+    let f = fm::<T, FMA>;
+    let x = f(p[2], l.x[2], f(p[1], l.x[1], p[0] * l.x[0])) + l.offset[0];
+    let y = f(p[2], l.y[2], f(p[1], l.y[1], p[0] * l.y[0])) + l.offset[1];
+    let z = f(p[2], l.z[2], f(p[1], l.z[1], p[0] * l.z[0])) + l.offset[2];
     // rho^2 = b^2 - y^2; K = (x^2 + y^2 + z^2 + a^2 - b^2) / 2a; S^2 = d^2 - K^2.
-    let rho2_raw = l.b2 - y * y;
-    let d2 = x * x + z * z;
-    let k = (d2 + y * y + l.a2_minus_b2) * l.inv_2a;
-    let s2_raw = d2 - k * k;
-    let s = l.sign * sqrt(s2_raw.max(0.0));
+    let rho2_raw = f(-y, y, l.b2);
+    let d2 = f(z, z, x * x);
+    let k = (f(y, y, d2) + l.a2_minus_b2) * l.inv_2a;
+    let s2_raw = f(-k, k, d2);
+    let s = l.sign * s2_raw.max(T::ZERO).sqrt();
     // (cos theta1, sin theta1) = (x K - z S, z K + x S) / d^2, without atan2.
-    let inv_d2 = 1.0 / d2;
-    let cos1 = (x * k - z * s) * inv_d2;
-    let sin1 = (z * k + x * s) * inv_d2;
+    let inv_d2 = T::ONE / d2;
+    let cos1 = f(x, k, -(z * s)) * inv_d2;
+    let sin1 = f(z, k, x * s) * inv_d2;
     // The forearm C_i - B_i in the leg frame.
-    let fx = x - l.a * cos1;
-    let fz = z - l.a * sin1;
-    let in_range = cos1 * l.cos_mid + sin1 * l.sin_mid >= l.cos_half;
-    let mut ok = (rho2_raw >= -l.tol_across)
-        & (s2_raw >= -l.tol_plane)
-        & (d2 >= f64::MIN_POSITIVE)
-        & in_range;
+    let fx = f(-l.a, cos1, x);
+    let fz = f(-l.a, sin1, z);
+    let range = f(sin1, l.sin_mid, cos1 * l.cos_mid);
+    let in_range = range >= l.cos_half;
+    let mut ok =
+        (rho2_raw >= -l.tol_across) & (s2_raw >= -l.tol_plane) & (d2 >= T::MIN_POSITIVE) & in_range;
+    let mut doubt = false;
+    if SINGLE {
+        let unit = T::of(SINGLE_BAND);
+        doubt = ((rho2_raw + l.tol_across).abs() <= l.band)
+            | ((s2_raw + l.tol_plane).abs() <= l.band)
+            | (d2 <= l.band)
+            | ((range - l.cos_half).abs() <= unit);
+    }
     if CONES {
         let [ae, ay, an] = l.elbow_axis;
         let elbow =
@@ -259,13 +504,18 @@ fn lean_leg_point<const CONES: bool>(l: &LeanLeg, p: [f64; 3]) -> (bool, [f64; 3
         let [px, py, pz] = l.platform_axis;
         let platform = -(fx * px + y * py + fz * pz) * l.inv_b;
         ok &= (elbow >= l.elbow_cos) & (platform >= l.platform_cos);
+        if SINGLE {
+            let unit = T::of(SINGLE_BAND);
+            doubt |=
+                ((elbow - l.elbow_cos).abs() <= unit) | ((platform - l.platform_cos).abs() <= unit);
+        }
     }
     let u = [
-        l.inv_b * (fx * l.x[0] + y * l.y[0] + fz * l.z[0]),
-        l.inv_b * (fx * l.x[1] + y * l.y[1] + fz * l.z[1]),
-        l.inv_b * (fx * l.x[2] + y * l.y[2] + fz * l.z[2]),
+        l.inv_b * f(fz, l.z[0], f(y, l.y[0], fx * l.x[0])),
+        l.inv_b * f(fz, l.z[1], f(y, l.y[1], fx * l.x[1])),
+        l.inv_b * f(fz, l.z[2], f(y, l.y[2], fx * l.x[2])),
     ];
-    (ok, u, l.coef * s)
+    (ok, u, l.coef * s, doubt)
 }
 
 /// Below this 1 + r (see [`extremes`]) the two largest eigenvalues nearly coincide.
@@ -289,36 +539,52 @@ const CLOSE_BOTTOM: f64 = 1e-6;
 /// relative: within 2e-10 unless lambda_mid - lambda_min < [`CLOSE_BOTTOM`] lambda_max. Where
 /// either pair is that close (or p = 0, or an entry is not finite) the flag is false and the
 /// caller takes the accurate route of [`linalg`] (Jacobi where needed). Returns
-/// (lambda_max, lambda_min, accurate).
+/// (lambda_max, lambda_min, accurate). (In single precision the thresholds are
+/// [`Lane::CLOSE_TOP`] and [`Lane::CLOSE_BOTTOM`] of `f32`.)
 #[inline(always)]
-fn extremes(m: &[f64; 6], det: f64) -> (f64, f64, bool) {
-    const THIRD: f64 = 1.0 / 3.0;
-    const SIXTH: f64 = 1.0 / 6.0;
+fn extremes<T: Lane, const FMA: bool>(m: &[T; 6], det: T) -> (T, T, bool) {
+    let f = fm::<T, FMA>;
+    let third = T::of(1.0 / 3.0);
+    let sixth = T::of(1.0 / 6.0);
+    let two = T::of(2.0);
     let [s00, s11, s22, s01, s02, s12] = *m;
     let trace = s00 + s11 + s22;
-    let q = trace * THIRD;
+    let q = trace * third;
     let (d0, d1, d2) = (s00 - q, s11 - q, s22 - q);
-    let off = s01 * s01 + s02 * s02 + s12 * s12;
-    let p2 = (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off) * SIXTH;
-    let p = sqrt(p2);
-    let dq =
-        d0 * (d1 * d2 - s12 * s12) - s01 * (s01 * d2 - s12 * s02) + s02 * (s01 * s12 - d1 * s02);
+    let off = f(s12, s12, f(s02, s02, s01 * s01));
+    let p2 = (f(d2, d2, f(d1, d1, d0 * d0)) + two * off) * sixth;
+    let p = p2.sqrt();
+    let dq = f(
+        s02,
+        f(s01, s12, -(d1 * s02)),
+        f(
+            d0,
+            f(d1, d2, -(s12 * s12)),
+            -(s01 * f(s01, d2, -(s12 * s02))),
+        ),
+    );
     // p = 0 (m = q I) gives NaN: flagged below.
-    let r = (0.5 * dq / (p * p2)).clamp(-1.0, 1.0);
-    extremes_from(trace, q, p, r, det)
+    let r = (T::of(0.5) * dq / (p * p2)).clamp(-T::ONE, T::ONE);
+    extremes_from::<T, FMA>(trace, q, p, r, det)
 }
 
 /// [`extremes`] from the trace, q, p and r of the matrix and its determinant.
 #[inline(always)]
-fn extremes_from(trace: f64, q: f64, p: f64, r: f64, det: f64) -> (f64, f64, bool) {
-    let top = q + 2.0 * p * linalg::cos_two_thirds_acos(sqrt((1.0 + r) * 0.5));
+fn extremes_from<T: Lane, const FMA: bool>(trace: T, q: T, p: T, r: T, det: T) -> (T, T, bool) {
+    let f = fm::<T, FMA>;
+    let half = T::of(0.5);
+    let top = f(
+        T::of(2.0) * p,
+        T::cos_two_thirds_acos(((T::ONE + r) * half).sqrt()),
+        q,
+    );
     let rest = trace - top;
     let product = det / top;
-    let gap = sqrt((rest * rest - 4.0 * product).max(0.0));
-    let mid = 0.5 * (rest + gap);
+    let gap = f(rest, rest, -(T::of(4.0) * product)).max(T::ZERO).sqrt();
+    let mid = half * (rest + gap);
     let low = det / (top * mid);
     // NaN fails the comparisons: flagged.
-    let accurate = (1.0 + r >= CLOSE_TOP) & (gap >= CLOSE_BOTTOM * top) & low.is_finite();
+    let accurate = (T::ONE + r >= T::CLOSE_TOP) & (gap >= T::CLOSE_BOTTOM * top) & low.is_finite();
     (top, low, accurate)
 }
 
@@ -327,13 +593,13 @@ fn extremes_from(trace: f64, q: f64, p: f64, r: f64, det: f64) -> (f64, f64, boo
 /// m12^2) / 3 and det(m - q I) = 2 m01 m02 m12 (the diagonal of J_p J_p^T is 1 to rounding:
 /// its rows are unit forearms).
 #[inline(always)]
-fn extremes_unit(m01: f64, m02: f64, m12: f64, det: f64) -> (f64, f64, bool) {
-    const THIRD: f64 = 1.0 / 3.0;
-    let p2 = (m01 * m01 + m02 * m02 + m12 * m12) * THIRD;
-    let p = sqrt(p2);
+fn extremes_unit<T: Lane, const FMA: bool>(m01: T, m02: T, m12: T, det: T) -> (T, T, bool) {
+    let f = fm::<T, FMA>;
+    let p2 = f(m12, m12, f(m02, m02, m01 * m01)) * T::of(1.0 / 3.0);
+    let p = p2.sqrt();
     // p = 0 (m = I) gives NaN: flagged.
-    let r = (m01 * m02 * m12 / (p * p2)).clamp(-1.0, 1.0);
-    extremes_from(3.0, 1.0, p, r, det)
+    let r = (m01 * m02 * m12 / (p * p2)).clamp(-T::ONE, T::ONE);
+    extremes_from::<T, FMA>(T::of(3.0), T::ONE, p, r, det)
 }
 
 /// Screens design `g` over the points (`x`, `y`, `z`: N each, m, base frame) with the lean
@@ -370,29 +636,145 @@ pub fn screen_lean(
     y: &[f64],
     z: &[f64],
 ) -> Screen {
-    let legs = [0, 1, 2].map(|leg| lean_leg(g, leg, settings.branch));
-    let cones = legs
-        .iter()
-        .any(|l| l.elbow_cos > f64::NEG_INFINITY || l.platform_cos > f64::NEG_INFINITY);
-    if cones {
-        lean_points::<true>(&legs, settings, x, y, z)
-    } else {
-        lean_points::<false>(&legs, settings, x, y, z)
-    }
+    let legs = [0, 1, 2].map(|leg| lean_leg(g, leg, settings.branch).0);
+    double_points::<false>(&legs, settings, x, y, z)
 }
 
 /// [`screen_lean`] once its legs are derived, with or without the cones.
 #[inline(always)]
-fn lean_points<const CONES: bool>(
-    legs: &[LeanLeg; 3],
+fn double_points<const FMA: bool>(
+    legs: &[LeanLeg<f64>; 3],
+    settings: &ScreenSettings,
+    x: &[f64],
+    y: &[f64],
+    z: &[f64],
+) -> Screen {
+    let mut out = if has_cones(legs) {
+        lean_points::<f64, true, FMA, false>(legs, legs, settings, x, y, z)
+    } else {
+        lean_points::<f64, false, FMA, false>(legs, legs, settings, x, y, z)
+    };
+    out.count = x.len().min(y.len()).min(z.len()) as u64;
+    out
+}
+
+fn has_cones<T: Lane>(legs: &[LeanLeg<T>; 3]) -> bool {
+    legs.iter()
+        .any(|l| l.elbow_cos > T::NEG_INFINITY || l.platform_cos > T::NEG_INFINITY)
+}
+
+/// The lean kernel in single precision: the same metrics as [`screen_lean`], in `f32` (twice the
+/// lanes per instruction), with every point whose answer rounding in `f32` could change redone
+/// in double precision by [`screen_lean`]'s arithmetic: a point within a band of a reach,
+/// range or cone test (7.6e-6 of the leg's squared size, about 10 micrometres on a robot of
+/// a metre; 7.6e-6 in the cosines), where the closed form loses digits in `f32` (two
+/// eigenvalues within 1e-3 of each other, see [`extremes`]), or within 4e-4 + 4e-6 kappa
+/// relative of the condition or measure bound ([`SINGLE_BOUND_BAND`]). So the counts
+/// (reachable, usable, clear) are those of [`screen_lean`] except where the error of `f32`
+/// exceeds those bands (at no point of the tests); kappa, 1/kappa and the measure are within
+/// 2e-4 + 2e-6 kappa relative, half the band (tests, point by point, kappa <= 1e4). Designs or
+/// points beyond the range where `f32` keeps those bounds (a leg shorter than 1e-6 m, a size
+/// or a coordinate beyond 1e6 m) take [`screen_lean`] whole.
+///
+/// `FMA`: the processor has fused multiply-adds (the caller compiled for them): products and
+/// sums are fused, so the results depend on it in the last bits of `f32`.
+#[inline(always)]
+pub fn screen_lean_single<const FMA: bool>(
+    g: &Geometry,
     settings: &ScreenSettings,
     x: &[f64],
     y: &[f64],
     z: &[f64],
 ) -> Screen {
     let n = x.len().min(y.len()).min(z.len());
-    let (inv_cmax, mmin) = (1.0 / settings.condition_max, settings.measure_min);
-    let inv_a = [1.0 / legs[0].a, 1.0 / legs[1].a, 1.0 / legs[2].a];
+    let wide = [0, 1, 2].map(|leg| lean_leg(g, leg, settings.branch));
+    let double = wide.map(|w| w.0);
+    let reach = x[..n]
+        .iter()
+        .chain(&y[..n])
+        .chain(&z[..n])
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let size = wide.iter().fold(0.0f64, |m, w| m.max(w.1));
+    let small = wide
+        .iter()
+        .fold(f64::INFINITY, |m, w| m.min(w.0.a).min(w.0.b2.sqrt()));
+    // (NaN fails: the double kernel.)
+    if !(reach <= 1e6 && size <= 1e6 && small >= 1e-6) {
+        return double_points::<FMA>(&double, settings, x, y, z);
+    }
+    let single = wide.map(|(l, s)| l.single(s, reach));
+    let mut out = if has_cones(&single) {
+        lean_points::<f32, true, FMA, true>(&single, &double, settings, x, y, z)
+    } else {
+        lean_points::<f32, false, FMA, true>(&single, &double, settings, x, y, z)
+    };
+    out.count = n as u64;
+    out
+}
+
+/// The points a single-precision run hands to double precision, gathered over chunks and
+/// screened a chunk or more at a time.
+struct Redo {
+    x: [f64; 2 * LEAN_CHUNK],
+    y: [f64; 2 * LEAN_CHUNK],
+    z: [f64; 2 * LEAN_CHUNK],
+    len: usize,
+    /// Their screen so far.
+    screen: Screen,
+}
+
+impl Redo {
+    /// Room for one chunk's points: at most [`LEAN_CHUNK`] are held between flushes.
+    #[inline(always)]
+    fn push(&mut self, p: [f64; 3]) {
+        (self.x[self.len], self.y[self.len], self.z[self.len]) = (p[0], p[1], p[2]);
+        self.len += 1;
+    }
+
+    // Always inlined: the double kernel on the caller's instruction set (one call site).
+    #[inline(always)]
+    fn flush<const FMA: bool>(&mut self, legs: &[LeanLeg<f64>; 3], s: &ScreenSettings) {
+        let m = self.len;
+        let r = double_points::<FMA>(legs, s, &self.x[..m], &self.y[..m], &self.z[..m]);
+        self.screen = self.screen.merged(&r);
+        self.len = 0;
+    }
+}
+
+impl Screen {
+    /// The screen of the points of `self` and of `other` together (counts and sums added).
+    pub fn merged(&self, other: &Screen) -> Screen {
+        Screen {
+            count: self.count + other.count,
+            reachable: self.reachable + other.reachable,
+            usable: self.usable + other.usable,
+            clear: self.clear + other.clear,
+            inverse_condition_sum: self.inverse_condition_sum + other.inverse_condition_sum,
+            condition_worst: self.condition_worst.max(other.condition_worst),
+            measure_min: self.measure_min.min(other.measure_min),
+        }
+    }
+}
+
+/// The lean kernel over the points in `T`, once its legs are derived, with or without the
+/// cones; `SINGLE`: the points rounding could decide are redone in double over `double`
+/// (their screen merged at the end). The count is the caller's to set.
+#[inline(always)]
+fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
+    legs: &[LeanLeg<T>; 3],
+    double: &[LeanLeg<f64>; 3],
+    settings: &ScreenSettings,
+    x: &[f64],
+    y: &[f64],
+    z: &[f64],
+) -> Screen {
+    let f = fm::<T, FMA>;
+    let n = x.len().min(y.len()).min(z.len());
+    let (inv_cmax, mmin) = (
+        T::of(1.0 / settings.condition_max),
+        T::of(settings.measure_min),
+    );
+    let inv_a = [T::ONE / legs[0].a, T::ONE / legs[1].a, T::ONE / legs[2].a];
     const W: usize = 8;
     let mut reach_acc = [0.0f64; W];
     let mut usable_acc = [0.0f64; W];
@@ -401,182 +783,231 @@ fn lean_points<const CONES: bool>(
     // The smallest 1/kappa (the worst kappa's reciprocal).
     let mut worst_acc = [f64::INFINITY; W];
     let mut min_acc = [f64::INFINITY; W];
-    let (mut reach, mut inv, mut kap, mut mu): (Lane, Lane, Lane, Lane) = (
-        [0.0; LEAN_CHUNK],
-        [0.0; LEAN_CHUNK],
-        [0.0; LEAN_CHUNK],
-        [0.0; LEAN_CHUNK],
+    let mut redo = Redo {
+        x: [0.0; 2 * LEAN_CHUNK],
+        y: [0.0; 2 * LEAN_CHUNK],
+        z: [0.0; 2 * LEAN_CHUNK],
+        len: 0,
+        screen: Screen::new(),
+    };
+    let (mut reach, mut inv, mut kap, mut mu) = (
+        [0.0f64; LEAN_CHUNK],
+        [0.0f64; LEAN_CHUNK],
+        [0.0f64; LEAN_CHUNK],
+        [0.0f64; LEAN_CHUNK],
     );
     // The stages' arrays, every lane written in each chunk before it is read: set up once.
-    let (mut px, mut py, mut pz): (Lane, Lane, Lane) =
-        ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
-    let mut u = [[[0.0; LEAN_CHUNK]; 3]; 3];
-    let mut jt = [[0.0; LEAN_CHUNK]; 3];
-    let mut bm = [[0.0; LEAN_CHUNK]; 3];
-    let mut am = [[0.0; LEAN_CHUNK]; 6];
-    let (mut det_p, mut det_j) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
-    let (mut top_b, mut low_b) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
-    let (mut top_a, mut low_a) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+    let (mut px, mut py, mut pz) = (
+        [T::ZERO; LEAN_CHUNK],
+        [T::ZERO; LEAN_CHUNK],
+        [T::ZERO; LEAN_CHUNK],
+    );
+    let mut u = [[[T::ZERO; LEAN_CHUNK]; 3]; 3];
+    let mut jt = [[T::ZERO; LEAN_CHUNK]; 3];
+    let mut bm = [[T::ZERO; LEAN_CHUNK]; 3];
+    let mut am = [[T::ZERO; LEAN_CHUNK]; 6];
+    let (mut det_p, mut det_j) = ([T::ZERO; LEAN_CHUNK], [T::ZERO; LEAN_CHUNK]);
+    let (mut top_b, mut low_b) = ([T::ZERO; LEAN_CHUNK], [T::ZERO; LEAN_CHUNK]);
+    let (mut top_a, mut low_a) = ([T::ZERO; LEAN_CHUNK], [T::ZERO; LEAN_CHUNK]);
     let (mut redo_b, mut redo_a) = ([false; LEAN_CHUNK], [false; LEAN_CHUNK]);
-    let (mut sig, mut ik, mut legmin) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+    let (mut sig, mut ik, mut legmin) = (
+        [T::ZERO; LEAN_CHUNK],
+        [T::ZERO; LEAN_CHUNK],
+        [T::ZERO; LEAN_CHUNK],
+    );
+    let mut doubt = [false; LEAN_CHUNK];
     let mut start = 0;
     while start < n {
         let m = LEAN_CHUNK.min(n - start);
-        px[..m].copy_from_slice(&x[start..start + m]);
-        py[..m].copy_from_slice(&y[start..start + m]);
-        pz[..m].copy_from_slice(&z[start..start + m]);
+        for i in 0..m {
+            (px[i], py[i], pz[i]) = (
+                T::of(x[start + i]),
+                T::of(y[start + i]),
+                T::of(z[start + i]),
+            );
+        }
         if m < LEAN_CHUNK {
             // The tail of the last chunk is NaN: unreachable, so it adds nothing.
-            px[m..].fill(f64::NAN);
-            py[m..].fill(f64::NAN);
-            pz[m..].fill(f64::NAN);
+            px[m..].fill(T::NAN);
+            py[m..].fill(T::NAN);
+            pz[m..].fill(T::NAN);
         }
         // In stages, each a short loop over the chunk's lanes: the processor overlaps the
         // lanes of a short loop body, not those of one long chain of square roots and divisions.
         let mut ok = [true; LEAN_CHUNK];
+        if SINGLE {
+            doubt = [false; LEAN_CHUNK];
+        }
         for (leg, l) in legs.iter().enumerate() {
             for i in 0..LEAN_CHUNK {
-                let (good, v, j) = lean_leg_point::<CONES>(l, [px[i], py[i], pz[i]]);
+                let (good, v, j, d) =
+                    lean_leg_point::<T, CONES, FMA, SINGLE>(l, [px[i], py[i], pz[i]]);
                 ok[i] &= good;
+                if SINGLE {
+                    doubt[i] |= d;
+                }
                 u[leg][0][i] = v[0];
                 u[leg][1][i] = v[1];
                 u[leg][2][i] = v[2];
                 jt[leg][i] = j;
             }
         }
-        if !ok.iter().any(|&o| o) {
-            // No point of the chunk reached: it adds nothing.
-            start += m;
-            continue;
-        }
-        // B = J_p J_p^T (its diagonal 1: unit rows), det J_p, A = D^-1 B D^-1, det J.
-        for i in 0..LEAN_CHUNK {
-            let u0 = [u[0][0][i], u[0][1][i], u[0][2][i]];
-            let u1 = [u[1][0][i], u[1][1][i], u[1][2][i]];
-            let u2 = [u[2][0][i], u[2][1][i], u[2][2][i]];
-            // B's off-diagonal entries (m01, m02, m12).
-            let b = [
-                u0[0] * u1[0] + u0[1] * u1[1] + u0[2] * u1[2],
-                u0[0] * u2[0] + u0[1] * u2[1] + u0[2] * u2[2],
-                u1[0] * u2[0] + u1[1] * u2[1] + u1[2] * u2[2],
-            ];
-            let c = [
-                u1[1] * u2[2] - u1[2] * u2[1],
-                u1[2] * u2[0] - u1[0] * u2[2],
-                u1[0] * u2[1] - u1[1] * u2[0],
-            ];
-            let dp = u0[0] * c[0] + u0[1] * c[1] + u0[2] * c[2];
-            // The three 1/J_theta_ii from one division.
-            let (j0, j1, j2) = (jt[0][i], jt[1][i], jt[2][i]);
-            let j01 = j0 * j1;
-            let inv_all = 1.0 / (j01 * j2);
-            let inv01 = inv_all * j2;
-            let (i0, i1, i2) = (inv01 * j1, inv01 * j0, inv_all * j01);
-            let a = [
-                i0 * i0,
-                i1 * i1,
-                i2 * i2,
-                b[0] * (i0 * i1),
-                b[1] * (i0 * i2),
-                b[2] * (i1 * i2),
-            ];
-            for k in 0..3 {
-                bm[k][i] = b[k];
+        'stages: {
+            if !(ok.iter().any(|&o| o) || SINGLE && doubt.iter().any(|&d| d)) {
+                // No point of the chunk reached: it adds nothing.
+                break 'stages;
             }
-            for k in 0..6 {
-                am[k][i] = a[k];
-            }
-            det_p[i] = dp;
-            det_j[i] = dp * inv_all;
-        }
-        // The extreme eigenvalues of B and of A.
-        let mut any_redo = false;
-        for i in 0..LEAN_CHUNK {
-            let (t, l, good) = extremes_unit(bm[0][i], bm[1][i], bm[2][i], det_p[i] * det_p[i]);
-            (top_b[i], low_b[i], redo_b[i]) = (t, l, !good);
-            any_redo |= !good;
-        }
-        for i in 0..LEAN_CHUNK {
-            let m = [am[0][i], am[1][i], am[2][i], am[3][i], am[4][i], am[5][i]];
-            let (t, l, good) = extremes(&m, det_j[i] * det_j[i]);
-            (top_a[i], low_a[i], redo_a[i]) = (t, l, !good);
-            any_redo |= !good;
-        }
-        for i in 0..LEAN_CHUNK {
-            let dp = det_p[i];
-            let sigma = sqrt(low_b[i].max(0.0));
-            let sigma = if dp == 0.0 { 0.0 } else { sigma };
-            sig[i] = sigma;
-            let (j0, j1, j2) = (jt[0][i], jt[1][i], jt[2][i]);
-            let legm = (j0.abs() * inv_a[0])
-                .min(j1.abs() * inv_a[1])
-                .min(j2.abs() * inv_a[2]);
-            legmin[i] = legm;
-            let singular = (j0.abs() <= legs[0].tiny)
-                | (j1.abs() <= legs[1].tiny)
-                | (j2.abs() <= legs[2].tiny)
-                | (dp == 0.0);
-            let inverse_kappa = sqrt(low_a[i] / top_a[i]);
-            let inverse_kappa = if singular { 0.0 } else { inverse_kappa };
-            ik[i] = inverse_kappa;
-            redo_a[i] &= !singular;
-        }
-        if any_redo {
-            // The rare lanes where the closed form is not accurate: the core's accurate route
-            // (the closed form of linalg, or Jacobi), as batch::analyse takes it.
+            // B = J_p J_p^T (its diagonal 1: unit rows), det J_p, A = D^-1 B D^-1, det J.
             for i in 0..LEAN_CHUNK {
-                if (redo_a[i] || redo_b[i]) && ok[i] {
-                    let rows = [0, 1, 2].map(|leg| [u[leg][0][i], u[leg][1][i], u[leg][2][i]]);
-                    if redo_b[i] {
-                        sig[i] = linalg::smallest_singular_value(&rows);
-                    }
-                    if redo_a[i] {
-                        let d = [jt[0][i], jt[1][i], jt[2][i]];
-                        ik[i] = 1.0 / linalg::row_scaled_condition(&rows, d);
+                let u0 = [u[0][0][i], u[0][1][i], u[0][2][i]];
+                let u1 = [u[1][0][i], u[1][1][i], u[1][2][i]];
+                let u2 = [u[2][0][i], u[2][1][i], u[2][2][i]];
+                let dot = |a: [T; 3], b: [T; 3]| f(a[2], b[2], f(a[1], b[1], a[0] * b[0]));
+                // B's off-diagonal entries (m01, m02, m12).
+                let b = [dot(u0, u1), dot(u0, u2), dot(u1, u2)];
+                let c = [
+                    f(u1[1], u2[2], -(u1[2] * u2[1])),
+                    f(u1[2], u2[0], -(u1[0] * u2[2])),
+                    f(u1[0], u2[1], -(u1[1] * u2[0])),
+                ];
+                let dp = dot(u0, c);
+                // The three 1/J_theta_ii from one division.
+                let (j0, j1, j2) = (jt[0][i], jt[1][i], jt[2][i]);
+                let j01 = j0 * j1;
+                let inv_all = T::ONE / (j01 * j2);
+                let inv01 = inv_all * j2;
+                let (i0, i1, i2) = (inv01 * j1, inv01 * j0, inv_all * j01);
+                let a = [
+                    i0 * i0,
+                    i1 * i1,
+                    i2 * i2,
+                    b[0] * (i0 * i1),
+                    b[1] * (i0 * i2),
+                    b[2] * (i1 * i2),
+                ];
+                for k in 0..3 {
+                    bm[k][i] = b[k];
+                }
+                for k in 0..6 {
+                    am[k][i] = a[k];
+                }
+                det_p[i] = dp;
+                det_j[i] = dp * inv_all;
+            }
+            // The extreme eigenvalues of B and of A.
+            let mut any_redo = false;
+            for i in 0..LEAN_CHUNK {
+                let (t, l, good) =
+                    extremes_unit::<T, FMA>(bm[0][i], bm[1][i], bm[2][i], det_p[i] * det_p[i]);
+                (top_b[i], low_b[i], redo_b[i]) = (t, l, !good);
+                any_redo |= !good;
+            }
+            for i in 0..LEAN_CHUNK {
+                let m = [am[0][i], am[1][i], am[2][i], am[3][i], am[4][i], am[5][i]];
+                let (t, l, good) = extremes::<T, FMA>(&m, det_j[i] * det_j[i]);
+                (top_a[i], low_a[i], redo_a[i]) = (t, l, !good);
+                any_redo |= !good;
+            }
+            for i in 0..LEAN_CHUNK {
+                let dp = det_p[i];
+                let sigma = low_b[i].max(T::ZERO).sqrt();
+                let sigma = if dp == T::ZERO { T::ZERO } else { sigma };
+                sig[i] = sigma;
+                let (j0, j1, j2) = (jt[0][i], jt[1][i], jt[2][i]);
+                let legm = (j0.abs() * inv_a[0])
+                    .min(j1.abs() * inv_a[1])
+                    .min(j2.abs() * inv_a[2]);
+                legmin[i] = legm;
+                let singular = (j0.abs() <= legs[0].tiny)
+                    | (j1.abs() <= legs[1].tiny)
+                    | (j2.abs() <= legs[2].tiny)
+                    | (dp == T::ZERO);
+                let inverse_kappa = (low_a[i] / top_a[i]).sqrt();
+                let inverse_kappa = if singular { T::ZERO } else { inverse_kappa };
+                ik[i] = inverse_kappa;
+                redo_a[i] &= !singular;
+            }
+            if SINGLE {
+                // Single precision: the points rounding could decide go to double (below);
+                // a flagged closed form is one of them.
+                for i in 0..LEAN_CHUNK {
+                    let measure = legmin[i].min(sig[i]).min(T::ONE);
+                    // |v - bound| <= (4e-4 + 4e-6 kappa) bound, times 1/kappa (no division).
+                    let k = ik[i];
+                    let band = f(T::of(SINGLE_BOUND_BAND[0]), k, T::of(SINGLE_BOUND_BAND[1]));
+                    let near_bound = (k * (k - inv_cmax).abs() <= band * inv_cmax)
+                        | (k * (measure - mmin).abs() <= band * mmin);
+                    doubt[i] |= (ok[i] & (redo_a[i] | redo_b[i] | near_bound)) & (i < m);
+                }
+            } else if any_redo {
+                // The rare lanes where the closed form is not accurate: the core's accurate route
+                // (the closed form of linalg, or Jacobi), as batch::analyse takes it.
+                for i in 0..LEAN_CHUNK {
+                    if (redo_a[i] || redo_b[i]) && ok[i] {
+                        let rows = [0, 1, 2]
+                            .map(|leg| [u[leg][0][i], u[leg][1][i], u[leg][2][i]].map(T::wide));
+                        if redo_b[i] {
+                            sig[i] = T::of(linalg::smallest_singular_value(&rows));
+                        }
+                        if redo_a[i] {
+                            let d = [jt[0][i], jt[1][i], jt[2][i]].map(T::wide);
+                            ik[i] = T::of(1.0 / linalg::row_scaled_condition(&rows, d));
+                        }
                     }
                 }
             }
-        }
-        for i in 0..LEAN_CHUNK {
-            let good = ok[i];
-            let measure = legmin[i].min(sig[i]).min(1.0);
-            reach[i] = if good { 1.0 } else { 0.0 };
-            inv[i] = if good { ik[i] } else { 0.0 };
-            // 1/kappa for the extrema and the bound: kappa <= cmax is 1/kappa >= 1/cmax.
-            kap[i] = if good { ik[i] } else { f64::INFINITY };
-            mu[i] = if good { measure } else { f64::INFINITY };
-        }
-        for j in 0..LEAN_CHUNK / W {
-            for l in 0..W {
-                let i = j * W + l;
-                reach_acc[l] += reach[i];
-                usable_acc[l] += if kap[i] >= inv_cmax && reach[i] > 0.0 {
-                    1.0
-                } else {
-                    0.0
-                };
-                clear_acc[l] += if mu[i] >= mmin && reach[i] > 0.0 {
-                    1.0
-                } else {
-                    0.0
-                };
-                inv_acc[l] += inv[i];
-                worst_acc[l] = if kap[i] < worst_acc[l] {
-                    kap[i]
-                } else {
-                    worst_acc[l]
-                };
-                min_acc[l] = if mu[i] < min_acc[l] {
-                    mu[i]
-                } else {
-                    min_acc[l]
-                };
+            for i in 0..LEAN_CHUNK {
+                let good = ok[i] & !(SINGLE && doubt[i]);
+                let measure = legmin[i].min(sig[i]).min(T::ONE).wide();
+                let ik = ik[i].wide();
+                reach[i] = if good { 1.0 } else { 0.0 };
+                inv[i] = if good { ik } else { 0.0 };
+                // 1/kappa for the extrema and the bound: kappa <= cmax is 1/kappa >= 1/cmax.
+                kap[i] = if good { ik } else { f64::INFINITY };
+                mu[i] = if good { measure } else { f64::INFINITY };
+            }
+            if SINGLE && doubt.iter().any(|&d| d) {
+                for i in 0..m {
+                    if doubt[i] {
+                        redo.push([x[start + i], y[start + i], z[start + i]]);
+                    }
+                }
+            }
+            let (inv_cmax, mmin) = (inv_cmax.wide(), mmin.wide());
+            for j in 0..LEAN_CHUNK / W {
+                for l in 0..W {
+                    let i = j * W + l;
+                    reach_acc[l] += reach[i];
+                    usable_acc[l] += if kap[i] >= inv_cmax && reach[i] > 0.0 {
+                        1.0
+                    } else {
+                        0.0
+                    };
+                    clear_acc[l] += if mu[i] >= mmin && reach[i] > 0.0 {
+                        1.0
+                    } else {
+                        0.0
+                    };
+                    inv_acc[l] += inv[i];
+                    worst_acc[l] = if kap[i] < worst_acc[l] {
+                        kap[i]
+                    } else {
+                        worst_acc[l]
+                    };
+                    min_acc[l] = if mu[i] < min_acc[l] {
+                        mu[i]
+                    } else {
+                        min_acc[l]
+                    };
+                }
             }
         }
         start += m;
+        if SINGLE && (redo.len >= LEAN_CHUNK || (start >= n && redo.len > 0)) {
+            redo.flush::<FMA>(double, settings);
+        }
     }
     let mut out = Screen::new();
-    out.count = n as u64;
     let mut inverse_worst = f64::INFINITY;
     for l in 0..W {
         out.reachable += reach_acc[l] as u64;
@@ -588,6 +1019,11 @@ fn lean_points<const CONES: bool>(
     }
     if out.reachable > 0 {
         out.condition_worst = 1.0 / inverse_worst;
+    }
+    if SINGLE {
+        let count = out.count;
+        out = out.merged(&redo.screen);
+        out.count = count;
     }
     out
 }
@@ -811,5 +1247,123 @@ mod tests {
         let none = screen_lean(&g, &s, &[], &[], &[]);
         assert_eq!((none.count, none.reachable), (0, 0));
         assert_eq!(none.condition_worst, f64::NEG_INFINITY);
+    }
+
+    /// The single-precision kernel against the double one, point by point (each point screened
+    /// alone, so that every point's own values are compared) over the four robots of the test
+    /// above: the same counts at every point; kappa and the measure within half the band of
+    /// the bounds (2e-4 + 2e-6 kappa relative) where kappa <= 1e4, 1/kappa so everywhere. Then
+    /// over many points at once (the redone points gathered across chunks): the same counts as
+    /// double, and the sum of 1/kappa within the sum of the points' bounds.
+    #[test]
+    fn single_kernel_matches_the_double_one() {
+        let d2r = core::f64::consts::PI / 180.0;
+        let angles = [0.0, 120.0 * d2r, 240.0 * d2r];
+        let mut limited = Limits::NONE;
+        limited.actuator = [[-60.0 * d2r, 90.0 * d2r]; 3];
+        let mut cones = limited;
+        cones.elbow_cone = [50.0 * d2r; 3];
+        cones.platform_cone = [55.0 * d2r; 3];
+        let cases = [
+            (
+                Geometry::new(0.20, 0.05, 0.30, 0.80, angles).unwrap(),
+                Branch::OUT,
+            ),
+            (
+                Geometry::new(0.15, 0.04, 0.25, 0.60, angles)
+                    .unwrap()
+                    .with_limits(limited)
+                    .unwrap(),
+                Branch::OUT,
+            ),
+            (
+                Geometry::new(0.12, 0.03, 0.35, 0.70, angles)
+                    .unwrap()
+                    .with_limits(cones)
+                    .unwrap(),
+                Branch::OUT,
+            ),
+            (
+                Geometry::new(0.20, 0.06, 0.30, 0.90, angles).unwrap(),
+                Branch::IN,
+            ),
+        ];
+        let s = ScreenSettings {
+            branch: Branch::OUT,
+            tol: crate::DEFAULT_TOLERANCE,
+            condition_max: 5.0,
+            measure_min: 0.05,
+        };
+        let mut rng = Lcg(31);
+        let (mut reached, mut worst) = (0, 0.0f64);
+        for (g, branch) in cases {
+            let s = ScreenSettings { branch, ..s };
+            let n = 20000;
+            let (mut x, mut y, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            for k in 0..n {
+                let q = if k == 0 {
+                    [0.0, 0.0, -0.7] // on the axis: the two largest eigenvalues coincide
+                } else {
+                    [
+                        1.6 * rng.next() - 0.8,
+                        1.6 * rng.next() - 0.8,
+                        0.3 - 1.4 * rng.next(),
+                    ]
+                };
+                (x[k], y[k], z[k]) = (q[0], q[1], q[2]);
+                let one = |v: &[f64]| [v[k]];
+                let (xs, ys, zs) = (one(&x), one(&y), one(&z));
+                let d = screen_lean(&g, &s, &xs, &ys, &zs);
+                let f = screen_lean_single::<false>(&g, &s, &xs, &ys, &zs);
+                assert_eq!(
+                    (f.count, f.reachable, f.usable, f.clear),
+                    (d.count, d.reachable, d.usable, d.clear),
+                    "counts at {q:?}"
+                );
+                if d.reachable == 0 {
+                    continue;
+                }
+                reached += 1;
+                // 1/kappa within the bound too (2e-4 / kappa + 2e-6 absolute), kappa any.
+                let inv = (f.inverse_condition_sum - d.inverse_condition_sum).abs();
+                let allowed = 2e-4 * d.inverse_condition_sum + 2e-6;
+                assert!(
+                    inv <= allowed,
+                    "1/kappa {} vs {} at {q:?}",
+                    f.inverse_condition_sum,
+                    d.inverse_condition_sum
+                );
+                let kappa = d.condition_worst;
+                if kappa <= 1e4 {
+                    let bound = 2e-4 + 2e-6 * kappa;
+                    let rel = (f.condition_worst - kappa).abs() / kappa;
+                    worst = worst.max(rel / bound);
+                    assert!(
+                        rel <= bound,
+                        "kappa {} vs {kappa} at {q:?}",
+                        f.condition_worst
+                    );
+                    let rel = (f.measure_min - d.measure_min).abs() / d.measure_min;
+                    assert!(
+                        rel <= bound,
+                        "measure {} vs {} at {q:?}",
+                        f.measure_min,
+                        d.measure_min
+                    );
+                }
+            }
+            let d = screen_lean(&g, &s, &x, &y, &z);
+            let f = screen_lean_single::<false>(&g, &s, &x, &y, &z);
+            assert_eq!(
+                (f.count, f.reachable, f.usable, f.clear),
+                (d.count, d.reachable, d.usable, d.clear)
+            );
+            let sum = (f.inverse_condition_sum - d.inverse_condition_sum).abs();
+            let allowed = 2e-4 * d.inverse_condition_sum + 2e-6 * d.reachable as f64;
+            assert!(sum <= allowed, "sum of 1/kappa {sum}");
+        }
+        assert!(reached > 4000, "{reached} points reached");
+        // The tests' points use the bound at most this far (below 1: within it).
+        assert!(worst < 1.0, "{worst}");
     }
 }

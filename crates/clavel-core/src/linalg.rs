@@ -145,7 +145,7 @@ pub fn singular_values(m: &Mat3) -> [f64; 3] {
 /// cos(2/3 acos u) on 0 <= u <= 1 as sum c_k x^k, x = 2u - 1: the degree-20 Chebyshev
 /// interpolant (tools/atan_coefficients.py), relative error 3e-17 in exact arithmetic. The
 /// function is analytic on the interval (its nearest singularity is at u = -1).
-const COS_THIRD_ACOS: [f64; 21] = [
+pub(crate) const COS_THIRD_ACOS: [f64; 21] = [
     0.766044443118978,
     0.24740906632285303,
     -0.015509188436485825,

@@ -28,38 +28,57 @@ struct Soa {
     z: Vec<f64>,
 }
 
-/// The kernel of one design: the lean one (`design::screen_lean`) or the full analysis
-/// (`design::screen`).
+/// Which kernel screens a design.
+#[derive(Clone, Copy)]
+enum Kernel {
+    /// The full analysis per point (`design::screen`), the reference.
+    Full,
+    /// The lean kernel in double precision (`design::screen_lean`).
+    Lean,
+    /// The lean kernel in single precision, doubtful points in double
+    /// (`design::screen_lean_single`).
+    Single,
+}
+
+/// The kernel of one design; `FMA`: the caller is compiled for fused multiply-adds (the single
+/// kernel fuses then).
 #[inline(always)]
-fn kernel(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, full: bool) -> Screen {
-    if full {
-        core::design::screen(g, s, p)
-    } else {
-        core::design::screen_lean(g, s, &soa.x, &soa.y, &soa.z)
+fn kernel<const FMA: bool>(
+    g: &Geometry,
+    s: &ScreenSettings,
+    p: &[f64],
+    soa: &Soa,
+    k: Kernel,
+) -> Screen {
+    match k {
+        Kernel::Full => core::design::screen(g, s, p),
+        Kernel::Lean => core::design::screen_lean(g, s, &soa.x, &soa.y, &soa.z),
+        Kernel::Single => core::design::screen_lean_single::<FMA>(g, s, &soa.x, &soa.y, &soa.z),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn screen_avx2(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, full: bool) -> Screen {
-    kernel(g, s, p, soa, full)
+fn screen_avx2(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, k: Kernel) -> Screen {
+    kernel::<true>(g, s, p, soa, k)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
-fn screen_avx512(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, full: bool) -> Screen {
-    kernel(g, s, p, soa, full)
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,fma")]
+fn screen_avx512(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, k: Kernel) -> Screen {
+    kernel::<true>(g, s, p, soa, k)
 }
 
-fn screen(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, full: bool) -> Screen {
+fn screen(g: &Geometry, s: &ScreenSettings, p: &[f64], soa: &Soa, k: Kernel) -> Screen {
     match kernels::current() {
         // SAFETY: `current` is a path the processor supports (checked by `Simd::best`, and
-        // `set_simd` refuses the others).
+        // `set_simd` refuses the others); AVX2 and AVX-512 processors have FMA (`Simd::best`
+        // checks it with AVX2).
         #[cfg(target_arch = "x86_64")]
-        Simd::Avx512 => unsafe { screen_avx512(g, s, p, soa, full) },
+        Simd::Avx512 => unsafe { screen_avx512(g, s, p, soa, k) },
         #[cfg(target_arch = "x86_64")]
-        Simd::Avx2 => unsafe { screen_avx2(g, s, p, soa, full) },
-        _ => kernel(g, s, p, soa, full),
+        Simd::Avx2 => unsafe { screen_avx2(g, s, p, soa, k) },
+        _ => kernel::<false>(g, s, p, soa, k),
     }
 }
 
@@ -77,9 +96,11 @@ const DESIGNS_PER_TASK: usize = 16;
 /// `full` false (the default): the lean kernel `design::screen_lean` (closed-form IK through
 /// cos/sin theta1, kappa from the eigenvalues of J J^T in closed form); true: the full analysis
 /// per point (`design::screen` over `batch::analyse`), the reference the lean kernel is tested
-/// against.
+/// against. `single` (with `full` false): the lean kernel in single precision
+/// (`design::screen_lean_single`: the points rounding could decide redone in double; fused
+/// multiply-adds on AVX2 and AVX-512, so its last bits depend on the instruction set).
 #[pyfunction]
-#[pyo3(signature = (designs, points, leg_angles, limits, branch, tol, condition_max, measure_min, full=false))]
+#[pyo3(signature = (designs, points, leg_angles, limits, branch, tol, condition_max, measure_min, full=false, single=false))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn design_screen<'py>(
     py: Python<'py>,
@@ -92,7 +113,18 @@ pub(crate) fn design_screen<'py>(
     condition_max: f64,
     measure_min: f64,
     full: bool,
+    single: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let which = match (full, single) {
+        (true, false) => Kernel::Full,
+        (false, false) => Kernel::Lean,
+        (false, true) => Kernel::Single,
+        (true, true) => {
+            return Err(PyValueError::new_err(
+                "full and single exclude each other: the full analysis is in double precision",
+            ))
+        }
+    };
     let (d, p) = (slice(&designs)?, slice(&points)?);
     if d.len() % 4 != 0 || p.len() % 3 != 0 {
         return Err(PyValueError::new_err(
@@ -134,7 +166,7 @@ pub(crate) fn design_screen<'py>(
                         Some(l) => g.with_limits(l).ok()?,
                         None => g,
                     };
-                    Some(screen(&g, &settings, p, soa, full))
+                    Some(screen(&g, &settings, p, soa, which))
                 })
                 .collect()
         })

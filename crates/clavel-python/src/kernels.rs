@@ -55,10 +55,14 @@ impl Simd {
         match self {
             Simd::Baseline => true,
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2 => std::is_x86_feature_detected!("avx2"),
+            // FMA with it: the design kernels are compiled for both (every AVX2 processor has it).
+            Simd::Avx2 => {
+                std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+            }
             #[cfg(target_arch = "x86_64")]
             Simd::Avx512 => {
                 std::is_x86_feature_detected!("avx512f")
+                    && std::is_x86_feature_detected!("fma")
                     && std::is_x86_feature_detected!("avx512dq")
                     && std::is_x86_feature_detected!("avx512vl")
             }

@@ -24,9 +24,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import _core
+from ..errors import InputError
 from ..legs import JointLimits
 from ..robot import DEFAULT_TOLERANCE, Delta, branch_index, BranchLike
-from .problem import Problem, Region
+from .problem import PRECISIONS, Problem, Region
 
 __all__ = ["WorkspaceIndices", "workspace_indices", "global_conditioning_index", "worst_condition",
            "region_points", "problem_limits", "robot_of", "screen", "SCREEN_COLUMNS"]
@@ -173,10 +174,12 @@ SCREEN_COLUMNS = ("geometry_ok", "reach_fraction", "usable_fraction", "clear_fra
                   "measure_min", "size", "footprint", "violation", "feasible")
 
 
-def screen(problem: Problem, designs: F64, points: F64, branch: BranchLike = "out") -> dict[str, F64]:
+def screen(problem: Problem, designs: F64, points: F64, branch: BranchLike = "out",
+           precision: Optional[str] = None) -> dict[str, F64]:
     """The screening metrics of ``designs`` (D, 4) = (R, r, a, b) (m) over ``points`` (N, 3)
     of the required region (m), from one call of the core's batch kernel (all threads, the GIL
-    released). Returns arrays of D values:
+    released), in ``precision`` ("double" or "single"; None: the problem's
+    ``search.screen_precision``). Returns arrays of D values:
 
     * ``geometry_ok``: the dimensions are a Delta robot (the other values are NaN where not);
     * ``reach_fraction``: share of the points reachable within the joint limits;
@@ -194,8 +197,12 @@ def screen(problem: Problem, designs: F64, points: F64, branch: BranchLike = "ou
     d = np.ascontiguousarray(np.asarray(designs, dtype=float).reshape(-1, 4))
     p = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3))
     limits = problem_limits(problem)
+    precision = problem.search.screen_precision if precision is None else precision
+    if precision not in PRECISIONS:
+        raise InputError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
     raw = _core.design_screen(d.ravel(), p.ravel(), list(problem.leg_angles), None if limits is None else limits._core,
-                              branch_index(branch), DEFAULT_TOLERANCE, problem.condition_max, problem.measure_min)
+                              branch_index(branch), DEFAULT_TOLERANCE, problem.condition_max, problem.measure_min,
+                              single=precision == "single")
     n = float(len(p))
     ok = raw["geometry_ok"].astype(bool)
     nan = np.where(ok, 1.0, np.nan)

@@ -200,7 +200,7 @@ def check_designs(problem: Problem, designs: F64, screened: dict[str, F64], say:
             distinct.append(k)
     designs = np.asarray(designs)[distinct]
     screened = {key: np.asarray(v)[distinct] for key, v in screened.items()}
-    fine = screen(problem, designs, fine_pts)
+    fine = screen(problem, designs, fine_pts, precision="double")  # the fine stage in double, always
     out: list[Promoted] = []
     passed = 0
     for k, x in enumerate(designs):

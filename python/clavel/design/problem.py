@@ -28,7 +28,8 @@ from ..robot import DEFAULT_LEG_ANGLES
 from ..robotfile.scan import key_lines
 
 __all__ = ["ProblemFileError", "Region", "Variable", "Motion", "Search", "Problem", "load_problem",
-           "loads_problem", "VARIABLES", "OBJECTIVES", "SHAPES", "METHODS"]
+           "loads_problem", "VARIABLES", "OBJECTIVES", "SHAPES", "METHODS",
+           "PRECISIONS"]
 
 F64 = NDArray[np.float64]
 PathLike = Union[str, "os.PathLike[str]"]
@@ -52,6 +53,10 @@ OBJECTIVES: dict[str, str] = {
 SCREEN_OBJECTIVES = ("gci", "worst_condition", "measure_min", "size", "footprint")
 SHAPES = ("cylinder", "box", "bed")
 METHODS = ("sweep", "nsga2", "cmaes")
+
+#: The arithmetic of the screening kernel: "double" (the default) or "single" (twice the lanes
+#: per instruction; the points rounding could decide redone in double; docs/DESIGN.md).
+PRECISIONS = ("double", "single")
 
 _TOP = ("name", "units", "region", "requirements", "variables", "limits", "motion", "objectives", "search")
 
@@ -149,7 +154,9 @@ class Search:
     CMA-ES on the first objective, ``designs`` evaluations at most); ``seed``;
     ``screen_points`` points of the region per design at screening; ``promote`` the best
     designs taken to the fine stage (``fine_points`` points) and the certified check
-    (``slabs`` x ``sectors`` envelope); ``designs_per_task`` designs per Dask task."""
+    (``slabs`` x ``sectors`` envelope); ``designs_per_task`` designs per Dask task;
+    ``screen_precision`` the screening kernel's arithmetic (:data:`PRECISIONS`; the fine stage is
+    always in double)."""
 
     method: str = "sweep"
     designs: int = 4096
@@ -162,6 +169,7 @@ class Search:
     slabs: int = 24
     sectors: int = 24
     designs_per_task: int = 32768
+    screen_precision: str = "double"
 
 
 @dataclass(frozen=True)
@@ -444,10 +452,13 @@ def loads_problem(text: str, path: str = "<string>") -> Problem:
 
     # Search.
     se = rd.table(doc, "search", ("method", "designs", "population", "generations", "seed", "screen_points",
-                                  "fine_points", "promote", "slabs", "sectors", "designs_per_task"))
+                                  "fine_points", "promote", "slabs", "sectors", "designs_per_task",
+                                  "screen_precision"))
     skw: dict[str, Any] = {}
     if "method" in se:
         skw["method"] = rd.choice(se["method"], METHODS, "search", "method")
+    if "screen_precision" in se:
+        skw["screen_precision"] = rd.choice(se["screen_precision"], PRECISIONS, "search", "screen_precision")
     for key in ("designs", "population", "generations", "screen_points", "fine_points", "promote", "slabs",
                 "designs_per_task"):
         if key in se:
