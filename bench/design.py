@@ -4,8 +4,9 @@ Measures, in one run on this machine:
 
 1. point evaluations per CPU second of the screening kernel on one thread (clavel.design.screen,
    the core's lean kernel design::screen_lean: IK within the limits, the condition number of
-   d theta1/d p, the singularity measure, reduced per design), against the former kernel (the
-   full analysis per point, design::screen) in the same run; and on all threads;
+   d theta1/d p, the singularity measure, reduced per design), in double and in single
+   precision (design::screen_lean_single), against the former kernel (the full analysis per
+   point, design::screen) in the same run; and on all threads;
 2. the same metrics computed by numpy the way a Python user writes them (per design, the
    points vectorised: IK by the circle-sphere closed form, the rows b_i / (b_i . t_i) of
    d theta1/d p, np.linalg.cond and np.linalg.svd), on a subset of the designs; the ratio;
@@ -178,6 +179,14 @@ def main() -> int:
         res[key] = {"cpu_seconds": t, "points_per_cpu_second": rate, "threads": clavel.get_num_threads()}
         print(f"clavel screen (lean kernel), {clavel.get_num_threads()} thread(s): {rate:.3g} point evaluations "
               f"per CPU second ({1e9 / rate:.1f} ns per point)")
+        # The single-precision kernel (screen_precision = "single"), in the same minutes.
+        t_single = best(lambda: screen(problem, d, pts, precision="single"), args.reps)
+        single_rate = args.designs * args.points / t_single
+        res[key + "_single"] = {"cpu_seconds": t_single, "points_per_cpu_second": single_rate,
+                                "threads": clavel.get_num_threads()}
+        print(f"clavel screen (lean kernel, single precision), {clavel.get_num_threads()} thread(s): "
+              f"{single_rate:.3g} per CPU second ({1e9 / single_rate:.1f} ns per point); "
+              f"single / double = {single_rate / rate:.2f}x")
         if threads == 1:
             t_old = best(lambda: old_screen(problem, d, pts), args.reps)
             old_rate = args.designs * args.points / t_old
@@ -202,16 +211,17 @@ def main() -> int:
     res["numpy"] = {"points_per_cpu_second": np_rate, "designs": len(dn), "agrees_with_clavel": agree}
     print(f"numpy baseline: {np_rate:.3g} point evaluations per CPU second; clavel/numpy (one thread) = {per_core / np_rate:.1f}x; "
           f"results agree: {agree}")
-    # The sweep.
+    # The sweep, in double and in single precision.
     ds = sample(args.sweep_designs, 2)
-    t0 = time.perf_counter()
-    s = screen(problem, ds, pts)
-    t_sweep = time.perf_counter() - t0
-    res["sweep"] = {"designs": args.sweep_designs, "points": args.points, "seconds": t_sweep,
-                    "feasible": int(s["feasible"].sum()), "target_seconds_for_1e6": 60.0,
-                    "threads": clavel.get_num_threads()}
-    print(f"sweep: {args.sweep_designs:.3g} designs x {args.points} points in {t_sweep:.1f} s "
-          f"({args.sweep_designs * args.points / t_sweep:.3g} points/s; {int(s['feasible'].sum())} feasible)")
+    for precision, name in (("double", "sweep"), ("single", "sweep_single")):
+        t0 = time.perf_counter()
+        s = screen(problem, ds, pts, precision=precision)
+        t_sweep = time.perf_counter() - t0
+        res[name] = {"designs": args.sweep_designs, "points": args.points, "seconds": t_sweep,
+                     "feasible": int(s["feasible"].sum()), "target_seconds_for_1e6": 60.0,
+                     "threads": clavel.get_num_threads()}
+        print(f"sweep ({precision}): {args.sweep_designs:.3g} designs x {args.points} points in {t_sweep:.1f} s "
+              f"({args.sweep_designs * args.points / t_sweep:.3g} points/s; {int(s['feasible'].sum())} feasible)")
     if args.dask:
         t1, r1 = dask_throughput(problem_path, args.dask_designs, 1, 5)
         t2, r2 = dask_throughput(problem_path, args.dask_designs, 2, 5)

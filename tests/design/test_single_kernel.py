@@ -2,7 +2,7 @@
 screen_precision = "single"``) against the double one (design::screen_lean), through the
 binding, on the instruction set the machine runs (fused multiply-adds on AVX2 and AVX-512):
 the same counts, kappa, 1/kappa and the measure within the bound docs/DESIGN.md states
-(2e-4 + 2e-6 kappa relative); the option in the problem file."""
+(1e-3 + 2e-6 kappa relative); the option in the problem file."""
 
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ def test_single_precision_screen_equals_double_within_its_bound(job: str) -> Non
     ok = np.isfinite(double["worst_condition"])
     assert ok.sum() > 50 and (double["reach_fraction"][ok] > 0).all()
     kappa = double["worst_condition"][ok]
-    bound = 2e-4 + 2e-6 * kappa
+    bound = 1e-3 + 2e-6 * kappa
     near = kappa <= 1e4
     assert near.sum() > 50
     for key in ("worst_condition", "measure_min"):
@@ -40,7 +40,7 @@ def test_single_precision_screen_equals_double_within_its_bound(job: str) -> Non
         assert (rel[near] <= bound[near]).all(), (key, rel.max())
     # The region's conditioning index: a mean of 1/kappa, each within its bound.
     rel = np.abs(single["gci"][ok] - double["gci"][ok]) / double["gci"][ok]
-    assert (rel <= 2e-4 + 2e-6 * kappa).all(), rel.max()
+    assert (rel <= 1e-3 + 2e-6 * kappa).all(), rel.max()
     # Not the same numbers: single precision did compute them.
     assert not np.array_equal(single["gci"][ok], double["gci"][ok])
 

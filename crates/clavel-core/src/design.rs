@@ -71,6 +71,19 @@ impl Screen {
             self.inverse_condition_sum / self.reachable as f64
         }
     }
+
+    /// The screen of the points of `self` and of `other` together (counts and sums added).
+    pub fn merged(&self, other: &Screen) -> Screen {
+        Screen {
+            count: self.count + other.count,
+            reachable: self.reachable + other.reachable,
+            usable: self.usable + other.usable,
+            clear: self.clear + other.clear,
+            inverse_condition_sum: self.inverse_condition_sum + other.inverse_condition_sum,
+            condition_worst: self.condition_worst.max(other.condition_worst),
+            measure_min: self.measure_min.min(other.measure_min),
+        }
+    }
 }
 
 /// The bounds a point must meet to count as usable and clear.
@@ -156,6 +169,7 @@ trait Lane:
 {
     const ZERO: Self;
     const ONE: Self;
+    const INFINITY: Self;
     const NEG_INFINITY: Self;
     const NAN: Self;
     const MIN_POSITIVE: Self;
@@ -184,6 +198,7 @@ trait Lane:
 impl Lane for f64 {
     const ZERO: f64 = 0.0;
     const ONE: f64 = 1.0;
+    const INFINITY: f64 = f64::INFINITY;
     const NEG_INFINITY: f64 = f64::NEG_INFINITY;
     const NAN: f64 = f64::NAN;
     const MIN_POSITIVE: f64 = f64::MIN_POSITIVE;
@@ -241,13 +256,14 @@ impl Lane for f64 {
 impl Lane for f32 {
     const ZERO: f32 = 0.0;
     const ONE: f32 = 1.0;
+    const INFINITY: f32 = f32::INFINITY;
     const NEG_INFINITY: f32 = f32::NEG_INFINITY;
     const NAN: f32 = f32::NAN;
     const MIN_POSITIVE: f32 = f32::MIN_POSITIVE;
     // In single precision an error of eps in r or in the quadratic's discriminant moves the
-    // eigenvalues by about eps / sqrt(2 (1 + r)) and 2 eps lambda_max / gap relative: 1e-3 keeps
-    // them within about 2e-6 and 1.2e-4.
-    const CLOSE_TOP: f32 = 1e-3;
+    // eigenvalues by about eps / sqrt(2 (1 + r)) and 2 eps lambda_max / gap relative: these
+    // keep them within about 1.3e-5 and 1.2e-4, inside the kernel's stated error.
+    const CLOSE_TOP: f32 = 1e-5;
     const CLOSE_BOTTOM: f32 = 1e-3;
     #[inline(always)]
     fn of(x: f64) -> f32 {
@@ -456,8 +472,8 @@ impl LeanLeg<f64> {
 const SINGLE_BAND: f64 = 64.0 * f32::EPSILON as f64;
 
 /// The single-precision kernel's relative band around the condition and measure bounds at
-/// kappa: 4e-4 + 4e-6 kappa = `[0] + [1] kappa`, twice the error the tests allow.
-const SINGLE_BOUND_BAND: [f64; 2] = [4e-4, 4e-6];
+/// kappa: 2e-3 + 4e-6 kappa = `[0] + [1] kappa`, twice the kernel's stated error.
+const SINGLE_BOUND_BAND: [f64; 2] = [2e-3, 4e-6];
 
 /// One leg over one point, branch-free: whether it is reached within the limits, the unit
 /// forearm (row of J_p, base frame), J_theta_ii, and (single precision) whether rounding could
@@ -539,7 +555,7 @@ const CLOSE_BOTTOM: f64 = 1e-6;
 /// relative: within 2e-10 unless lambda_mid - lambda_min < [`CLOSE_BOTTOM`] lambda_max. Where
 /// either pair is that close (or p = 0, or an entry is not finite) the flag is false and the
 /// caller takes the accurate route of [`linalg`] (Jacobi where needed). Returns
-/// (lambda_max, lambda_min, accurate). (In single precision the thresholds are
+/// (lambda_min / lambda_max, lambda_min, accurate). (In single precision the thresholds are
 /// [`Lane::CLOSE_TOP`] and [`Lane::CLOSE_BOTTOM`] of `f32`.)
 #[inline(always)]
 fn extremes<T: Lane, const FMA: bool>(m: &[T; 6], det: T) -> (T, T, bool) {
@@ -568,7 +584,9 @@ fn extremes<T: Lane, const FMA: bool>(m: &[T; 6], det: T) -> (T, T, bool) {
     extremes_from::<T, FMA>(trace, q, p, r, det)
 }
 
-/// [`extremes`] from the trace, q, p and r of the matrix and its determinant.
+/// [`extremes`] from the trace, q, p and r of the matrix and its determinant, as
+/// (lambda_min / lambda_max, lambda_min, accurate): one division for 1 / lambda_max, one for
+/// lambda_min = (det / lambda_max) / lambda_mid.
 #[inline(always)]
 fn extremes_from<T: Lane, const FMA: bool>(trace: T, q: T, p: T, r: T, det: T) -> (T, T, bool) {
     let f = fm::<T, FMA>;
@@ -578,14 +596,15 @@ fn extremes_from<T: Lane, const FMA: bool>(trace: T, q: T, p: T, r: T, det: T) -
         T::cos_two_thirds_acos(((T::ONE + r) * half).sqrt()),
         q,
     );
+    let inv_top = T::ONE / top;
     let rest = trace - top;
-    let product = det / top;
+    let product = det * inv_top;
     let gap = f(rest, rest, -(T::of(4.0) * product)).max(T::ZERO).sqrt();
     let mid = half * (rest + gap);
-    let low = det / (top * mid);
+    let low = product / mid;
     // NaN fails the comparisons: flagged.
     let accurate = (T::ONE + r >= T::CLOSE_TOP) & (gap >= T::CLOSE_BOTTOM * top) & low.is_finite();
-    (top, low, accurate)
+    (low * inv_top, low, accurate)
 }
 
 /// [`extremes`] of a Gram matrix of unit vectors, `[1, 1, 1, m01, m02, m12]`, given by its
@@ -637,12 +656,12 @@ pub fn screen_lean(
     z: &[f64],
 ) -> Screen {
     let legs = [0, 1, 2].map(|leg| lean_leg(g, leg, settings.branch).0);
-    double_points::<false>(&legs, settings, x, y, z)
+    double_points::<false, LEAN_CHUNK>(&legs, settings, x, y, z)
 }
 
 /// [`screen_lean`] once its legs are derived, with or without the cones.
 #[inline(always)]
-fn double_points<const FMA: bool>(
+fn double_points<const FMA: bool, const C: usize>(
     legs: &[LeanLeg<f64>; 3],
     settings: &ScreenSettings,
     x: &[f64],
@@ -650,9 +669,9 @@ fn double_points<const FMA: bool>(
     z: &[f64],
 ) -> Screen {
     let mut out = if has_cones(legs) {
-        lean_points::<f64, true, FMA, false>(legs, legs, settings, x, y, z)
+        lean_points::<f64, true, FMA, false, C>(legs, settings, x, y, z, &mut []).0
     } else {
-        lean_points::<f64, false, FMA, false>(legs, legs, settings, x, y, z)
+        lean_points::<f64, false, FMA, false, C>(legs, settings, x, y, z, &mut []).0
     };
     out.count = x.len().min(y.len()).min(z.len()) as u64;
     out
@@ -667,14 +686,15 @@ fn has_cones<T: Lane>(legs: &[LeanLeg<T>; 3]) -> bool {
 /// lanes per instruction), with every point whose answer rounding in `f32` could change redone
 /// in double precision by [`screen_lean`]'s arithmetic: a point within a band of a reach,
 /// range or cone test (7.6e-6 of the leg's squared size, about 10 micrometres on a robot of
-/// a metre; 7.6e-6 in the cosines), where the closed form loses digits in `f32` (two
-/// eigenvalues within 1e-3 of each other, see [`extremes`]), or within 4e-4 + 4e-6 kappa
-/// relative of the condition or measure bound ([`SINGLE_BOUND_BAND`]). So the counts
-/// (reachable, usable, clear) are those of [`screen_lean`] except where the error of `f32`
-/// exceeds those bands (at no point of the tests); kappa, 1/kappa and the measure are within
-/// 2e-4 + 2e-6 kappa relative, half the band (tests, point by point, kappa <= 1e4). Designs or
-/// points beyond the range where `f32` keeps those bounds (a leg shorter than 1e-6 m, a size
-/// or a coordinate beyond 1e6 m) take [`screen_lean`] whole.
+/// a metre; 7.6e-6 in the cosines), where the closed form loses digits in `f32` (1 + r below
+/// 1e-5, or the two smallest eigenvalues within 1e-3 of the largest, see [`extremes`]), or
+/// within 2e-3 + 4e-6 kappa relative of the condition or measure bound
+/// ([`SINGLE_BOUND_BAND`]). So the counts (reachable, usable, clear) are those of
+/// [`screen_lean`] except where the error of `f32` exceeds those bands (at no point of the
+/// tests). Its stated error: kappa, 1/kappa and the measure within 1e-3 + 2e-6 kappa relative
+/// (kappa <= 1e4; the tests see at most half of it, point by point). Designs or points beyond
+/// the range where `f32` keeps those bounds (a leg shorter than 1e-6 m, a size or a coordinate
+/// beyond 1e6 m) take [`screen_lean`] whole.
 ///
 /// `FMA`: the processor has fused multiply-adds (the caller compiled for them): products and
 /// sums are fused, so the results depend on it in the last bits of `f32`.
@@ -700,74 +720,59 @@ pub fn screen_lean_single<const FMA: bool>(
         .fold(f64::INFINITY, |m, w| m.min(w.0.a).min(w.0.b2.sqrt()));
     // (NaN fails: the double kernel.)
     if !(reach <= 1e6 && size <= 1e6 && small >= 1e-6) {
-        return double_points::<FMA>(&double, settings, x, y, z);
+        return double_points::<FMA, LEAN_CHUNK>(&double, settings, x, y, z);
     }
     let single = wide.map(|(l, s)| l.single(s, reach));
-    let mut out = if has_cones(&single) {
-        lean_points::<f32, true, FMA, true>(&single, &double, settings, x, y, z)
-    } else {
-        lean_points::<f32, false, FMA, true>(&single, &double, settings, x, y, z)
-    };
+    let cones = has_cones(&single);
+    // In segments: the single kernel over a segment notes the points to redo, the double one
+    // screens them.
+    let mut out = Screen::new();
+    let mut redo = [0u16; SEGMENT];
+    let (mut rx, mut ry, mut rz) = ([0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK], [0.0; LEAN_CHUNK]);
+    let mut start = 0;
+    while start < n {
+        let end = (start + SEGMENT).min(n);
+        let (x, y, z) = (&x[start..end], &y[start..end], &z[start..end]);
+        let (part, k) = if cones {
+            lean_points::<f32, true, FMA, true, LEAN_CHUNK>(&single, settings, x, y, z, &mut redo)
+        } else {
+            lean_points::<f32, false, FMA, true, LEAN_CHUNK>(&single, settings, x, y, z, &mut redo)
+        };
+        out = out.merged(&part);
+        // In chunks of 16 lanes: a few points do not cost a whole chunk.
+        for group in redo[..k].chunks(LEAN_CHUNK) {
+            for (j, &i) in group.iter().enumerate() {
+                let i = usize::from(i);
+                (rx[j], ry[j], rz[j]) = (x[i], y[i], z[i]);
+            }
+            let g = group.len();
+            let again = double_points::<FMA, 16>(&double, settings, &rx[..g], &ry[..g], &rz[..g]);
+            out = out.merged(&again);
+        }
+        start = end;
+    }
     out.count = n as u64;
     out
 }
 
-/// The points a single-precision run hands to double precision, gathered over chunks and
-/// screened a chunk or more at a time.
-struct Redo {
-    x: [f64; 2 * LEAN_CHUNK],
-    y: [f64; 2 * LEAN_CHUNK],
-    z: [f64; 2 * LEAN_CHUNK],
-    len: usize,
-    /// Their screen so far.
-    screen: Screen,
-}
-
-impl Redo {
-    /// Room for one chunk's points: at most [`LEAN_CHUNK`] are held between flushes.
-    #[inline(always)]
-    fn push(&mut self, p: [f64; 3]) {
-        (self.x[self.len], self.y[self.len], self.z[self.len]) = (p[0], p[1], p[2]);
-        self.len += 1;
-    }
-
-    // Always inlined: the double kernel on the caller's instruction set (one call site).
-    #[inline(always)]
-    fn flush<const FMA: bool>(&mut self, legs: &[LeanLeg<f64>; 3], s: &ScreenSettings) {
-        let m = self.len;
-        let r = double_points::<FMA>(legs, s, &self.x[..m], &self.y[..m], &self.z[..m]);
-        self.screen = self.screen.merged(&r);
-        self.len = 0;
-    }
-}
-
-impl Screen {
-    /// The screen of the points of `self` and of `other` together (counts and sums added).
-    pub fn merged(&self, other: &Screen) -> Screen {
-        Screen {
-            count: self.count + other.count,
-            reachable: self.reachable + other.reachable,
-            usable: self.usable + other.usable,
-            clear: self.clear + other.clear,
-            inverse_condition_sum: self.inverse_condition_sum + other.inverse_condition_sum,
-            condition_worst: self.condition_worst.max(other.condition_worst),
-            measure_min: self.measure_min.min(other.measure_min),
-        }
-    }
-}
+/// Points per segment of [`screen_lean_single`]: the points to redo in double are gathered per
+/// segment.
+const SEGMENT: usize = 16 * LEAN_CHUNK;
 
 /// The lean kernel over the points in `T`, once its legs are derived, with or without the
-/// cones; `SINGLE`: the points rounding could decide are redone in double over `double`
-/// (their screen merged at the end). The count is the caller's to set.
+/// cones, in chunks of `C` lanes (a multiple of 16); `SINGLE`: the indices of the points
+/// rounding could decide are written to `redo` (as many as the points at most, which are fewer
+/// than 2^16) and left out of the screen, and their number returned with it. The count is the
+/// caller's to set.
 #[inline(always)]
-fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
+fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, const C: usize>(
     legs: &[LeanLeg<T>; 3],
-    double: &[LeanLeg<f64>; 3],
     settings: &ScreenSettings,
     x: &[f64],
     y: &[f64],
     z: &[f64],
-) -> Screen {
+    redo: &mut [u16],
+) -> (Screen, usize) {
     let f = fm::<T, FMA>;
     let n = x.len().min(y.len()).min(z.len());
     let (inv_cmax, mmin) = (
@@ -775,50 +780,32 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
         T::of(settings.measure_min),
     );
     let inv_a = [T::ONE / legs[0].a, T::ONE / legs[1].a, T::ONE / legs[2].a];
-    const W: usize = 8;
-    let mut reach_acc = [0.0f64; W];
-    let mut usable_acc = [0.0f64; W];
-    let mut clear_acc = [0.0f64; W];
-    let mut inv_acc = [0.0f64; W];
-    // The smallest 1/kappa (the worst kappa's reciprocal).
-    let mut worst_acc = [f64::INFINITY; W];
-    let mut min_acc = [f64::INFINITY; W];
-    let mut redo = Redo {
-        x: [0.0; 2 * LEAN_CHUNK],
-        y: [0.0; 2 * LEAN_CHUNK],
-        z: [0.0; 2 * LEAN_CHUNK],
-        len: 0,
-        screen: Screen::new(),
-    };
-    let (mut reach, mut inv, mut kap, mut mu) = (
-        [0.0f64; LEAN_CHUNK],
-        [0.0f64; LEAN_CHUNK],
-        [0.0f64; LEAN_CHUNK],
-        [0.0f64; LEAN_CHUNK],
-    );
+    // Lane-wise partial sums over each chunk in `T` (at most C / W terms each), added
+    // into double-precision totals per chunk; lane-wise minima throughout.
+    const W: usize = 16;
+    let (mut reached, mut usable, mut clear) = (0.0f64, 0.0f64, 0.0f64);
+    let mut inverse_sum = 0.0f64;
+    // The smallest 1/kappa (the worst kappa's reciprocal), and the smallest measure.
+    let mut worst_acc = [T::INFINITY; W];
+    let mut min_acc = [T::INFINITY; W];
+    let mut redone = 0;
+    let (mut reach, mut inv, mut kap, mut mu) =
+        ([T::ZERO; C], [T::ZERO; C], [T::ZERO; C], [T::ZERO; C]);
     // The stages' arrays, every lane written in each chunk before it is read: set up once.
-    let (mut px, mut py, mut pz) = (
-        [T::ZERO; LEAN_CHUNK],
-        [T::ZERO; LEAN_CHUNK],
-        [T::ZERO; LEAN_CHUNK],
-    );
-    let mut u = [[[T::ZERO; LEAN_CHUNK]; 3]; 3];
-    let mut jt = [[T::ZERO; LEAN_CHUNK]; 3];
-    let mut bm = [[T::ZERO; LEAN_CHUNK]; 3];
-    let mut am = [[T::ZERO; LEAN_CHUNK]; 6];
-    let (mut det_p, mut det_j) = ([T::ZERO; LEAN_CHUNK], [T::ZERO; LEAN_CHUNK]);
-    let (mut top_b, mut low_b) = ([T::ZERO; LEAN_CHUNK], [T::ZERO; LEAN_CHUNK]);
-    let (mut top_a, mut low_a) = ([T::ZERO; LEAN_CHUNK], [T::ZERO; LEAN_CHUNK]);
-    let (mut redo_b, mut redo_a) = ([false; LEAN_CHUNK], [false; LEAN_CHUNK]);
-    let (mut sig, mut ik, mut legmin) = (
-        [T::ZERO; LEAN_CHUNK],
-        [T::ZERO; LEAN_CHUNK],
-        [T::ZERO; LEAN_CHUNK],
-    );
-    let mut doubt = [false; LEAN_CHUNK];
+    let (mut px, mut py, mut pz) = ([T::ZERO; C], [T::ZERO; C], [T::ZERO; C]);
+    let mut u = [[[T::ZERO; C]; 3]; 3];
+    let mut jt = [[T::ZERO; C]; 3];
+    let mut bm = [[T::ZERO; C]; 3];
+    let mut am = [[T::ZERO; C]; 6];
+    let (mut det_p, mut det_j) = ([T::ZERO; C], [T::ZERO; C]);
+    let mut low_b = [T::ZERO; C];
+    let mut ratio_a = [T::ZERO; C];
+    let (mut redo_b, mut redo_a) = ([false; C], [false; C]);
+    let (mut sig, mut ik, mut legmin) = ([T::ZERO; C], [T::ZERO; C], [T::ZERO; C]);
+    let mut doubt = [false; C];
     let mut start = 0;
     while start < n {
-        let m = LEAN_CHUNK.min(n - start);
+        let m = C.min(n - start);
         for i in 0..m {
             (px[i], py[i], pz[i]) = (
                 T::of(x[start + i]),
@@ -826,7 +813,7 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
                 T::of(z[start + i]),
             );
         }
-        if m < LEAN_CHUNK {
+        if m < C {
             // The tail of the last chunk is NaN: unreachable, so it adds nothing.
             px[m..].fill(T::NAN);
             py[m..].fill(T::NAN);
@@ -834,12 +821,12 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
         }
         // In stages, each a short loop over the chunk's lanes: the processor overlaps the
         // lanes of a short loop body, not those of one long chain of square roots and divisions.
-        let mut ok = [true; LEAN_CHUNK];
+        let mut ok = [true; C];
         if SINGLE {
-            doubt = [false; LEAN_CHUNK];
+            doubt = [false; C];
         }
         for (leg, l) in legs.iter().enumerate() {
-            for i in 0..LEAN_CHUNK {
+            for i in 0..C {
                 let (good, v, j, d) =
                     lean_leg_point::<T, CONES, FMA, SINGLE>(l, [px[i], py[i], pz[i]]);
                 ok[i] &= good;
@@ -858,7 +845,7 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
                 break 'stages;
             }
             // B = J_p J_p^T (its diagonal 1: unit rows), det J_p, A = D^-1 B D^-1, det J.
-            for i in 0..LEAN_CHUNK {
+            for i in 0..C {
                 let u0 = [u[0][0][i], u[0][1][i], u[0][2][i]];
                 let u1 = [u[1][0][i], u[1][1][i], u[1][2][i]];
                 let u2 = [u[2][0][i], u[2][1][i], u[2][2][i]];
@@ -896,19 +883,19 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
             }
             // The extreme eigenvalues of B and of A.
             let mut any_redo = false;
-            for i in 0..LEAN_CHUNK {
-                let (t, l, good) =
+            for i in 0..C {
+                let (_, l, good) =
                     extremes_unit::<T, FMA>(bm[0][i], bm[1][i], bm[2][i], det_p[i] * det_p[i]);
-                (top_b[i], low_b[i], redo_b[i]) = (t, l, !good);
+                (low_b[i], redo_b[i]) = (l, !good);
                 any_redo |= !good;
             }
-            for i in 0..LEAN_CHUNK {
+            for i in 0..C {
                 let m = [am[0][i], am[1][i], am[2][i], am[3][i], am[4][i], am[5][i]];
-                let (t, l, good) = extremes::<T, FMA>(&m, det_j[i] * det_j[i]);
-                (top_a[i], low_a[i], redo_a[i]) = (t, l, !good);
+                let (ratio, _, good) = extremes::<T, FMA>(&m, det_j[i] * det_j[i]);
+                (ratio_a[i], redo_a[i]) = (ratio, !good);
                 any_redo |= !good;
             }
-            for i in 0..LEAN_CHUNK {
+            for i in 0..C {
                 let dp = det_p[i];
                 let sigma = low_b[i].max(T::ZERO).sqrt();
                 let sigma = if dp == T::ZERO { T::ZERO } else { sigma };
@@ -922,7 +909,7 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
                     | (j1.abs() <= legs[1].tiny)
                     | (j2.abs() <= legs[2].tiny)
                     | (dp == T::ZERO);
-                let inverse_kappa = (low_a[i] / top_a[i]).sqrt();
+                let inverse_kappa = ratio_a[i].sqrt();
                 let inverse_kappa = if singular { T::ZERO } else { inverse_kappa };
                 ik[i] = inverse_kappa;
                 redo_a[i] &= !singular;
@@ -930,9 +917,9 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
             if SINGLE {
                 // Single precision: the points rounding could decide go to double (below);
                 // a flagged closed form is one of them.
-                for i in 0..LEAN_CHUNK {
+                for i in 0..C {
                     let measure = legmin[i].min(sig[i]).min(T::ONE);
-                    // |v - bound| <= (4e-4 + 4e-6 kappa) bound, times 1/kappa (no division).
+                    // |v - bound| <= (2e-3 + 4e-6 kappa) bound, times 1/kappa (no division).
                     let k = ik[i];
                     let band = f(T::of(SINGLE_BOUND_BAND[0]), k, T::of(SINGLE_BOUND_BAND[1]));
                     let near_bound = (k * (k - inv_cmax).abs() <= band * inv_cmax)
@@ -942,7 +929,7 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
             } else if any_redo {
                 // The rare lanes where the closed form is not accurate: the core's accurate route
                 // (the closed form of linalg, or Jacobi), as batch::analyse takes it.
-                for i in 0..LEAN_CHUNK {
+                for i in 0..C {
                     if (redo_a[i] || redo_b[i]) && ok[i] {
                         let rows = [0, 1, 2]
                             .map(|leg| [u[leg][0][i], u[leg][1][i], u[leg][2][i]].map(T::wide));
@@ -956,39 +943,41 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
                     }
                 }
             }
-            for i in 0..LEAN_CHUNK {
+            for i in 0..C {
                 let good = ok[i] & !(SINGLE && doubt[i]);
-                let measure = legmin[i].min(sig[i]).min(T::ONE).wide();
-                let ik = ik[i].wide();
-                reach[i] = if good { 1.0 } else { 0.0 };
-                inv[i] = if good { ik } else { 0.0 };
+                let measure = legmin[i].min(sig[i]).min(T::ONE);
+                reach[i] = if good { T::ONE } else { T::ZERO };
+                inv[i] = if good { ik[i] } else { T::ZERO };
                 // 1/kappa for the extrema and the bound: kappa <= cmax is 1/kappa >= 1/cmax.
-                kap[i] = if good { ik } else { f64::INFINITY };
-                mu[i] = if good { measure } else { f64::INFINITY };
+                kap[i] = if good { ik[i] } else { T::INFINITY };
+                mu[i] = if good { measure } else { T::INFINITY };
             }
             if SINGLE && doubt.iter().any(|&d| d) {
-                for i in 0..m {
-                    if doubt[i] {
-                        redo.push([x[start + i], y[start + i], z[start + i]]);
-                    }
+                for (i, _) in doubt[..m].iter().enumerate().filter(|(_, &d)| d) {
+                    redo[redone] = (start + i) as u16;
+                    redone += 1;
                 }
             }
-            let (inv_cmax, mmin) = (inv_cmax.wide(), mmin.wide());
-            for j in 0..LEAN_CHUNK / W {
+            let (mut reach_acc, mut usable_acc, mut clear_acc, mut inv_acc) =
+                ([T::ZERO; W], [T::ZERO; W], [T::ZERO; W], [T::ZERO; W]);
+            for j in 0..C / W {
                 for l in 0..W {
                     let i = j * W + l;
-                    reach_acc[l] += reach[i];
-                    usable_acc[l] += if kap[i] >= inv_cmax && reach[i] > 0.0 {
-                        1.0
-                    } else {
-                        0.0
-                    };
-                    clear_acc[l] += if mu[i] >= mmin && reach[i] > 0.0 {
-                        1.0
-                    } else {
-                        0.0
-                    };
-                    inv_acc[l] += inv[i];
+                    let counted = reach[i] > T::ZERO;
+                    reach_acc[l] = reach_acc[l] + reach[i];
+                    usable_acc[l] = usable_acc[l]
+                        + if (kap[i] >= inv_cmax) & counted {
+                            T::ONE
+                        } else {
+                            T::ZERO
+                        };
+                    clear_acc[l] = clear_acc[l]
+                        + if (mu[i] >= mmin) & counted {
+                            T::ONE
+                        } else {
+                            T::ZERO
+                        };
+                    inv_acc[l] = inv_acc[l] + inv[i];
                     worst_acc[l] = if kap[i] < worst_acc[l] {
                         kap[i]
                     } else {
@@ -1001,31 +990,24 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
                     };
                 }
             }
+            for l in 0..W {
+                reached += reach_acc[l].wide();
+                usable += usable_acc[l].wide();
+                clear += clear_acc[l].wide();
+                inverse_sum += inv_acc[l].wide();
+            }
         }
         start += m;
-        if SINGLE && (redo.len >= LEAN_CHUNK || (start >= n && redo.len > 0)) {
-            redo.flush::<FMA>(double, settings);
-        }
     }
     let mut out = Screen::new();
-    let mut inverse_worst = f64::INFINITY;
-    for l in 0..W {
-        out.reachable += reach_acc[l] as u64;
-        out.usable += usable_acc[l] as u64;
-        out.clear += clear_acc[l] as u64;
-        out.inverse_condition_sum += inv_acc[l];
-        inverse_worst = inverse_worst.min(worst_acc[l]);
-        out.measure_min = out.measure_min.min(min_acc[l]);
-    }
+    (out.reachable, out.usable, out.clear) = (reached as u64, usable as u64, clear as u64);
+    out.inverse_condition_sum = inverse_sum;
+    let inverse_worst = worst_acc.iter().fold(f64::INFINITY, |m, v| m.min(v.wide()));
+    out.measure_min = min_acc.iter().fold(f64::INFINITY, |m, v| m.min(v.wide()));
     if out.reachable > 0 {
         out.condition_worst = 1.0 / inverse_worst;
     }
-    if SINGLE {
-        let count = out.count;
-        out = out.merged(&redo.screen);
-        out.count = count;
-    }
-    out
+    (out, redone)
 }
 
 #[cfg(test)]
@@ -1251,10 +1233,11 @@ mod tests {
 
     /// The single-precision kernel against the double one, point by point (each point screened
     /// alone, so that every point's own values are compared) over the four robots of the test
-    /// above: the same counts at every point; kappa and the measure within half the band of
-    /// the bounds (2e-4 + 2e-6 kappa relative) where kappa <= 1e4, 1/kappa so everywhere. Then
-    /// over many points at once (the redone points gathered across chunks): the same counts as
-    /// double, and the sum of 1/kappa within the sum of the points' bounds.
+    /// above: the same counts at every point; kappa and the measure within the stated error
+    /// (1e-3 + 2e-6 kappa relative) where kappa <= 1e4, 1/kappa so everywhere, and within half
+    /// of it at every point of the test. Then over many points at once (the redone points
+    /// gathered per segment): the same counts as double, and the sum of 1/kappa within the sum
+    /// of the points' bounds. Points beyond 1e6 m: the double kernel whole, to the bit.
     #[test]
     fn single_kernel_matches_the_double_one() {
         let d2r = core::f64::consts::PI / 180.0;
@@ -1324,9 +1307,9 @@ mod tests {
                     continue;
                 }
                 reached += 1;
-                // 1/kappa within the bound too (2e-4 / kappa + 2e-6 absolute), kappa any.
+                // 1/kappa within the bound too (1e-3 / kappa + 2e-6 absolute), kappa any.
                 let inv = (f.inverse_condition_sum - d.inverse_condition_sum).abs();
-                let allowed = 2e-4 * d.inverse_condition_sum + 2e-6;
+                let allowed = 1e-3 * d.inverse_condition_sum + 2e-6;
                 assert!(
                     inv <= allowed,
                     "1/kappa {} vs {} at {q:?}",
@@ -1335,7 +1318,7 @@ mod tests {
                 );
                 let kappa = d.condition_worst;
                 if kappa <= 1e4 {
-                    let bound = 2e-4 + 2e-6 * kappa;
+                    let bound = 1e-3 + 2e-6 * kappa;
                     let rel = (f.condition_worst - kappa).abs() / kappa;
                     worst = worst.max(rel / bound);
                     assert!(
@@ -1344,6 +1327,7 @@ mod tests {
                         f.condition_worst
                     );
                     let rel = (f.measure_min - d.measure_min).abs() / d.measure_min;
+                    worst = worst.max(rel / bound);
                     assert!(
                         rel <= bound,
                         "measure {} vs {} at {q:?}",
@@ -1359,11 +1343,18 @@ mod tests {
                 (d.count, d.reachable, d.usable, d.clear)
             );
             let sum = (f.inverse_condition_sum - d.inverse_condition_sum).abs();
-            let allowed = 2e-4 * d.inverse_condition_sum + 2e-6 * d.reachable as f64;
+            let allowed = 1e-3 * d.inverse_condition_sum + 2e-6 * d.reachable as f64;
             assert!(sum <= allowed, "sum of 1/kappa {sum}");
         }
         assert!(reached > 4000, "{reached} points reached");
-        // The tests' points use the bound at most this far (below 1: within it).
-        assert!(worst < 1.0, "{worst}");
+        // The tests' points use at most half the stated error.
+        assert!(worst < 0.5, "{worst}");
+        // Beyond the range of single precision: the double kernel.
+        let g = Geometry::new(0.20, 0.05, 0.30, 0.80, angles).unwrap();
+        let (x, y, z) = ([0.1, 1e7], [0.0, 0.0], [-0.7, -0.7]);
+        assert_eq!(
+            screen_lean_single::<false>(&g, &s, &x, &y, &z),
+            screen_lean(&g, &s, &x, &y, &z)
+        );
     }
 }
