@@ -10,11 +10,13 @@ machine others share the wall time measures their load; the CPU seconds measure 
 
     python3 bench/design_sweep.py
     python3 bench/design_sweep.py --designs 100000
+    python3 bench/design_sweep.py --precision single   # the single-precision screening kernel
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import pathlib
@@ -40,13 +42,19 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--designs-per-task", type=int, default=32768)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--precision", choices=("double", "single"), default=None,
+                    help="the screening kernel's arithmetic (default: the job's search.screen_precision)")
     ap.add_argument("--json", default=None, help="also write the numbers to this file")
     args = ap.parse_args()
     from distributed import Client, LocalCluster
     problem = load_problem(args.spec)
+    if args.precision is not None:
+        problem = dataclasses.replace(problem, search=dataclasses.replace(problem.search,
+                                                                          screen_precision=args.precision))
     points = problem.search.screen_points
     load0 = os.getloadavg()
-    print(f"processor: {processor()} ({os.cpu_count()} logical CPUs); load average {load0[0]:.1f}")
+    print(f"processor: {processor()} ({os.cpu_count()} logical CPUs); load average {load0[0]:.1f}; "
+          f"screening in {problem.search.screen_precision} precision")
     t_start = time.perf_counter()
     with engine._no_main_reimport():
         cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None,
@@ -77,7 +85,7 @@ def main() -> int:
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps({
             "processor": processor(), "logical_cpus": os.cpu_count(), "designs": args.designs, "points": points,
-            "workers": args.workers, "seconds": wall, "cluster_start_seconds": t_cluster, "cpu_seconds": cpu,
+            "workers": args.workers, "precision": problem.search.screen_precision, "seconds": wall, "cluster_start_seconds": t_cluster, "cpu_seconds": cpu,
             "feasible": feasible, "load_average": [load0, load1]}, indent=2) + "\n")
     return 0
 
