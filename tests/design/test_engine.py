@@ -4,6 +4,8 @@ script without a __main__ guard runs."""
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import pathlib
 import subprocess
 import sys
@@ -59,6 +61,15 @@ def test_resume_skips_what_is_done(problem, tmp_path: pathlib.Path) -> None:  # 
     assert same_results(read_results(out), full)
     with pytest.raises(JobMismatchError, match="seed"):
         run_sweep(problem, out, designs=300, seed=3, workers=1, designs_per_task=100)
+    # The other screening precision is another job; a manifest from before the option is double.
+    single = dataclasses.replace(problem, search=dataclasses.replace(problem.search, screen_precision="single"))
+    with pytest.raises(JobMismatchError, match="screen_precision"):
+        run_sweep(single, out, designs=300, seed=2, workers=1, designs_per_task=100)
+    manifest = json.loads((out / "job.json").read_text())
+    del manifest["screen_precision"]
+    (out / "job.json").write_text(json.dumps(manifest))
+    run_sweep(problem, out, designs=300, seed=2, workers=1, designs_per_task=100)
+    assert same_results(read_results(out), full)
 
 
 def test_a_script_without_main_guard_runs(tmp_path: pathlib.Path) -> None:

@@ -374,7 +374,8 @@ struct LeanLeg<T> {
     /// |J_theta_ii| at most this is an inverse singularity (as [`crate::batch::analyse`]).
     tiny: T,
     /// The single-precision kernel's band (m^2) around the reach tests within which rounding
-    /// could decide them ([`SINGLE_BAND`] times the leg's squared size); 0 in double.
+    /// could decide them ([`SINGLE_BAND`] times the squared size of the leg and the points'
+    /// extent); 0 in double.
     band: T,
 }
 
@@ -467,9 +468,14 @@ impl LeanLeg<f64> {
     }
 }
 
-/// The single-precision kernel's bands, relative: 64 epsilon of f32 (7.6e-6) of a leg's
-/// squared size around the reach tests, of 1 around the range and cone tests.
+/// The single-precision kernel's bands, relative: 64 epsilon of f32 (7.6e-6) of the squared
+/// size of a leg and of the points' extent around the reach tests, of 1 around the range and
+/// cone tests.
 const SINGLE_BAND: f64 = 64.0 * f32::EPSILON as f64;
+
+/// How many bands above the reach test in d^2 - K^2 a point stays doubtful (see
+/// [`lean_leg_point`]).
+const SINGLE_S_BANDS: f64 = 32.0;
 
 /// The single-precision kernel's relative band around the condition and measure bounds at
 /// kappa: 2e-3 + 4e-6 kappa = `[0] + [1] kappa`, twice the kernel's stated error.
@@ -507,9 +513,13 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
         (rho2_raw >= -l.tol_across) & (s2_raw >= -l.tol_plane) & (d2 >= T::MIN_POSITIVE) & in_range;
     let mut doubt = false;
     if SINGLE {
+        // Above the reach test's band too: S = sqrt(d^2 - K^2) keeps about eps (d^2 + K^2) /
+        // (2 S^2) relative, which J_theta, the leg's measure and theta1 inherit; beyond
+        // SINGLE_S_BANDS bands that is within the stated error.
         let unit = T::of(SINGLE_BAND);
+        let s2 = s2_raw + l.tol_plane;
         doubt = ((rho2_raw + l.tol_across).abs() <= l.band)
-            | ((s2_raw + l.tol_plane).abs() <= l.band)
+            | ((s2 >= -l.band) & (s2 <= T::of(SINGLE_S_BANDS) * l.band))
             | (d2 <= l.band)
             | ((range - l.cos_half).abs() <= unit);
     }
@@ -685,14 +695,16 @@ fn has_cones<T: Lane>(legs: &[LeanLeg<T>; 3]) -> bool {
 /// The lean kernel in single precision: the same metrics as [`screen_lean`], in `f32` (twice the
 /// lanes per instruction), with every point whose answer rounding in `f32` could change redone
 /// in double precision by [`screen_lean`]'s arithmetic: a point within a band of a reach,
-/// range or cone test (7.6e-6 of the leg's squared size, about 10 micrometres on a robot of
-/// a metre; 7.6e-6 in the cosines), where the closed form loses digits in `f32` (1 + r below
+/// range or cone test (7.6e-6 of (sqrt 3 max |coordinate| + |offset| + a + b)^2, tens of
+/// micrometres on a robot of a metre, and up to 32 bands inside the reach in the leg plane,
+/// where S loses digits; 7.6e-6 in the cosines), where the closed form loses digits in `f32`
+/// (1 + r below
 /// 1e-5, or the two smallest eigenvalues within 1e-3 of the largest, see [`extremes`]), or
 /// within 2e-3 + 4e-6 kappa relative of the condition or measure bound
 /// ([`SINGLE_BOUND_BAND`]). So the counts (reachable, usable, clear) are those of
 /// [`screen_lean`] except where the error of `f32` exceeds those bands (at no point of the
 /// tests). Its stated error: kappa, 1/kappa and the measure within 1e-3 + 2e-6 kappa relative
-/// (kappa <= 1e4; the tests see at most half of it, point by point). Designs or points beyond
+/// (kappa <= 1e4; the tests assert at most half of it, point by point). Designs or points beyond
 /// the range where `f32` keeps those bounds (a leg shorter than 1e-6 m, a size or a coordinate
 /// beyond 1e6 m) take [`screen_lean`] whole.
 ///
@@ -718,9 +730,9 @@ pub fn screen_lean_single<const FMA: bool>(
     let small = wide
         .iter()
         .fold(f64::INFINITY, |m, w| m.min(w.0.a).min(w.0.b2.sqrt()));
-    // (NaN fails: the double kernel.)
+    // (f64::max and min skip NaN: a NaN coordinate is an unreachable point to both kernels.)
     if !(reach <= 1e6 && size <= 1e6 && small >= 1e-6) {
-        return double_points::<FMA, LEAN_CHUNK>(&double, settings, x, y, z);
+        return double_points::<false, LEAN_CHUNK>(&double, settings, x, y, z);
     }
     let single = wide.map(|(l, s)| l.single(s, reach));
     let cones = has_cones(&single);
@@ -746,7 +758,8 @@ pub fn screen_lean_single<const FMA: bool>(
                 (rx[j], ry[j], rz[j]) = (x[i], y[i], z[i]);
             }
             let g = group.len();
-            let again = double_points::<FMA, 16>(&double, settings, &rx[..g], &ry[..g], &rz[..g]);
+            // Unfused: screen_lean's own arithmetic.
+            let again = double_points::<false, 16>(&double, settings, &rx[..g], &ry[..g], &rz[..g]);
             out = out.merged(&again);
         }
         start = end;
@@ -773,6 +786,13 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
     z: &[f64],
     redo: &mut [u16],
 ) -> (Screen, usize) {
+    const {
+        assert!(
+            C.is_multiple_of(16),
+            "the chunk is a whole number of accumulator widths"
+        )
+    };
+    debug_assert!(!SINGLE || x.len() <= redo.len().min(1 << 16));
     let f = fm::<T, FMA>;
     let n = x.len().min(y.len()).min(z.len());
     let (inv_cmax, mmin) = (
@@ -802,7 +822,7 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
     let mut ratio_a = [T::ZERO; C];
     let (mut redo_b, mut redo_a) = ([false; C], [false; C]);
     let (mut sig, mut ik, mut legmin) = ([T::ZERO; C], [T::ZERO; C], [T::ZERO; C]);
-    let mut doubt = [false; C];
+    let (mut doubt, mut reject) = ([false; C], [false; C]);
     let mut start = 0;
     while start < n {
         let m = C.min(n - start);
@@ -824,6 +844,7 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
         let mut ok = [true; C];
         if SINGLE {
             doubt = [false; C];
+            reject = [false; C];
         }
         for (leg, l) in legs.iter().enumerate() {
             for i in 0..C {
@@ -832,11 +853,18 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
                 ok[i] &= good;
                 if SINGLE {
                     doubt[i] |= d;
+                    reject[i] |= !good & !d;
                 }
                 u[leg][0][i] = v[0];
                 u[leg][1][i] = v[1];
                 u[leg][2][i] = v[2];
                 jt[leg][i] = j;
+            }
+        }
+        if SINGLE {
+            // A point one of whose legs fails clearly is out whatever the others' doubts.
+            for i in 0..C {
+                doubt[i] &= !reject[i];
             }
         }
         'stages: {
@@ -1142,7 +1170,7 @@ mod tests {
             let s = ScreenSettings { branch, ..s };
             for k in 0..20000 {
                 let q = if k == 0 {
-                    [0.0, 0.0, -0.7] // on the axis: the two largest eigenvalues coincide
+                    [0.0, 0.0, -0.7] // on the axis: the two smallest eigenvalues coincide
                 } else {
                     [
                         1.6 * rng.next() - 0.8,
@@ -1231,15 +1259,9 @@ mod tests {
         assert_eq!(none.condition_worst, f64::NEG_INFINITY);
     }
 
-    /// The single-precision kernel against the double one, point by point (each point screened
-    /// alone, so that every point's own values are compared) over the four robots of the test
-    /// above: the same counts at every point; kappa and the measure within the stated error
-    /// (1e-3 + 2e-6 kappa relative) where kappa <= 1e4, 1/kappa so everywhere, and within half
-    /// of it at every point of the test. Then over many points at once (the redone points
-    /// gathered per segment): the same counts as double, and the sum of 1/kappa within the sum
-    /// of the points' bounds. Points beyond 1e6 m: the double kernel whole, to the bit.
-    #[test]
-    fn single_kernel_matches_the_double_one() {
+    /// The robots of the single-precision tests: the paper's geometry, with actuator ranges,
+    /// with cones, on the knee-in branch.
+    fn single_cases() -> [(Geometry, Branch); 4] {
         let d2r = core::f64::consts::PI / 180.0;
         let angles = [0.0, 120.0 * d2r, 240.0 * d2r];
         let mut limited = Limits::NONE;
@@ -1247,7 +1269,7 @@ mod tests {
         let mut cones = limited;
         cones.elbow_cone = [50.0 * d2r; 3];
         cones.platform_cone = [55.0 * d2r; 3];
-        let cases = [
+        [
             (
                 Geometry::new(0.20, 0.05, 0.30, 0.80, angles).unwrap(),
                 Branch::OUT,
@@ -1270,7 +1292,94 @@ mod tests {
                 Geometry::new(0.20, 0.06, 0.30, 0.90, angles).unwrap(),
                 Branch::IN,
             ),
-        ];
+        ]
+    }
+
+    /// Single against double on the point where some test of a leg is decided: each robot's
+    /// boundary found by bisection along rays from a reachable point, then points 1e-7 m to
+    /// 1e-2 m inside and outside it, where the reach and range bands and the loss of digits in
+    /// S lie: the same counts, kappa and the measure within half the stated error.
+    #[test]
+    fn single_kernel_matches_the_double_one_near_the_boundary() {
+        let s = ScreenSettings {
+            branch: Branch::OUT,
+            tol: crate::DEFAULT_TOLERANCE,
+            condition_max: 5.0,
+            measure_min: 0.05,
+        };
+        let mut rng = Lcg(77);
+        let (mut compared, mut worst) = (0, 0.0f64);
+        for (g, branch) in single_cases() {
+            let s = ScreenSettings { branch, ..s };
+            let reached =
+                |q: [f64; 3]| screen_lean(&g, &s, &[q[0]], &[q[1]], &[q[2]]).reachable == 1;
+            let start = (0..100)
+                .map(|k| [0.01, 0.02, -0.3 - 0.01 * f64::from(k)])
+                .find(|q| reached(*q))
+                .expect("a reachable point near the axis");
+            for _ in 0..60 {
+                let (th, ph) = (
+                    core::f64::consts::TAU * rng.next(),
+                    core::f64::consts::PI * rng.next(),
+                );
+                let dir = [ph.sin() * th.cos(), ph.sin() * th.sin(), ph.cos()];
+                let at = |t: f64| {
+                    [
+                        start[0] + t * dir[0],
+                        start[1] + t * dir[1],
+                        start[2] + t * dir[2],
+                    ]
+                };
+                let (mut lo, mut hi) = (0.0, 2.0);
+                if reached(at(hi)) {
+                    continue;
+                }
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if reached(at(mid)) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                for k in 0..=40 {
+                    // 1e-7 .. 1e-2 m from the boundary, inside (even k) and outside (odd k).
+                    let delta = 1e-7 * 10f64.powf(5.0 * f64::from(k / 2) / 20.0);
+                    let q = at(if k % 2 == 0 { lo - delta } else { hi + delta });
+                    let (xs, ys, zs) = ([q[0]], [q[1]], [q[2]]);
+                    let d = screen_lean(&g, &s, &xs, &ys, &zs);
+                    let f = screen_lean_single::<false>(&g, &s, &xs, &ys, &zs);
+                    assert_eq!(
+                        (f.reachable, f.usable, f.clear),
+                        (d.reachable, d.usable, d.clear),
+                        "counts at {q:?}"
+                    );
+                    let kappa = d.condition_worst;
+                    if d.reachable == 1 && kappa <= 1e4 {
+                        compared += 1;
+                        let bound = 1e-3 + 2e-6 * kappa;
+                        let rel = |a: f64, b: f64| (a - b).abs() / b;
+                        worst = worst
+                            .max(rel(f.condition_worst, kappa) / bound)
+                            .max(rel(f.measure_min, d.measure_min) / bound);
+                    }
+                }
+            }
+        }
+        assert!(compared > 1000, "{compared} points compared");
+        assert!(worst < 0.5, "{worst}");
+    }
+
+    /// The single-precision kernel against the double one, point by point (each point screened
+    /// alone, so that every point's own values are compared) over the four robots of the test
+    /// above: the same counts at every point; kappa and the measure within the stated error
+    /// (1e-3 + 2e-6 kappa relative) where kappa <= 1e4, 1/kappa so everywhere, and within half
+    /// of it at every point of the test. Then over many points at once (the redone points
+    /// gathered per segment): the same counts as double, and the sum of 1/kappa within the sum
+    /// of the points' bounds. Points beyond 1e6 m: the double kernel whole, to the bit.
+    #[test]
+    fn single_kernel_matches_the_double_one() {
+        let cases = single_cases();
         let s = ScreenSettings {
             branch: Branch::OUT,
             tol: crate::DEFAULT_TOLERANCE,
@@ -1285,7 +1394,7 @@ mod tests {
             let (mut x, mut y, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
             for k in 0..n {
                 let q = if k == 0 {
-                    [0.0, 0.0, -0.7] // on the axis: the two largest eigenvalues coincide
+                    [0.0, 0.0, -0.7] // on the axis: the two smallest eigenvalues coincide
                 } else {
                     [
                         1.6 * rng.next() - 0.8,
@@ -1350,7 +1459,7 @@ mod tests {
         // The tests' points use at most half the stated error.
         assert!(worst < 0.5, "{worst}");
         // Beyond the range of single precision: the double kernel.
-        let g = Geometry::new(0.20, 0.05, 0.30, 0.80, angles).unwrap();
+        let g = single_cases()[0].0;
         let (x, y, z) = ([0.1, 1e7], [0.0, 0.0], [-0.7, -0.7]);
         assert_eq!(
             screen_lean_single::<false>(&g, &s, &x, &y, &z),

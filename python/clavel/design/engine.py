@@ -89,7 +89,8 @@ def _job(problem: Problem, n: int, seed: int, designs_per_task: int) -> dict[str
             "limits": [problem.actuator, problem.elbow_cone, problem.platform_cone],
             "condition_max": problem.condition_max, "measure_min": problem.measure_min,
             "footprint_max": problem.footprint_max, "margin": problem.margin, "screen_points": problem.search.screen_points,
-            "designs": n, "seed": seed, "designs_per_task": designs_per_task}
+            "designs": n, "seed": seed, "designs_per_task": designs_per_task,
+            "screen_precision": problem.search.screen_precision}
 
 
 def _part(out: pathlib.Path, task: int) -> pathlib.Path:
@@ -178,6 +179,7 @@ def run_sweep(problem: Problem, output: PathLike, *, designs: Optional[int] = No
     manifest = out / "job.json"
     if manifest.exists():
         old = json.loads(manifest.read_text())
+        old.setdefault("screen_precision", "double")  # a run from before the option
         if old != json.loads(json.dumps(job)):
             diff = sorted(k for k in set(old) | set(job) if old.get(k) != json.loads(json.dumps(job)).get(k))
             raise JobMismatchError(f"{out} holds the results of another job (it differs in {', '.join(diff)}); "
