@@ -165,9 +165,9 @@ const COUNTS: [(&str, &str, Counts); 5] = [
     // The lean screening kernel (design::screen_lean): per leg S = sqrt(d^2 - K^2) and 1 / d^2;
     // the three 1 / J_theta_ii from one division; two closed-form eigenvalue problems (J_p J_p^T
     // and J J^T), each p = sqrt(p^2), r = det / (2 p^3), u = sqrt((1 + r) / 2), the polynomial,
-    // det / lambda_max, the quadratic's square root and det / (lambda_max lambda_mid); then
+    // 1 / lambda_max, the quadratic's square root and (det / lambda_max) / lambda_mid; then
     // sigma_min = sqrt(lambda_min) and 1 / kappa = sqrt(lambda_min / lambda_max).
-    ("screen", "(e) screen", [11, 11, 0, 0, 2]),
+    ("screen", "(e) screen", [11, 10, 0, 0, 2]),
 ];
 
 /// The best of 7 runs of `f`, in ns per item.
