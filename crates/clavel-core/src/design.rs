@@ -20,7 +20,7 @@ use crate::consts::REACH_TOLERANCE;
 use crate::geometry::Geometry;
 use crate::ik::{knee_sign, Branch};
 use crate::linalg;
-use crate::math::{sin_cos, sqrt};
+use crate::math::sin_cos;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// What one design's screening reduces to. Extrema are over reachable points.
@@ -195,139 +195,110 @@ trait Lane:
     fn cos_two_thirds_acos(u: Self) -> Self;
 }
 
-impl Lane for f64 {
-    const ZERO: f64 = 0.0;
-    const ONE: f64 = 1.0;
-    const INFINITY: f64 = f64::INFINITY;
-    const NEG_INFINITY: f64 = f64::NEG_INFINITY;
-    const NAN: f64 = f64::NAN;
-    const MIN_POSITIVE: f64 = f64::MIN_POSITIVE;
-    const CLOSE_TOP: f64 = CLOSE_TOP;
-    const CLOSE_BOTTOM: f64 = CLOSE_BOTTOM;
-    #[inline(always)]
-    fn of(x: f64) -> f64 {
-        x
-    }
-    #[inline(always)]
-    fn wide(self) -> f64 {
-        self
-    }
-    #[inline(always)]
-    fn sqrt(self) -> f64 {
-        sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> f64 {
-        f64::abs(self)
-    }
-    #[inline(always)]
-    fn max(self, other: f64) -> f64 {
-        f64::max(self, other)
-    }
-    #[inline(always)]
-    fn min(self, other: f64) -> f64 {
-        f64::min(self, other)
-    }
-    #[inline(always)]
-    fn clamp(self, lo: f64, hi: f64) -> f64 {
-        f64::clamp(self, lo, hi)
-    }
-    #[inline(always)]
-    fn is_finite(self) -> bool {
-        f64::is_finite(self)
-    }
-    #[inline(always)]
-    fn fused(self, b: f64, c: f64) -> f64 {
-        #[cfg(feature = "std")]
-        {
-            f64::mul_add(self, b, c)
+/// [`Lane`] for a primitive float: its constants, the closed form's thresholds, the square root
+/// and fused multiply-add (the standard library's hardware instructions with `std`, `libm`'s
+/// otherwise) and the polynomial of the closed form.
+macro_rules! lane {
+    ($t:ident, $libm_sqrt:path, $libm_fma:path, $close_top:expr, $close_bottom:expr, $poly:path) => {
+        impl Lane for $t {
+            const ZERO: $t = 0.0;
+            const ONE: $t = 1.0;
+            const INFINITY: $t = $t::INFINITY;
+            const NEG_INFINITY: $t = $t::NEG_INFINITY;
+            const NAN: $t = $t::NAN;
+            const MIN_POSITIVE: $t = $t::MIN_POSITIVE;
+            const CLOSE_TOP: $t = $close_top;
+            const CLOSE_BOTTOM: $t = $close_bottom;
+            #[inline(always)]
+            fn of(x: f64) -> $t {
+                x as $t
+            }
+            #[inline(always)]
+            fn wide(self) -> f64 {
+                f64::from(self)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> $t {
+                #[cfg(feature = "std")]
+                {
+                    $t::sqrt(self)
+                }
+                #[cfg(not(feature = "std"))]
+                {
+                    $libm_sqrt(self)
+                }
+            }
+            #[inline(always)]
+            fn abs(self) -> $t {
+                $t::abs(self)
+            }
+            #[inline(always)]
+            fn max(self, other: $t) -> $t {
+                $t::max(self, other)
+            }
+            #[inline(always)]
+            fn min(self, other: $t) -> $t {
+                $t::min(self, other)
+            }
+            #[inline(always)]
+            fn clamp(self, lo: $t, hi: $t) -> $t {
+                $t::clamp(self, lo, hi)
+            }
+            #[inline(always)]
+            fn is_finite(self) -> bool {
+                $t::is_finite(self)
+            }
+            #[inline(always)]
+            fn fused(self, b: $t, c: $t) -> $t {
+                #[cfg(feature = "std")]
+                {
+                    $t::mul_add(self, b, c)
+                }
+                #[cfg(not(feature = "std"))]
+                {
+                    $libm_fma(self, b, c)
+                }
+            }
+            #[inline(always)]
+            fn cos_two_thirds_acos(u: $t) -> $t {
+                $poly(u)
+            }
         }
-        #[cfg(not(feature = "std"))]
-        {
-            libm::fma(self, b, c)
-        }
-    }
-    #[inline(always)]
-    fn cos_two_thirds_acos(u: f64) -> f64 {
-        linalg::cos_two_thirds_acos(u)
-    }
+    };
 }
 
-impl Lane for f32 {
-    const ZERO: f32 = 0.0;
-    const ONE: f32 = 1.0;
-    const INFINITY: f32 = f32::INFINITY;
-    const NEG_INFINITY: f32 = f32::NEG_INFINITY;
-    const NAN: f32 = f32::NAN;
-    const MIN_POSITIVE: f32 = f32::MIN_POSITIVE;
-    // In single precision an error of eps in r or in the quadratic's discriminant moves the
-    // eigenvalues by about eps / sqrt(2 (1 + r)) and 2 eps lambda_max / gap relative: these
-    // keep them within about 1.3e-5 and 1.2e-4, inside the kernel's stated error.
-    const CLOSE_TOP: f32 = 1e-5;
-    const CLOSE_BOTTOM: f32 = 1e-3;
-    #[inline(always)]
-    fn of(x: f64) -> f32 {
-        x as f32
+lane!(
+    f64,
+    libm::sqrt,
+    libm::fma,
+    CLOSE_TOP,
+    CLOSE_BOTTOM,
+    linalg::cos_two_thirds_acos
+);
+// In single precision an error of eps in r or in the quadratic's discriminant moves the
+// eigenvalues by about eps / sqrt(2 (1 + r)) and 2 eps lambda_max / gap relative: these
+// thresholds keep them within about 1.3e-5 and 1.2e-4, inside the kernel's stated error.
+lane!(
+    f32,
+    libm::sqrtf,
+    libm::fmaf,
+    1e-5,
+    1e-3,
+    cos_two_thirds_acos_f32
+);
+
+/// cos(2/3 acos u) in single precision: the first 12 terms of [`linalg::COS_THIRD_ACOS`] (the
+/// rest add at most 2e-8, a third of an ulp of the result), in pairs.
+#[inline(always)]
+fn cos_two_thirds_acos_f32(u: f32) -> f32 {
+    let c = &linalg::COS_THIRD_ACOS;
+    let x = 2.0 * u - 1.0;
+    let x2 = x * x;
+    let mut r = c[11] as f32 * x + c[10] as f32;
+    for k in (0..5).rev() {
+        r = r * x2 + (c[2 * k + 1] as f32 * x + c[2 * k] as f32);
     }
-    #[inline(always)]
-    fn wide(self) -> f64 {
-        f64::from(self)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> f32 {
-        #[cfg(feature = "std")]
-        {
-            f32::sqrt(self)
-        }
-        #[cfg(not(feature = "std"))]
-        {
-            libm::sqrtf(self)
-        }
-    }
-    #[inline(always)]
-    fn abs(self) -> f32 {
-        f32::abs(self)
-    }
-    #[inline(always)]
-    fn max(self, other: f32) -> f32 {
-        f32::max(self, other)
-    }
-    #[inline(always)]
-    fn min(self, other: f32) -> f32 {
-        f32::min(self, other)
-    }
-    #[inline(always)]
-    fn clamp(self, lo: f32, hi: f32) -> f32 {
-        f32::clamp(self, lo, hi)
-    }
-    #[inline(always)]
-    fn is_finite(self) -> bool {
-        f32::is_finite(self)
-    }
-    #[inline(always)]
-    fn fused(self, b: f32, c: f32) -> f32 {
-        #[cfg(feature = "std")]
-        {
-            f32::mul_add(self, b, c)
-        }
-        #[cfg(not(feature = "std"))]
-        {
-            libm::fmaf(self, b, c)
-        }
-    }
-    /// The first 12 terms of [`linalg::COS_THIRD_ACOS`] (the rest add at most 2e-8, a third of
-    /// an ulp of the result), in pairs.
-    #[inline(always)]
-    fn cos_two_thirds_acos(u: f32) -> f32 {
-        let c = &linalg::COS_THIRD_ACOS;
-        let x = 2.0 * u - 1.0;
-        let x2 = x * x;
-        let mut r = c[11] as f32 * x + c[10] as f32;
-        for k in (0..5).rev() {
-            r = r * x2 + (c[2 * k + 1] as f32 * x + c[2 * k] as f32);
-        }
-        r
-    }
+    r
 }
 
 /// a * b + c: fused where `FMA` (the caller's processor has the instruction), else a product
@@ -1121,43 +1092,7 @@ mod tests {
     /// measure within 1e-6 relative where kappa <= 1e4, 1/kappa within 1e-9 absolute everywhere.
     #[test]
     fn lean_kernel_matches_the_full_analysis_point_by_point() {
-        let d2r = core::f64::consts::PI / 180.0;
-        let angles = [0.0, 120.0 * d2r, 240.0 * d2r];
-        let mut limited = Limits::NONE;
-        limited.actuator = [[-60.0 * d2r, 90.0 * d2r]; 3];
-        let mut cones = limited;
-        cones.elbow_cone = [50.0 * d2r; 3];
-        cones.platform_cone = [55.0 * d2r; 3];
-        // Odd per-leg ranges, one wider than 2 pi, one beyond pi.
-        let mut odd = Limits::NONE;
-        odd.actuator = [[-0.3, 7.0], [2.0, 4.5], [-3.0, -0.5]];
-        let cases = [
-            (
-                Geometry::new(0.20, 0.05, 0.30, 0.80, angles).unwrap(),
-                Branch::OUT,
-            ),
-            (
-                Geometry::new(0.15, 0.04, 0.25, 0.60, angles)
-                    .unwrap()
-                    .with_limits(limited)
-                    .unwrap(),
-                Branch::OUT,
-            ),
-            (
-                Geometry::new(0.12, 0.03, 0.35, 0.70, angles)
-                    .unwrap()
-                    .with_limits(cones)
-                    .unwrap(),
-                Branch::OUT,
-            ),
-            (
-                Geometry::new(0.20, 0.06, 0.30, 0.90, angles)
-                    .unwrap()
-                    .with_limits(odd)
-                    .unwrap(),
-                Branch::IN,
-            ),
-        ];
+        let cases = kernel_cases();
         let s = ScreenSettings {
             branch: Branch::OUT,
             tol: crate::DEFAULT_TOLERANCE,
@@ -1259,9 +1194,9 @@ mod tests {
         assert_eq!(none.condition_worst, f64::NEG_INFINITY);
     }
 
-    /// The robots of the single-precision tests: the paper's geometry, with actuator ranges,
-    /// with cones, on the knee-in branch.
-    fn single_cases() -> [(Geometry, Branch); 4] {
+    /// The robots of the kernel tests: the paper's geometry, with actuator ranges, with cones,
+    /// and with odd per-leg ranges (one wider than 2 pi, one beyond pi) on the knee-in branch.
+    fn kernel_cases() -> [(Geometry, Branch); 4] {
         let d2r = core::f64::consts::PI / 180.0;
         let angles = [0.0, 120.0 * d2r, 240.0 * d2r];
         let mut limited = Limits::NONE;
@@ -1269,6 +1204,9 @@ mod tests {
         let mut cones = limited;
         cones.elbow_cone = [50.0 * d2r; 3];
         cones.platform_cone = [55.0 * d2r; 3];
+        // Odd per-leg ranges, one wider than 2 pi, one beyond pi.
+        let mut odd = Limits::NONE;
+        odd.actuator = [[-0.3, 7.0], [2.0, 4.5], [-3.0, -0.5]];
         [
             (
                 Geometry::new(0.20, 0.05, 0.30, 0.80, angles).unwrap(),
@@ -1289,7 +1227,10 @@ mod tests {
                 Branch::OUT,
             ),
             (
-                Geometry::new(0.20, 0.06, 0.30, 0.90, angles).unwrap(),
+                Geometry::new(0.20, 0.06, 0.30, 0.90, angles)
+                    .unwrap()
+                    .with_limits(odd)
+                    .unwrap(),
                 Branch::IN,
             ),
         ]
@@ -1309,7 +1250,7 @@ mod tests {
         };
         let mut rng = Lcg(77);
         let (mut compared, mut worst) = (0, 0.0f64);
-        for (g, branch) in single_cases() {
+        for (g, branch) in kernel_cases() {
             let s = ScreenSettings { branch, ..s };
             let reached =
                 |q: [f64; 3]| screen_lean(&g, &s, &[q[0]], &[q[1]], &[q[2]]).reachable == 1;
@@ -1379,7 +1320,7 @@ mod tests {
     /// of the points' bounds. Points beyond 1e6 m: the double kernel whole, to the bit.
     #[test]
     fn single_kernel_matches_the_double_one() {
-        let cases = single_cases();
+        let cases = kernel_cases();
         let s = ScreenSettings {
             branch: Branch::OUT,
             tol: crate::DEFAULT_TOLERANCE,
@@ -1459,7 +1400,7 @@ mod tests {
         // The tests' points use at most half the stated error.
         assert!(worst < 0.5, "{worst}");
         // Beyond the range of single precision: the double kernel.
-        let g = single_cases()[0].0;
+        let g = kernel_cases()[0].0;
         let (x, y, z) = ([0.1, 1e7], [0.0, 0.0], [-0.7, -0.7]);
         assert_eq!(
             screen_lean_single::<false>(&g, &s, &x, &y, &z),
