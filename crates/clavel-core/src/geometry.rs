@@ -409,11 +409,13 @@ impl Geometry {
         };
         let equal = |t: f64| at([[cos(t), sin(t)]; 3]);
         let meets = |t: [f64; 3]| at(t.map(|x| [cos(x), sin(x)])).0;
-        // 1.
-        let grid: [(bool, f64); STEPS] = core::array::from_fn(|i| equal(angle(i)));
-        if grid.iter().any(|g| g.0) {
+        // 1. Lazily, from theta = 0 up, then from -pi: most robots meet at the first angle
+        // tried, and a design search builds a robot per candidate. The grid's margins are for
+        // step 3 only.
+        if (STEPS / 2..STEPS).chain(0..STEPS / 2).any(|i| equal(angle(i)).0) {
             return true;
         }
+        let grid: [(bool, f64); STEPS] = core::array::from_fn(|i| equal(angle(i)));
         // 2.
         for sign in [1.0, -1.0] {
             for up in [1.0, -1.0] {
