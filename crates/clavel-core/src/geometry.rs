@@ -412,7 +412,10 @@ impl Geometry {
         // 1. Lazily, from theta = 0 up, then from -pi: most robots meet at the first angle
         // tried, and a design search builds a robot per candidate. The grid's margins are for
         // step 3 only.
-        if (STEPS / 2..STEPS).chain(0..STEPS / 2).any(|i| equal(angle(i)).0) {
+        if (STEPS / 2..STEPS)
+            .chain(0..STEPS / 2)
+            .any(|i| equal(angle(i)).0)
+        {
             return true;
         }
         let grid: [(bool, f64); STEPS] = core::array::from_fn(|i| equal(angle(i)));
