@@ -21,7 +21,7 @@ use crate::geometry::Geometry;
 use crate::ik::{knee_sign, Branch};
 use crate::linalg;
 use crate::math::sin_cos;
-use core::ops::{Add, Div, Mul, Neg, Sub};
+use crate::real::Real;
 
 /// What one design's screening reduces to. Extrema are over reachable points.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -157,37 +157,19 @@ pub fn screen(g: &Geometry, settings: &ScreenSettings, p: &[f64]) -> Screen {
 pub const LEAN_CHUNK: usize = 64;
 
 /// The arithmetic the lean kernel is written in: `f64` ([`screen_lean`]) or `f32`
-/// ([`screen_lean_single`], twice the lanes per instruction).
-trait Lane:
-    Copy
-    + PartialOrd
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Neg<Output = Self>
-{
-    const ZERO: Self;
-    const ONE: Self;
-    const INFINITY: Self;
-    const NEG_INFINITY: Self;
+/// ([`screen_lean_single`], twice the lanes per instruction). The firmware's [`Real`] gives the
+/// constants, conversions and comparisons; this adds what a vectorised kernel needs beyond it.
+trait Lane: Real {
     const NAN: Self;
-    const MIN_POSITIVE: Self;
     /// The closed form's thresholds at this precision (see [`extremes`]): below `CLOSE_TOP`
     /// in 1 + r, below `CLOSE_BOTTOM` lambda_max in lambda_mid - lambda_min, a lane is not
     /// accurate.
     const CLOSE_TOP: Self;
     const CLOSE_BOTTOM: Self;
-    /// Rounded to nearest from an `f64`.
-    fn of(x: f64) -> Self;
-    /// Exactly, as an `f64`.
-    fn wide(self) -> f64;
-    fn sqrt(self) -> Self;
-    fn abs(self) -> Self;
-    fn max(self, other: Self) -> Self;
-    fn min(self, other: Self) -> Self;
+    /// The square root, correctly rounded: the hardware instruction, which the compiler
+    /// vectorises, with `std` (`Real::sqrt` is libm's on purpose); libm's otherwise.
+    fn root(self) -> Self;
     fn clamp(self, lo: Self, hi: Self) -> Self;
-    fn is_finite(self) -> bool;
     /// self * b + c rounded once (the processor's fused multiply-add; called only where the
     /// caller said it has one).
     fn fused(self, b: Self, c: Self) -> Self;
@@ -195,30 +177,17 @@ trait Lane:
     fn cos_two_thirds_acos(u: Self) -> Self;
 }
 
-/// [`Lane`] for a primitive float: its constants, the closed form's thresholds, the square root
-/// and fused multiply-add (the standard library's hardware instructions with `std`, `libm`'s
-/// otherwise) and the polynomial of the closed form.
+/// [`Lane`] for a primitive float: the closed form's thresholds, the square root and fused
+/// multiply-add (the standard library's hardware instructions with `std`, `libm`'s otherwise)
+/// and the polynomial of the closed form.
 macro_rules! lane {
     ($t:ident, $libm_sqrt:path, $libm_fma:path, $close_top:expr, $close_bottom:expr, $poly:path) => {
         impl Lane for $t {
-            const ZERO: $t = 0.0;
-            const ONE: $t = 1.0;
-            const INFINITY: $t = $t::INFINITY;
-            const NEG_INFINITY: $t = $t::NEG_INFINITY;
             const NAN: $t = $t::NAN;
-            const MIN_POSITIVE: $t = $t::MIN_POSITIVE;
             const CLOSE_TOP: $t = $close_top;
             const CLOSE_BOTTOM: $t = $close_bottom;
             #[inline(always)]
-            fn of(x: f64) -> $t {
-                x as $t
-            }
-            #[inline(always)]
-            fn wide(self) -> f64 {
-                f64::from(self)
-            }
-            #[inline(always)]
-            fn sqrt(self) -> $t {
+            fn root(self) -> $t {
                 #[cfg(feature = "std")]
                 {
                     $t::sqrt(self)
@@ -229,24 +198,8 @@ macro_rules! lane {
                 }
             }
             #[inline(always)]
-            fn abs(self) -> $t {
-                $t::abs(self)
-            }
-            #[inline(always)]
-            fn max(self, other: $t) -> $t {
-                $t::max(self, other)
-            }
-            #[inline(always)]
-            fn min(self, other: $t) -> $t {
-                $t::min(self, other)
-            }
-            #[inline(always)]
             fn clamp(self, lo: $t, hi: $t) -> $t {
                 $t::clamp(self, lo, hi)
-            }
-            #[inline(always)]
-            fn is_finite(self) -> bool {
-                $t::is_finite(self)
             }
             #[inline(always)]
             fn fused(self, b: $t, c: $t) -> $t {
@@ -470,7 +423,7 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
     let d2 = f(z, z, x * x);
     let k = (f(y, y, d2) + l.a2_minus_b2) * l.inv_2a;
     let s2_raw = f(-k, k, d2);
-    let s = l.sign * s2_raw.max(T::ZERO).sqrt();
+    let s = l.sign * s2_raw.max(T::ZERO).root();
     // (cos theta1, sin theta1) = (x K - z S, z K + x S) / d^2, without atan2.
     let inv_d2 = T::ONE / d2;
     let cos1 = f(x, k, -(z * s)) * inv_d2;
@@ -487,10 +440,10 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
         // Above the reach test's band too: S = sqrt(d^2 - K^2) keeps about eps (d^2 + K^2) /
         // (2 S^2) relative, which J_theta, the leg's measure and theta1 inherit; beyond
         // SINGLE_S_BANDS bands that is within the stated error.
-        let unit = T::of(SINGLE_BAND);
+        let unit = T::from_f64(SINGLE_BAND);
         let s2 = s2_raw + l.tol_plane;
         doubt = ((rho2_raw + l.tol_across).abs() <= l.band)
-            | ((s2 >= -l.band) & (s2 <= T::of(SINGLE_S_BANDS) * l.band))
+            | ((s2 >= -l.band) & (s2 <= T::from_f64(SINGLE_S_BANDS) * l.band))
             | (d2 <= l.band)
             | ((range - l.cos_half).abs() <= unit);
     }
@@ -502,7 +455,7 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
         let platform = -(fx * px + y * py + fz * pz) * l.inv_b;
         ok &= (elbow >= l.elbow_cos) & (platform >= l.platform_cos);
         if SINGLE {
-            let unit = T::of(SINGLE_BAND);
+            let unit = T::from_f64(SINGLE_BAND);
             doubt |=
                 ((elbow - l.elbow_cos).abs() <= unit) | ((platform - l.platform_cos).abs() <= unit);
         }
@@ -541,16 +494,16 @@ const CLOSE_BOTTOM: f64 = 1e-6;
 #[inline(always)]
 fn extremes<T: Lane, const FMA: bool>(m: &[T; 6], det: T) -> (T, T, bool) {
     let f = fm::<T, FMA>;
-    let third = T::of(1.0 / 3.0);
-    let sixth = T::of(1.0 / 6.0);
-    let two = T::of(2.0);
+    let third = T::from_f64(1.0 / 3.0);
+    let sixth = T::from_f64(1.0 / 6.0);
+    let two = T::from_f64(2.0);
     let [s00, s11, s22, s01, s02, s12] = *m;
     let trace = s00 + s11 + s22;
     let q = trace * third;
     let (d0, d1, d2) = (s00 - q, s11 - q, s22 - q);
     let off = f(s12, s12, f(s02, s02, s01 * s01));
     let p2 = (f(d2, d2, f(d1, d1, d0 * d0)) + two * off) * sixth;
-    let p = p2.sqrt();
+    let p = p2.root();
     let dq = f(
         s02,
         f(s01, s12, -(d1 * s02)),
@@ -561,7 +514,7 @@ fn extremes<T: Lane, const FMA: bool>(m: &[T; 6], det: T) -> (T, T, bool) {
         ),
     );
     // p = 0 (m = q I) gives NaN: flagged below.
-    let r = (T::of(0.5) * dq / (p * p2)).clamp(-T::ONE, T::ONE);
+    let r = (T::from_f64(0.5) * dq / (p * p2)).clamp(-T::ONE, T::ONE);
     extremes_from::<T, FMA>(trace, q, p, r, det)
 }
 
@@ -571,16 +524,18 @@ fn extremes<T: Lane, const FMA: bool>(m: &[T; 6], det: T) -> (T, T, bool) {
 #[inline(always)]
 fn extremes_from<T: Lane, const FMA: bool>(trace: T, q: T, p: T, r: T, det: T) -> (T, T, bool) {
     let f = fm::<T, FMA>;
-    let half = T::of(0.5);
+    let half = T::from_f64(0.5);
     let top = f(
-        T::of(2.0) * p,
-        T::cos_two_thirds_acos(((T::ONE + r) * half).sqrt()),
+        T::from_f64(2.0) * p,
+        T::cos_two_thirds_acos(((T::ONE + r) * half).root()),
         q,
     );
     let inv_top = T::ONE / top;
     let rest = trace - top;
     let product = det * inv_top;
-    let gap = f(rest, rest, -(T::of(4.0) * product)).max(T::ZERO).sqrt();
+    let gap = f(rest, rest, -(T::from_f64(4.0) * product))
+        .max(T::ZERO)
+        .root();
     let mid = half * (rest + gap);
     let low = product / mid;
     // NaN fails the comparisons: flagged.
@@ -595,11 +550,11 @@ fn extremes_from<T: Lane, const FMA: bool>(trace: T, q: T, p: T, r: T, det: T) -
 #[inline(always)]
 fn extremes_unit<T: Lane, const FMA: bool>(m01: T, m02: T, m12: T, det: T) -> (T, T, bool) {
     let f = fm::<T, FMA>;
-    let p2 = f(m12, m12, f(m02, m02, m01 * m01)) * T::of(1.0 / 3.0);
-    let p = p2.sqrt();
+    let p2 = f(m12, m12, f(m02, m02, m01 * m01)) * T::from_f64(1.0 / 3.0);
+    let p = p2.root();
     // p = 0 (m = I) gives NaN: flagged.
     let r = (m01 * m02 * m12 / (p * p2)).clamp(-T::ONE, T::ONE);
-    extremes_from::<T, FMA>(T::of(3.0), T::ONE, p, r, det)
+    extremes_from::<T, FMA>(T::from_f64(3.0), T::ONE, p, r, det)
 }
 
 /// Screens design `g` over the points (`x`, `y`, `z`: N each, m, base frame) with the lean
@@ -698,9 +653,9 @@ pub fn screen_lean_single<const FMA: bool>(
         .chain(&z[..n])
         .fold(0.0f64, |m, v| m.max(v.abs()));
     let size = wide.iter().fold(0.0f64, |m, w| m.max(w.1));
-    let small = wide
-        .iter()
-        .fold(f64::INFINITY, |m, w| m.min(w.0.a).min(w.0.b2.sqrt()));
+    let small = wide.iter().fold(f64::INFINITY, |m, w| {
+        m.min(w.0.a).min(crate::math::sqrt(w.0.b2))
+    });
     // (f64::max and min skip NaN: a NaN coordinate is an unreachable point to both kernels.)
     if !(reach <= 1e6 && size <= 1e6 && small >= 1e-6) {
         return double_points::<false, LEAN_CHUNK>(&double, settings, x, y, z);
@@ -767,8 +722,8 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
     let f = fm::<T, FMA>;
     let n = x.len().min(y.len()).min(z.len());
     let (inv_cmax, mmin) = (
-        T::of(1.0 / settings.condition_max),
-        T::of(settings.measure_min),
+        T::from_f64(1.0 / settings.condition_max),
+        T::from_f64(settings.measure_min),
     );
     let inv_a = [T::ONE / legs[0].a, T::ONE / legs[1].a, T::ONE / legs[2].a];
     // Lane-wise partial sums over each chunk in `T` (at most C / W terms each), added
@@ -799,9 +754,9 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
         let m = C.min(n - start);
         for i in 0..m {
             (px[i], py[i], pz[i]) = (
-                T::of(x[start + i]),
-                T::of(y[start + i]),
-                T::of(z[start + i]),
+                T::from_f64(x[start + i]),
+                T::from_f64(y[start + i]),
+                T::from_f64(z[start + i]),
             );
         }
         if m < C {
@@ -896,7 +851,7 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
             }
             for i in 0..C {
                 let dp = det_p[i];
-                let sigma = low_b[i].max(T::ZERO).sqrt();
+                let sigma = low_b[i].max(T::ZERO).root();
                 let sigma = if dp == T::ZERO { T::ZERO } else { sigma };
                 sig[i] = sigma;
                 let (j0, j1, j2) = (jt[0][i], jt[1][i], jt[2][i]);
@@ -908,7 +863,7 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
                     | (j1.abs() <= legs[1].tiny)
                     | (j2.abs() <= legs[2].tiny)
                     | (dp == T::ZERO);
-                let inverse_kappa = ratio_a[i].sqrt();
+                let inverse_kappa = ratio_a[i].root();
                 let inverse_kappa = if singular { T::ZERO } else { inverse_kappa };
                 ik[i] = inverse_kappa;
                 redo_a[i] &= !singular;
@@ -920,7 +875,11 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
                     let measure = legmin[i].min(sig[i]).min(T::ONE);
                     // |v - bound| <= (2e-3 + 4e-6 kappa) bound, times 1/kappa (no division).
                     let k = ik[i];
-                    let band = f(T::of(SINGLE_BOUND_BAND[0]), k, T::of(SINGLE_BOUND_BAND[1]));
+                    let band = f(
+                        T::from_f64(SINGLE_BOUND_BAND[0]),
+                        k,
+                        T::from_f64(SINGLE_BOUND_BAND[1]),
+                    );
                     let near_bound = (k * (k - inv_cmax).abs() <= band * inv_cmax)
                         | (k * (measure - mmin).abs() <= band * mmin);
                     doubt[i] |= (ok[i] & (redo_a[i] | redo_b[i] | near_bound)) & (i < m);
@@ -931,13 +890,13 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
                 for i in 0..C {
                     if (redo_a[i] || redo_b[i]) && ok[i] {
                         let rows = [0, 1, 2]
-                            .map(|leg| [u[leg][0][i], u[leg][1][i], u[leg][2][i]].map(T::wide));
+                            .map(|leg| [u[leg][0][i], u[leg][1][i], u[leg][2][i]].map(T::to_f64));
                         if redo_b[i] {
-                            sig[i] = T::of(linalg::smallest_singular_value(&rows));
+                            sig[i] = T::from_f64(linalg::smallest_singular_value(&rows));
                         }
                         if redo_a[i] {
-                            let d = [jt[0][i], jt[1][i], jt[2][i]].map(T::wide);
-                            ik[i] = T::of(1.0 / linalg::row_scaled_condition(&rows, d));
+                            let d = [jt[0][i], jt[1][i], jt[2][i]].map(T::to_f64);
+                            ik[i] = T::from_f64(1.0 / linalg::row_scaled_condition(&rows, d));
                         }
                     }
                 }
@@ -990,10 +949,10 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
                 }
             }
             for l in 0..W {
-                reached += reach_acc[l].wide();
-                usable += usable_acc[l].wide();
-                clear += clear_acc[l].wide();
-                inverse_sum += inv_acc[l].wide();
+                reached += reach_acc[l].to_f64();
+                usable += usable_acc[l].to_f64();
+                clear += clear_acc[l].to_f64();
+                inverse_sum += inv_acc[l].to_f64();
             }
         }
         start += m;
@@ -1001,8 +960,10 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
     let mut out = Screen::new();
     (out.reachable, out.usable, out.clear) = (reached as u64, usable as u64, clear as u64);
     out.inverse_condition_sum = inverse_sum;
-    let inverse_worst = worst_acc.iter().fold(f64::INFINITY, |m, v| m.min(v.wide()));
-    out.measure_min = min_acc.iter().fold(f64::INFINITY, |m, v| m.min(v.wide()));
+    let inverse_worst = worst_acc
+        .iter()
+        .fold(f64::INFINITY, |m, v| m.min(v.to_f64()));
+    out.measure_min = min_acc.iter().fold(f64::INFINITY, |m, v| m.min(v.to_f64()));
     if out.reachable > 0 {
         out.condition_worst = 1.0 / inverse_worst;
     }
@@ -1025,12 +986,7 @@ mod tests {
             p[3 * k + 1] = 0.3 * (2.0 * t - 1.0) * (1.0 - t);
             p[3 * k + 2] = -0.2 - 0.9 * t;
         }
-        let s = ScreenSettings {
-            branch: Branch::OUT,
-            tol: crate::DEFAULT_TOLERANCE,
-            condition_max: 5.0,
-            measure_min: 0.05,
-        };
+        let s = settings();
         let out = screen(&g, &s, &p);
         let (mut reach, mut sum, mut worst) = (0u64, 0.0, f64::NEG_INFINITY);
         for k in 0..150 {
@@ -1074,6 +1030,16 @@ mod tests {
         (st[0], c[0], mu[0])
     }
 
+    /// The tests' bounds: knee out, the default tolerance, kappa <= 5, measure >= 0.05.
+    fn settings() -> ScreenSettings {
+        ScreenSettings {
+            branch: Branch::OUT,
+            tol: crate::DEFAULT_TOLERANCE,
+            condition_max: 5.0,
+            measure_min: 0.05,
+        }
+    }
+
     /// A deterministic generator of numbers in [0, 1).
     struct Lcg(u64);
     impl Lcg {
@@ -1093,12 +1059,7 @@ mod tests {
     #[test]
     fn lean_kernel_matches_the_full_analysis_point_by_point() {
         let cases = kernel_cases();
-        let s = ScreenSettings {
-            branch: Branch::OUT,
-            tol: crate::DEFAULT_TOLERANCE,
-            condition_max: 5.0,
-            measure_min: 0.05,
-        };
+        let s = settings();
         let mut rng = Lcg(20);
         let (mut reached, mut boundary) = (0, 0);
         for (g, branch) in cases {
@@ -1171,12 +1132,7 @@ mod tests {
             z[k] = -0.3 - 0.8 * rng.next();
             p[3 * k..3 * k + 3].copy_from_slice(&[x[k], y[k], z[k]]);
         }
-        let s = ScreenSettings {
-            branch: Branch::OUT,
-            tol: crate::DEFAULT_TOLERANCE,
-            condition_max: 5.0,
-            measure_min: 0.05,
-        };
+        let s = settings();
         let full = screen(&g, &s, &p);
         let lean = screen_lean(&g, &s, &x, &y, &z);
         assert_eq!(lean.count, full.count);
@@ -1242,12 +1198,7 @@ mod tests {
     /// S lie: the same counts, kappa and the measure within half the stated error.
     #[test]
     fn single_kernel_matches_the_double_one_near_the_boundary() {
-        let s = ScreenSettings {
-            branch: Branch::OUT,
-            tol: crate::DEFAULT_TOLERANCE,
-            condition_max: 5.0,
-            measure_min: 0.05,
-        };
+        let s = settings();
         let mut rng = Lcg(77);
         let (mut compared, mut worst) = (0, 0.0f64);
         for (g, branch) in kernel_cases() {
@@ -1321,12 +1272,7 @@ mod tests {
     #[test]
     fn single_kernel_matches_the_double_one() {
         let cases = kernel_cases();
-        let s = ScreenSettings {
-            branch: Branch::OUT,
-            tol: crate::DEFAULT_TOLERANCE,
-            condition_max: 5.0,
-            measure_min: 0.05,
-        };
+        let s = settings();
         let mut rng = Lcg(31);
         let (mut reached, mut worst) = (0, 0.0f64);
         for (g, branch) in cases {
