@@ -161,11 +161,10 @@ pub const LEAN_CHUNK: usize = 64;
 /// constants, conversions and comparisons; this adds what a vectorised kernel needs beyond it.
 trait Lane: Real {
     const NAN: Self;
-    /// The closed form's thresholds at this precision (see [`extremes`]): below `CLOSE_TOP`
-    /// in 1 + r, below `CLOSE_BOTTOM` lambda_max in lambda_mid - lambda_min, a lane is not
-    /// accurate.
+    /// The closed form's threshold at this precision (see [`extremes`] and
+    /// [`extremes_minors`]): below `CLOSE_TOP` in 1 + r the two largest eigenvalues nearly
+    /// coincide and a lane is not accurate.
     const CLOSE_TOP: Self;
-    const CLOSE_BOTTOM: Self;
     /// The square root, correctly rounded: the hardware instruction, which the compiler
     /// vectorises, with `std` (`Real::sqrt` is libm's on purpose); libm's otherwise.
     fn root(self) -> Self;
@@ -177,15 +176,14 @@ trait Lane: Real {
     fn cos_two_thirds_acos(u: Self) -> Self;
 }
 
-/// [`Lane`] for a primitive float: the closed form's thresholds, the square root and fused
+/// [`Lane`] for a primitive float: the closed form's threshold, the square root and fused
 /// multiply-add (the standard library's hardware instructions with `std`, `libm`'s otherwise)
 /// and the polynomial of the closed form.
 macro_rules! lane {
-    ($t:ident, $libm_sqrt:path, $libm_fma:path, $close_top:expr, $close_bottom:expr, $poly:path) => {
+    ($t:ident, $libm_sqrt:path, $libm_fma:path, $close_top:expr, $poly:path) => {
         impl Lane for $t {
             const NAN: $t = $t::NAN;
             const CLOSE_TOP: $t = $close_top;
-            const CLOSE_BOTTOM: $t = $close_bottom;
             #[inline(always)]
             fn root(self) -> $t {
                 #[cfg(feature = "std")]
@@ -225,20 +223,11 @@ lane!(
     libm::sqrt,
     libm::fma,
     CLOSE_TOP,
-    CLOSE_BOTTOM,
     linalg::cos_two_thirds_acos
 );
-// In single precision an error of eps in r or in the quadratic's discriminant moves the
-// eigenvalues by about eps / sqrt(2 (1 + r)) and 2 eps lambda_max / gap relative: these
-// thresholds keep them within about 1.3e-5 and 1.2e-4, inside the kernel's stated error.
-lane!(
-    f32,
-    libm::sqrtf,
-    libm::fmaf,
-    1e-5,
-    1e-3,
-    cos_two_thirds_acos_f32
-);
+// In single precision an error of eps in r moves lambda_max by about eps / sqrt(2 (1 + r))
+// relative: this threshold keeps it within about 1.3e-5, inside the kernel's stated error.
+lane!(f32, libm::sqrtf, libm::fmaf, 1e-5, cos_two_thirds_acos_f32);
 
 /// cos(2/3 acos u) in single precision: the first 12 terms of [`linalg::COS_THIRD_ACOS`] (the
 /// rest add at most 2e-8, a third of an ulp of the result), in pairs.
@@ -405,6 +394,11 @@ const SINGLE_S_BANDS: f64 = 32.0;
 /// kappa: 2e-3 + 4e-6 kappa = `[0] + [1] kappa`, twice the kernel's stated error.
 const SINGLE_BOUND_BAND: [f64; 2] = [2e-3, 4e-6];
 
+/// Below this lambda_mid / lambda_max (of J_p J_p^T or of J J^T) the single kernel's
+/// deflation ([`extremes_deflated`]) is not accurate enough, and the point is redone in
+/// double.
+const SINGLE_MID_FLOOR: f64 = 1e-6;
+
 /// One leg over one point, branch-free: whether it is reached within the limits, the unit
 /// forearm (row of J_p, base frame), J_theta_ii, and (single precision) whether rounding could
 /// decide the reach, range or cone tests. Without `CONES` the elbow and platform cones are not
@@ -489,10 +483,18 @@ const CLOSE_BOTTOM: f64 = 1e-6;
 /// relative: within 2e-10 unless lambda_mid - lambda_min < [`CLOSE_BOTTOM`] lambda_max. Where
 /// either pair is that close (or p = 0, or an entry is not finite) the flag is false and the
 /// caller takes the accurate route of [`linalg`] (Jacobi where needed). Returns
-/// (lambda_min / lambda_max, lambda_min, accurate). (In single precision the thresholds are
-/// [`Lane::CLOSE_TOP`] and [`Lane::CLOSE_BOTTOM`] of `f32`.)
+/// (lambda_min / lambda_max, lambda_min, accurate). (The double kernel's route: the single
+/// kernel takes [`extremes_minors`], whose quadratic keeps its digits in `f32`.)
 #[inline(always)]
 fn extremes<T: Lane, const FMA: bool>(m: &[T; 6], det: T) -> (T, T, bool) {
+    let (trace, q, p, r) = closed_form::<T, FMA>(m);
+    extremes_from::<T, FMA>(trace, q, p, r, det)
+}
+
+/// The closed form's (tr m, q, p, r) of a symmetric 3x3 matrix `m` (`[m00, m11, m22, m01, m02,
+/// m12]`; see [`extremes`]).
+#[inline(always)]
+fn closed_form<T: Lane, const FMA: bool>(m: &[T; 6]) -> (T, T, T, T) {
     let f = fm::<T, FMA>;
     let third = T::from_f64(1.0 / 3.0);
     let sixth = T::from_f64(1.0 / 6.0);
@@ -513,9 +515,33 @@ fn extremes<T: Lane, const FMA: bool>(m: &[T; 6], det: T) -> (T, T, bool) {
             -(s01 * f(s01, d2, -(s12 * s02))),
         ),
     );
-    // p = 0 (m = q I) gives NaN: flagged below.
+    // p = 0 (m = q I) gives NaN: flagged by the caller.
     let r = (T::from_f64(0.5) * dq / (p * p2)).clamp(-T::ONE, T::ONE);
-    extremes_from::<T, FMA>(trace, q, p, r, det)
+    (trace, q, p, r)
+}
+
+/// The closed form's (p, r) of a Gram matrix of unit vectors, `[1, 1, 1, m01, m02, m12]`, given
+/// by its off-diagonal entries: q = 1 and m - q I has a zero diagonal, so p^2 = (m01^2 + m02^2 +
+/// m12^2) / 3 and det(m - q I) = 2 m01 m02 m12 (the diagonal of J_p J_p^T is 1 to rounding:
+/// its rows are unit forearms).
+#[inline(always)]
+fn closed_form_unit<T: Lane, const FMA: bool>(m01: T, m02: T, m12: T) -> (T, T) {
+    let f = fm::<T, FMA>;
+    let p2 = f(m12, m12, f(m02, m02, m01 * m01)) * T::from_f64(1.0 / 3.0);
+    let p = p2.root();
+    // p = 0 (m = I) gives NaN: flagged by the caller.
+    let r = (m01 * m02 * m12 / (p * p2)).clamp(-T::ONE, T::ONE);
+    (p, r)
+}
+
+/// The closed form's largest eigenvalue, q + 2 p cos(2/3 acos sqrt((1 + r)/2)).
+#[inline(always)]
+fn largest<T: Lane, const FMA: bool>(q: T, p: T, r: T) -> T {
+    fm::<T, FMA>(
+        T::from_f64(2.0) * p,
+        T::cos_two_thirds_acos(((T::ONE + r) * T::from_f64(0.5)).root()),
+        q,
+    )
 }
 
 /// [`extremes`] from the trace, q, p and r of the matrix and its determinant, as
@@ -525,11 +551,7 @@ fn extremes<T: Lane, const FMA: bool>(m: &[T; 6], det: T) -> (T, T, bool) {
 fn extremes_from<T: Lane, const FMA: bool>(trace: T, q: T, p: T, r: T, det: T) -> (T, T, bool) {
     let f = fm::<T, FMA>;
     let half = T::from_f64(0.5);
-    let top = f(
-        T::from_f64(2.0) * p,
-        T::cos_two_thirds_acos(((T::ONE + r) * half).root()),
-        q,
-    );
+    let top = largest::<T, FMA>(q, p, r);
     let inv_top = T::ONE / top;
     let rest = trace - top;
     let product = det * inv_top;
@@ -539,22 +561,142 @@ fn extremes_from<T: Lane, const FMA: bool>(trace: T, q: T, p: T, r: T, det: T) -
     let mid = half * (rest + gap);
     let low = product / mid;
     // NaN fails the comparisons: flagged.
-    let accurate = (T::ONE + r >= T::CLOSE_TOP) & (gap >= T::CLOSE_BOTTOM * top) & low.is_finite();
+    let accurate =
+        (T::ONE + r >= T::CLOSE_TOP) & (gap >= T::from_f64(CLOSE_BOTTOM) * top) & low.is_finite();
     (low * inv_top, low, accurate)
 }
 
-/// [`extremes`] of a Gram matrix of unit vectors, `[1, 1, 1, m01, m02, m12]`, given by its
-/// off-diagonal entries: q = 1 and m - q I has a zero diagonal, so p^2 = (m01^2 + m02^2 +
-/// m12^2) / 3 and det(m - q I) = 2 m01 m02 m12 (the diagonal of J_p J_p^T is 1 to rounding:
-/// its rows are unit forearms).
+/// [`extremes`] of a Gram matrix of unit vectors, `[1, 1, 1, m01, m02, m12]` (see
+/// [`closed_form_unit`]).
 #[inline(always)]
 fn extremes_unit<T: Lane, const FMA: bool>(m01: T, m02: T, m12: T, det: T) -> (T, T, bool) {
-    let f = fm::<T, FMA>;
-    let p2 = f(m12, m12, f(m02, m02, m01 * m01)) * T::from_f64(1.0 / 3.0);
-    let p = p2.root();
-    // p = 0 (m = I) gives NaN: flagged.
-    let r = (m01 * m02 * m12 / (p * p2)).clamp(-T::ONE, T::ONE);
+    let (p, r) = closed_form_unit::<T, FMA>(m01, m02, m12);
     extremes_from::<T, FMA>(T::from_f64(3.0), T::ONE, p, r, det)
+}
+
+/// The single kernel's lambda_min / lambda_max of a symmetric positive semi-definite 3x3 matrix
+/// from its closed form's r and lambda_max (`top`), the sum of its principal 2x2 minors `c1`
+/// and its determinant `det`, all scaled by `inv_trace` = 1 / tr m (so that no power of an
+/// eigenvalue leaves the range of `f32`); and whether it is accurate.
+///
+/// The quadratic of the two smaller eigenvalues loses digits where they nearly coincide when
+/// its coefficient lambda_mid + lambda_min is taken as tr m - lambda_max (an absolute error of
+/// eps lambda_max). Here the coefficients come from c1 = lambda_max (lambda_mid + lambda_min) +
+/// lambda_mid lambda_min, which the caller computes from the rows (|J_i x J_j|^2, a relative
+/// error of a few eps): with t = lambda_max, S = c1 t - det = t^2 (lambda_mid + lambda_min)
+/// (no cancellation: det <= S / 2) and H = sqrt(S^2 - 4 det t^3) = t^2 (lambda_mid -
+/// lambda_min), lambda_min / lambda_max = 2 det / (S + H): one division, one square root.
+/// Rounding of nu S^2 in S^2 - 4 det t^3 (nu a few eps) moves H by about nu S^2 / (2 H), and
+/// lambda_min / lambda_max by as much relative to S: so the lane is flagged where H <
+/// [`SINGLE_CLOSE_PAIR`] S (the two smaller eigenvalues within 0.2 % of each other; then
+/// [`extremes_deflated`]), keeping that error within about 2e-4. It is flagged too where the
+/// two largest nearly coincide (1 + r < [`Lane::CLOSE_TOP`]), or S^2 or the result is not
+/// finite.
+#[inline(always)]
+fn extremes_minors<T: Lane, const FMA: bool>(
+    r: T,
+    top: T,
+    inv_trace: T,
+    c1: T,
+    det: T,
+) -> (T, bool) {
+    let f = fm::<T, FMA>;
+    let t = top * inv_trace;
+    let c = c1 * inv_trace * inv_trace;
+    let d = det * (inv_trace * inv_trace * inv_trace);
+    let s = f(c, t, -d);
+    let disc = f(s, s, -(T::from_f64(4.0) * d * (t * t * t)));
+    let h = disc.max(T::ZERO).root();
+    let ratio = (d + d) / (s + h);
+    let accurate = (T::ONE + r >= T::CLOSE_TOP)
+        & (h >= T::from_f64(SINGLE_CLOSE_PAIR) * s)
+        & disc.is_finite()
+        & ratio.is_finite();
+    (ratio, accurate)
+}
+
+/// Below this H / S = (lambda_mid - lambda_min) / (lambda_mid + lambda_min) the two smaller
+/// eigenvalues are too close for [`extremes_minors`]' quadratic.
+const SINGLE_CLOSE_PAIR: f64 = 1e-3;
+
+/// The extreme eigenvalues of the Gram matrix `m` = J J^T of the rows of `rows` (J), by
+/// deflation, from `top`, the closed form's lambda_max of `m`, and det = det(J)^2; returned as
+/// [`extremes`] returns them, (lambda_min / lambda_max, lambda_min, accurate). The single
+/// kernel's route where [`extremes_minors`] flags a lane (two eigenvalues close), gathered
+/// into whole vectors; it keeps its digits there:
+///
+/// * v, the unit eigenvector of lambda_max: the longest cross product of two rows of m - top I
+///   (which are orthogonal to it). Rounding turns it by about eps lambda_max / (lambda_max -
+///   lambda_k) towards the eigenvector of lambda_k, which moves the results below by the square
+///   of that angle. Where the two largest eigenvalues nearly coincide (1 + r < CLOSE_TOP, `r`
+///   the closed form's) m - top I is nearly of rank one, its rows nearly parallel, and their
+///   cross products lose their digits: the lane is flagged.
+/// * e1, e2 completing v to an orthonormal basis (branch-free, after Duff et al., "Building an
+///   orthonormal basis, revisited", 2017).
+/// * lambda_max = |v^T J|^2 (the Rayleigh quotient), and lambda_mid the larger eigenvalue of the
+///   2x2 Gram matrix of e1^T J and e2^T J, whose discriminant is a sum of squares. Both are
+///   computed from the rows of J, not from m: lambda_mid keeps about eps sqrt(lambda_max /
+///   lambda_mid) relative, within eps kappa(J).
+/// * lambda_min = det / (lambda_max lambda_mid).
+///
+/// Not accurate (flagged) there, where lambda_mid < `floor` lambda_max, or where v is not
+/// defined (a multiple of the identity: all cross products 0) or an entry is not finite.
+#[inline(always)]
+fn extremes_deflated<T: Lane, const FMA: bool>(
+    m: &[T; 6],
+    rows: &[[T; 3]; 3],
+    top: T,
+    r: T,
+    det: T,
+    floor: T,
+) -> (T, T, bool) {
+    let f = fm::<T, FMA>;
+    let [s00, s11, s22, s01, s02, s12] = *m;
+    let r0 = [s00 - top, s01, s02];
+    let r1 = [s01, s11 - top, s12];
+    let r2 = [s02, s12, s22 - top];
+    let cross = |a: [T; 3], b: [T; 3]| {
+        [
+            f(a[1], b[2], -(a[2] * b[1])),
+            f(a[2], b[0], -(a[0] * b[2])),
+            f(a[0], b[1], -(a[1] * b[0])),
+        ]
+    };
+    let dot = |a: [T; 3], b: [T; 3]| f(a[2], b[2], f(a[1], b[1], a[0] * b[0]));
+    let pick = |c: bool, a: [T; 3], b: [T; 3]| {
+        [
+            if c { a[0] } else { b[0] },
+            if c { a[1] } else { b[1] },
+            if c { a[2] } else { b[2] },
+        ]
+    };
+    let (c01, c02, c12) = (cross(r0, r1), cross(r0, r2), cross(r1, r2));
+    let (n01, n02, n12) = (dot(c01, c01), dot(c02, c02), dot(c12, c12));
+    let first = n01 >= n02;
+    let (c, n) = (pick(first, c01, c02), if first { n01 } else { n02 });
+    let second = n >= n12;
+    let (c, n) = (pick(second, c, c12), if second { n } else { n12 });
+    let scale = T::ONE / n.root();
+    let v = [c[0] * scale, c[1] * scale, c[2] * scale];
+    // Duff et al.'s basis of v's complement, the sign taken from v_z.
+    let sign = if v[2] >= T::ZERO { T::ONE } else { -T::ONE };
+    let a = -T::ONE / (sign + v[2]);
+    let b = v[0] * v[1] * a;
+    let e1 = [f(sign * v[0] * v[0], a, T::ONE), sign * b, -(sign * v[0])];
+    let e2 = [b, f(v[1] * v[1], a, sign), -v[1]];
+    let project =
+        |w: [T; 3]| [0, 1, 2].map(|k| f(w[2], rows[2][k], f(w[1], rows[1][k], w[0] * rows[0][k])));
+    let (k0, k1, k2) = (project(v), project(e1), project(e2));
+    let high = dot(k0, k0);
+    let (g11, g22, g12) = (dot(k1, k1), dot(k2, k2), dot(k1, k2));
+    let half = T::from_f64(0.5);
+    let (mean, diff) = ((g11 + g22) * half, (g11 - g22) * half);
+    let mid = mean + f(diff, diff, g12 * g12).root();
+    let inv_high = T::ONE / high;
+    let low = det * inv_high / mid;
+    // NaN fails the comparisons: flagged.
+    let accurate = (T::ONE + r >= T::CLOSE_TOP) & (mid >= floor * high) & low.is_finite();
+    (low * inv_high, low, accurate)
 }
 
 /// Screens design `g` over the points (`x`, `y`, `z`: N each, m, base frame) with the lean
@@ -619,15 +761,17 @@ fn has_cones<T: Lane>(legs: &[LeanLeg<T>; 3]) -> bool {
 }
 
 /// The lean kernel in single precision: the same metrics as [`screen_lean`], in `f32` (twice the
-/// lanes per instruction), with every point whose answer rounding in `f32` could change redone
-/// in double precision by [`screen_lean`]'s arithmetic: a point within a band of a reach,
-/// range or cone test (7.6e-6 of (sqrt 3 max |coordinate| + |offset| + a + b)^2, tens of
-/// micrometres on a robot of a metre, and up to 32 bands inside the reach in the leg plane,
-/// where S loses digits; 7.6e-6 in the cosines), where the closed form loses digits in `f32`
-/// (1 + r below
-/// 1e-5, or the two smallest eigenvalues within 1e-3 of the largest, see [`extremes`]), or
-/// within 2e-3 + 4e-6 kappa relative of the condition or measure bound
-/// ([`SINGLE_BOUND_BAND`]). So the counts (reachable, usable, clear) are those of
+/// lanes per instruction). The extreme eigenvalues come from a quadratic whose coefficients
+/// are taken from the rows ([`extremes_minors`]), which keeps its digits in `f32` where
+/// [`extremes`]' loses them; where the two smaller eigenvalues are within 0.2 % of each other
+/// (or the two largest nearly coincide) from a deflation ([`extremes_deflated`]). Every point
+/// whose answer rounding in `f32` could change is redone in double precision by
+/// [`screen_lean`]'s arithmetic: a point within a band of a reach, range or cone test (7.6e-6
+/// of (sqrt 3 max |coordinate| + |offset| + a + b)^2, tens of micrometres on a robot of a
+/// metre, and up to 32 bands inside the reach in the leg plane, where S loses digits; 7.6e-6 in
+/// the cosines), where the deflation too is not accurate (lambda_mid below 1e-6 lambda_max, or
+/// a matrix too close to a multiple of the identity), or within 2e-3 + 4e-6 kappa relative of
+/// the condition or measure bound ([`SINGLE_BOUND_BAND`]). So the counts (reachable, usable, clear) are those of
 /// [`screen_lean`] except where the error of `f32` exceeds those bands (at no point of the
 /// tests). Its stated error: kappa, 1/kappa and the measure within 1e-3 + 2e-6 kappa relative
 /// (kappa <= 1e4; the tests assert at most half of it, point by point). Designs or points beyond
@@ -741,6 +885,15 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
     let (mut px, mut py, mut pz) = ([T::ZERO; C], [T::ZERO; C], [T::ZERO; C]);
     let mut u = [[[T::ZERO; C]; 3]; 3];
     let mut jt = [[T::ZERO; C]; 3];
+    let mut inv_jt = [[T::ZERO; C]; 3];
+    let (mut minors_a, mut minors_b) = ([T::ZERO; C], [T::ZERO; C]);
+    // The gathered lanes of the single kernel's deflation (written before they are read).
+    let mut lane = [0usize; C];
+    let (mut gb, mut gs, mut ga) = ([[T::ZERO; C]; 3], [[T::ZERO; C]; 3], [[T::ZERO; C]; 6]);
+    let mut gu = [[[T::ZERO; C]; 3]; 3];
+    let (mut gdp, mut gdj, mut glow, mut gratio) =
+        ([T::ZERO; C], [T::ZERO; C], [T::ZERO; C], [T::ZERO; C]);
+    let (mut gok_a, mut gok_b) = ([false; C], [false; C]);
     let mut bm = [[T::ZERO; C]; 3];
     let mut am = [[T::ZERO; C]; 6];
     let (mut det_p, mut det_j) = ([T::ZERO; C], [T::ZERO; C]);
@@ -829,25 +982,111 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
                 for k in 0..3 {
                     bm[k][i] = b[k];
                 }
+                (inv_jt[0][i], inv_jt[1][i], inv_jt[2][i]) = (i0, i1, i2);
                 for k in 0..6 {
                     am[k][i] = a[k];
                 }
                 det_p[i] = dp;
                 det_j[i] = dp * inv_all;
+                if SINGLE {
+                    // The principal 2x2 minors of B, |u_i x u_j|^2 (accurate from the rows).
+                    let c01 = [
+                        f(u0[1], u1[2], -(u0[2] * u1[1])),
+                        f(u0[2], u1[0], -(u0[0] * u1[2])),
+                        f(u0[0], u1[1], -(u0[1] * u1[0])),
+                    ];
+                    let c02 = [
+                        f(u0[1], u2[2], -(u0[2] * u2[1])),
+                        f(u0[2], u2[0], -(u0[0] * u2[2])),
+                        f(u0[0], u2[1], -(u0[1] * u2[0])),
+                    ];
+                    let (n01, n02, n12) = (dot(c01, c01), dot(c02, c02), dot(c, c));
+                    minors_b[i] = n01 + n02 + n12;
+                    minors_a[i] = f(n12, a[1] * a[2], f(n02, a[0] * a[2], n01 * (a[0] * a[1])));
+                }
             }
             // The extreme eigenvalues of B and of A.
             let mut any_redo = false;
-            for i in 0..C {
-                let (_, l, good) =
-                    extremes_unit::<T, FMA>(bm[0][i], bm[1][i], bm[2][i], det_p[i] * det_p[i]);
-                (low_b[i], redo_b[i]) = (l, !good);
-                any_redo |= !good;
+            if SINGLE {
+                for i in 0..C {
+                    let (b01, b02, b12) = (bm[0][i], bm[1][i], bm[2][i]);
+                    let (p, r) = closed_form_unit::<T, FMA>(b01, b02, b12);
+                    let top = largest::<T, FMA>(T::ONE, p, r);
+                    let third = T::from_f64(1.0 / 3.0);
+                    let det = det_p[i] * det_p[i];
+                    let (ratio, good) = extremes_minors::<T, FMA>(r, top, third, minors_b[i], det);
+                    (low_b[i], redo_b[i]) = (ratio * top, !good);
+                    any_redo |= !good & ok[i];
+                }
+                for i in 0..C {
+                    let m = [am[0][i], am[1][i], am[2][i], am[3][i], am[4][i], am[5][i]];
+                    let (trace, q, p, r) = closed_form::<T, FMA>(&m);
+                    let top = largest::<T, FMA>(q, p, r);
+                    let det = det_j[i] * det_j[i];
+                    let (ratio, good) =
+                        extremes_minors::<T, FMA>(r, top, T::ONE / trace, minors_a[i], det);
+                    (ratio_a[i], redo_a[i]) = (ratio, !good);
+                    any_redo |= !good & ok[i];
+                }
+            } else {
+                for i in 0..C {
+                    let (_, l, good) =
+                        extremes_unit::<T, FMA>(bm[0][i], bm[1][i], bm[2][i], det_p[i] * det_p[i]);
+                    (low_b[i], redo_b[i]) = (l, !good);
+                    any_redo |= !good;
+                }
+                for i in 0..C {
+                    let m = [am[0][i], am[1][i], am[2][i], am[3][i], am[4][i], am[5][i]];
+                    let (ratio, _, good) = extremes::<T, FMA>(&m, det_j[i] * det_j[i]);
+                    (ratio_a[i], redo_a[i]) = (ratio, !good);
+                    any_redo |= !good;
+                }
             }
-            for i in 0..C {
-                let m = [am[0][i], am[1][i], am[2][i], am[3][i], am[4][i], am[5][i]];
-                let (ratio, _, good) = extremes::<T, FMA>(&m, det_j[i] * det_j[i]);
-                (ratio_a[i], redo_a[i]) = (ratio, !good);
-                any_redo |= !good;
+            if SINGLE && any_redo {
+                // Single precision: the reached lanes extremes_minors flags, by deflation,
+                // gathered so that they fill whole vectors.
+                let mut k = 0;
+                for i in 0..m {
+                    if (redo_a[i] | redo_b[i]) & ok[i] {
+                        lane[k] = i;
+                        for c in 0..3 {
+                            gb[c][k] = bm[c][i];
+                            gs[c][k] = inv_jt[c][i];
+                            for leg in 0..3 {
+                                gu[leg][c][k] = u[leg][c][i];
+                            }
+                        }
+                        for c in 0..6 {
+                            ga[c][k] = am[c][i];
+                        }
+                        (gdp[k], gdj[k]) = (det_p[i], det_j[i]);
+                        k += 1;
+                    }
+                }
+                // Whole vectors of 8 lanes (those past k hold earlier lanes' values, ignored).
+                for j in 0..k.next_multiple_of(8).min(C) {
+                    let (b01, b02, b12) = (gb[0][j], gb[1][j], gb[2][j]);
+                    let (p, r) = closed_form_unit::<T, FMA>(b01, b02, b12);
+                    let top = largest::<T, FMA>(T::ONE, p, r);
+                    let mb = [T::ONE, T::ONE, T::ONE, b01, b02, b12];
+                    let rows = [0, 1, 2].map(|leg| [gu[leg][0][j], gu[leg][1][j], gu[leg][2][j]]);
+                    let floor = T::from_f64(SINGLE_MID_FLOOR);
+                    let (_, l, good) =
+                        extremes_deflated::<T, FMA>(&mb, &rows, top, r, gdp[j] * gdp[j], floor);
+                    (glow[j], gok_b[j]) = (l, good);
+                    let ma = [ga[0][j], ga[1][j], ga[2][j], ga[3][j], ga[4][j], ga[5][j]];
+                    let (_, q, p, r) = closed_form::<T, FMA>(&ma);
+                    let top = largest::<T, FMA>(q, p, r);
+                    let rows = [0, 1, 2].map(|leg| rows[leg].map(|v| v * gs[leg][j]));
+                    let (ratio, _, good) =
+                        extremes_deflated::<T, FMA>(&ma, &rows, top, r, gdj[j] * gdj[j], floor);
+                    (gratio[j], gok_a[j]) = (ratio, good);
+                }
+                for j in 0..k {
+                    let i = lane[j];
+                    (low_b[i], redo_b[i]) = (glow[j], !gok_b[j]);
+                    (ratio_a[i], redo_a[i]) = (gratio[j], !gok_a[j]);
+                }
             }
             for i in 0..C {
                 let dp = det_p[i];
@@ -1352,5 +1591,112 @@ mod tests {
             screen_lean_single::<false>(&g, &s, &x, &y, &z),
             screen_lean(&g, &s, &x, &y, &z)
         );
+    }
+
+    /// The single kernel's eigenvalue routes in `f32` against Jacobi in double
+    /// ([`linalg::row_scaled_condition_jacobi`]) on the same rounded rows J = R diag(sqrt
+    /// lambda), over spectra that defeat the double kernel's closed form in `f32`: two smaller
+    /// eigenvalues equal, 1e-6 .. 1e-2 apart, or both far below the largest; the two largest
+    /// equal. [`extremes_minors`] is within 2e-4 of lambda_min / lambda_max wherever it does not
+    /// flag a lane, and it flags the pairs closer than 1e-3; [`extremes_deflated`] is within
+    /// 2e-4 + 3e-7 kappa on every lane but where the two largest coincide, which it flags
+    /// (the first by construction of its threshold, the second its eps sqrt(lambda_max /
+    /// lambda_mid)).
+    #[test]
+    fn single_eigenvalue_routes_match_jacobi() {
+        let spectra: [[f64; 3]; 9] = [
+            [1.0, 0.3, 0.3],
+            [1.0, 0.3, 0.3 * (1.0 - 1e-6)],
+            [1.0, 0.3, 0.3 * (1.0 - 1e-4)],
+            [1.0, 0.3, 0.3 * (1.0 - 1e-2)],
+            [1.0, 1e-3, 1e-3],
+            [1.0, 1e-3, 5e-4],
+            [1.0, 1.0, 0.1],
+            [1.0, 0.2, 0.01],
+            [1.0, 0.05, 1e-5],
+        ];
+        let mut rng = Lcg(11);
+        let (mut flagged, mut deflated_worst, mut minors_worst) = (0, 0.0f64, 0.0f64);
+        for spectrum in spectra {
+            for _ in 0..200 {
+                // A random rotation (Gram-Schmidt of two random vectors), and a random scale.
+                let mut random = || [0; 3].map(|_| 2.0 * rng.next() - 1.0);
+                let unit = |v: [f64; 3]| {
+                    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                    v.map(|x| x / n)
+                };
+                let e0 = unit(random());
+                let w = random();
+                let along = w[0] * e0[0] + w[1] * e0[1] + w[2] * e0[2];
+                let e1 = unit([0, 1, 2].map(|k| w[k] - along * e0[k]));
+                let e2 = [
+                    e0[1] * e1[2] - e0[2] * e1[1],
+                    e0[2] * e1[0] - e0[0] * e1[2],
+                    e0[0] * e1[1] - e0[1] * e1[0],
+                ];
+                let rot = [0, 1, 2].map(|i| [e0[i], e1[i], e2[i]]);
+                let size = 10f64.powf(4.0 * rng.next() - 2.0);
+                let rows32: [[f32; 3]; 3] = core::array::from_fn(|i| {
+                    core::array::from_fn(|k| (rot[i][k] * (size * spectrum[k]).sqrt()) as f32)
+                });
+                let rows = rows32.map(|r| r.map(f64::from));
+                let kappa = linalg::row_scaled_condition_jacobi(&rows, [1.0, 1.0, 1.0]);
+                let truth = 1.0 / (kappa * kappa);
+                // The kernel's inputs in f32, as lean_points forms them.
+                let f = fm::<f32, false>;
+                let dot = |a: [f32; 3], b: [f32; 3]| f(a[2], b[2], f(a[1], b[1], a[0] * b[0]));
+                let cross = |a: [f32; 3], b: [f32; 3]| {
+                    [
+                        f(a[1], b[2], -(a[2] * b[1])),
+                        f(a[2], b[0], -(a[0] * b[2])),
+                        f(a[0], b[1], -(a[1] * b[0])),
+                    ]
+                };
+                let [r0, r1, r2] = rows32;
+                let m = [
+                    dot(r0, r0),
+                    dot(r1, r1),
+                    dot(r2, r2),
+                    dot(r0, r1),
+                    dot(r0, r2),
+                    dot(r1, r2),
+                ];
+                let c = cross(r1, r2);
+                let det = dot(r0, c) * dot(r0, c);
+                let c1 = dot(cross(r0, r1), cross(r0, r1))
+                    + dot(cross(r0, r2), cross(r0, r2))
+                    + dot(c, c);
+                let (trace, q, p, r) = closed_form::<f32, false>(&m);
+                let top = largest::<f32, false>(q, p, r);
+                let (ratio, good) = extremes_minors::<f32, false>(r, top, 1.0 / trace, c1, det);
+                let rel = |v: f32| (f64::from(v) - truth).abs() / truth;
+                let close = spectrum[1] - spectrum[2] < 2e-3 * (spectrum[1] + spectrum[2]);
+                if good {
+                    minors_worst = minors_worst.max(rel(ratio) / 2e-4);
+                    assert!(!close, "{spectrum:?}: a close pair not flagged");
+                } else {
+                    flagged += 1;
+                }
+                let floor = SINGLE_MID_FLOOR as f32;
+                let (ratio, _, good) =
+                    extremes_deflated::<f32, false>(&m, &rows32, top, r, det, floor);
+                // The two largest equal: flagged (redone in double by the kernel).
+                let top_pair = spectrum[0] == spectrum[1];
+                assert_eq!(good, !top_pair, "{spectrum:?}: the deflation's flag");
+                if good {
+                    deflated_worst = deflated_worst.max(rel(ratio) / (2e-4 + 3e-7 * kappa));
+                }
+            }
+        }
+        assert!(
+            minors_worst <= 1.0,
+            "extremes_minors: {minors_worst} of 2e-4"
+        );
+        assert!(
+            deflated_worst <= 1.0,
+            "extremes_deflated: {deflated_worst} of its bound"
+        );
+        // The four pairs closer than 1e-3 and the equal top pair (1 + r = 0), and no other.
+        assert_eq!(flagged, 5 * 200);
     }
 }
