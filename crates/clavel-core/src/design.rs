@@ -574,6 +574,20 @@ fn extremes_unit<T: Lane, const FMA: bool>(m01: T, m02: T, m12: T, det: T) -> (T
     extremes_from::<T, FMA>(T::from_f64(3.0), T::ONE, p, r, det)
 }
 
+/// A = D^-1 B D^-1 (`[a00, a11, a22, a01, a02, a12]`) from B's off-diagonal entries `b` (its
+/// diagonal 1) and the three 1 / J_theta_ii `inv`.
+#[inline(always)]
+fn scaled_gram<T: Lane>(b: [T; 3], [i0, i1, i2]: [T; 3]) -> [T; 6] {
+    [
+        i0 * i0,
+        i1 * i1,
+        i2 * i2,
+        b[0] * (i0 * i1),
+        b[1] * (i0 * i2),
+        b[2] * (i1 * i2),
+    ]
+}
+
 /// The single kernel's lambda_min / lambda_max of a symmetric positive semi-definite 3x3 matrix
 /// from its closed form's r and lambda_max (`top`), the sum of its principal 2x2 minors `c1`
 /// and its determinant `det`, all scaled by `inv_trace` = 1 / tr m (so that no power of an
@@ -889,7 +903,7 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
     let (mut minors_a, mut minors_b) = ([T::ZERO; C], [T::ZERO; C]);
     // The gathered lanes of the single kernel's deflation (written before they are read).
     let mut lane = [0usize; C];
-    let (mut gb, mut gs, mut ga) = ([[T::ZERO; C]; 3], [[T::ZERO; C]; 3], [[T::ZERO; C]; 6]);
+    let (mut gb, mut gs) = ([[T::ZERO; C]; 3], [[T::ZERO; C]; 3]);
     let mut gu = [[[T::ZERO; C]; 3]; 3];
     let (mut gdp, mut gdj, mut glow, mut gratio) =
         ([T::ZERO; C], [T::ZERO; C], [T::ZERO; C], [T::ZERO; C]);
@@ -971,24 +985,17 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
                 let inv_all = T::ONE / (j01 * j2);
                 let inv01 = inv_all * j2;
                 let (i0, i1, i2) = (inv01 * j1, inv01 * j0, inv_all * j01);
-                let a = [
-                    i0 * i0,
-                    i1 * i1,
-                    i2 * i2,
-                    b[0] * (i0 * i1),
-                    b[1] * (i0 * i2),
-                    b[2] * (i1 * i2),
-                ];
+                let a = scaled_gram(b, [i0, i1, i2]);
                 for k in 0..3 {
                     bm[k][i] = b[k];
                 }
-                (inv_jt[0][i], inv_jt[1][i], inv_jt[2][i]) = (i0, i1, i2);
                 for k in 0..6 {
                     am[k][i] = a[k];
                 }
                 det_p[i] = dp;
                 det_j[i] = dp * inv_all;
                 if SINGLE {
+                    (inv_jt[0][i], inv_jt[1][i], inv_jt[2][i]) = (i0, i1, i2);
                     // The principal 2x2 minors of B, |u_i x u_j|^2 (accurate from the rows).
                     let c01 = [
                         f(u0[1], u1[2], -(u0[2] * u1[1])),
@@ -1056,9 +1063,6 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
                                 gu[leg][c][k] = u[leg][c][i];
                             }
                         }
-                        for c in 0..6 {
-                            ga[c][k] = am[c][i];
-                        }
                         (gdp[k], gdj[k]) = (det_p[i], det_j[i]);
                         k += 1;
                     }
@@ -1074,7 +1078,7 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
                     let (_, l, good) =
                         extremes_deflated::<T, FMA>(&mb, &rows, top, r, gdp[j] * gdp[j], floor);
                     (glow[j], gok_b[j]) = (l, good);
-                    let ma = [ga[0][j], ga[1][j], ga[2][j], ga[3][j], ga[4][j], ga[5][j]];
+                    let ma = scaled_gram([b01, b02, b12], [gs[0][j], gs[1][j], gs[2][j]]);
                     let (_, q, p, r) = closed_form::<T, FMA>(&ma);
                     let top = largest::<T, FMA>(q, p, r);
                     let rows = [0, 1, 2].map(|leg| rows[leg].map(|v| v * gs[leg][j]));
@@ -1082,10 +1086,15 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
                         extremes_deflated::<T, FMA>(&ma, &rows, top, r, gdj[j] * gdj[j], floor);
                     (gratio[j], gok_a[j]) = (ratio, good);
                 }
+                // Only the matrix extremes_minors flagged takes the deflation's result.
                 for j in 0..k {
                     let i = lane[j];
-                    (low_b[i], redo_b[i]) = (glow[j], !gok_b[j]);
-                    (ratio_a[i], redo_a[i]) = (gratio[j], !gok_a[j]);
+                    if redo_b[i] {
+                        (low_b[i], redo_b[i]) = (glow[j], !gok_b[j]);
+                    }
+                    if redo_a[i] {
+                        (ratio_a[i], redo_a[i]) = (gratio[j], !gok_a[j]);
+                    }
                 }
             }
             for i in 0..C {
