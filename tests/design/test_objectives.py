@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import clavel
-from clavel.design import Problem, Region, Variable, region_points, screen, workspace_indices
+from clavel.design import Problem, Region, Variable, region_points, screen, spatial_order, workspace_indices
 from clavel.design.objectives import _workspace_nodes, workspace_offsets
 from clavel.legs import JointLimits
 
@@ -117,6 +117,37 @@ def test_screen_is_independent_of_threads_and_batching() -> None:
     for k in one:
         np.testing.assert_array_equal(one[k], two[k])
         np.testing.assert_array_equal(one[k][77:78], part[k])
+
+
+def test_spatial_order_groups_neighbours_and_leaves_the_screen_alone() -> None:
+    """spatial_order is a permutation whose runs of 64 points (the kernel's chunks) are compact
+    (their bounding boxes under a tenth of those of runs in random order), and the screen's
+    counts and extrema do not depend on the points' order (the sums to rounding), in both
+    precisions, over designs that reach none, part or all of the region."""
+    prob = _problem()
+    rng = np.random.default_rng(11)
+    q = rng.uniform(-1.0, 1.0, (4096, 3)) * [0.3, 0.3, 0.4] + [0.0, 0.0, -0.8]
+    order = spatial_order(q)
+    np.testing.assert_array_equal(np.sort(order), np.arange(len(q)))
+
+    def mean_box(p: np.ndarray) -> float:
+        runs = p[: len(p) // 64 * 64].reshape(-1, 64, 3)
+        return float(np.mean(np.prod(np.ptp(runs, axis=1), axis=1)))
+
+    assert mean_box(q[order]) < 0.1 * mean_box(q)
+    pts = region_points(prob.region, 1000, seed=4)
+    np.testing.assert_array_equal(spatial_order(pts), np.arange(len(pts)))
+    d = np.column_stack([rng.uniform(0.1, 0.3, 300), rng.uniform(0.02, 0.08, 300), rng.uniform(0.2, 0.4, 300),
+                         rng.uniform(0.5, 1.0, 300)])
+    shuffled = pts[rng.permutation(len(pts))]
+    for precision in ("double", "single"):
+        a, b = screen(prob, d, pts, precision=precision), screen(prob, d, shuffled, precision=precision)
+        reach = a["reach_fraction"][np.isfinite(a["reach_fraction"])]
+        assert (reach == 0).any() and ((reach > 0) & (reach < 1)).any() and (reach == 1).any()
+        for k in ("geometry_ok", "reach_fraction", "usable_fraction", "clear_fraction", "worst_condition",
+                  "measure_min", "feasible"):
+            np.testing.assert_array_equal(a[k], b[k], err_msg=f"{precision} {k}")
+        np.testing.assert_allclose(a["gci"], b["gci"], rtol=1e-6 if precision == "single" else 1e-12)
 
 
 def test_region_points_fill_the_region_uniformly() -> None:

@@ -286,10 +286,12 @@ struct LeanLeg<T> {
     platform_cos: T,
     /// |J_theta_ii| at most this is an inverse singularity (as [`crate::batch::analyse`]).
     tiny: T,
-    /// The single-precision kernel's band (m^2) around the reach tests within which rounding
-    /// could decide them ([`SINGLE_BAND`] times the squared size of the leg and the points'
-    /// extent); 0 in double.
-    band: T,
+    /// The single-precision kernel's band around the reach tests, the width (m^2) within which
+    /// rounding could decide them: [`SINGLE_BAND`] times the squared size of the leg and the
+    /// points' extent. Kept as 1 / band, and 1 / ([`S_BAND_HALF_WIDTH`] band) for the test in
+    /// the leg plane, to measure the margins in bands (see [`lean_leg_point`]); 0 in double.
+    inv_band: T,
+    inv_s_band: T,
 }
 
 /// The values of one leg in double precision (see [`LeanLeg`]), and the leg's size for
@@ -340,7 +342,8 @@ fn lean_leg(g: &Geometry, leg: usize, branch: Branch) -> (LeanLeg<f64>, f64) {
         platform_axis: c.platform_axis[leg],
         platform_cos,
         tiny: 4.0 * f64::EPSILON * f.a,
-        band: 0.0,
+        inv_band: 0.0,
+        inv_s_band: 0.0,
     };
     (l, size)
 }
@@ -376,7 +379,8 @@ impl LeanLeg<f64> {
             platform_cos: s(self.platform_cos),
             // An inverse singularity is decided in double (within the band of the reach test).
             tiny: s(self.tiny),
-            band: s(SINGLE_BAND * scale * scale),
+            inv_band: s(1.0 / (SINGLE_BAND * scale * scale)),
+            inv_s_band: s(1.0 / (S_BAND_HALF_WIDTH * SINGLE_BAND * scale * scale)),
         }
     }
 }
@@ -390,6 +394,9 @@ const SINGLE_BAND: f64 = 64.0 * f32::EPSILON as f64;
 /// [`lean_leg_point`]).
 const SINGLE_S_BANDS: f64 = 32.0;
 
+/// Half the width, in bands, of the doubtful interval of d^2 - K^2, [-1, SINGLE_S_BANDS] bands.
+const S_BAND_HALF_WIDTH: f64 = 0.5 * (SINGLE_S_BANDS + 1.0);
+
 /// The single-precision kernel's relative band around the condition and measure bounds at
 /// kappa: 2e-3 + 4e-6 kappa = `[0] + [1] kappa`, twice the kernel's stated error.
 const SINGLE_BOUND_BAND: [f64; 2] = [2e-3, 4e-6];
@@ -400,14 +407,23 @@ const SINGLE_BOUND_BAND: [f64; 2] = [2e-3, 4e-6];
 const SINGLE_MID_FLOOR: f64 = 1e-6;
 
 /// One leg over one point, branch-free: whether it is reached within the limits, the unit
-/// forearm (row of J_p, base frame), J_theta_ii, and (single precision) whether rounding could
-/// decide the reach, range or cone tests. Without `CONES` the elbow and platform cones are not
-/// tested (for a design that has none: a sixth of the kernel's arithmetic).
+/// forearm (row of J_p, base frame), J_theta_ii and, in single precision, the leg's margin in
+/// place of the verdict. Without `CONES` the elbow and platform cones are not tested (for a
+/// design that has none: a sixth of the kernel's arithmetic).
+///
+/// The margin is the smallest of the leg's tests, each measured from its bound in units of the
+/// band within which rounding in `f32` could decide it: 1 or more, every test passes whatever
+/// the rounding; -1 or less (or NaN, a NaN point), one test fails whatever the rounding (the
+/// leg is out, whatever its other tests); between, the point is in doubt, and redone in
+/// double. The bands: [`LeanLeg::band`] around the reach test across the leg plane (b^2 - y^2)
+/// and below d^2 = 0; [-1, [`SINGLE_S_BANDS`]] bands around the reach test in the leg plane
+/// (d^2 - K^2, where S loses digits above it); [`SINGLE_BAND`] around the range's and the cones'
+/// cosines.
 #[inline(always)]
 fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
     l: &LeanLeg<T>,
     p: [T; 3],
-) -> (bool, [T; 3], T, bool) {
+) -> (bool, [T; 3], T, T) {
     let f = fm::<T, FMA>;
     let x = f(p[2], l.x[2], f(p[1], l.x[1], p[0] * l.x[0])) + l.offset[0];
     let y = f(p[2], l.y[2], f(p[1], l.y[1], p[0] * l.y[0])) + l.offset[1];
@@ -426,20 +442,33 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
     let fx = f(-l.a, cos1, x);
     let fz = f(-l.a, sin1, z);
     let range = f(sin1, l.sin_mid, cos1 * l.cos_mid);
-    let in_range = range >= l.cos_half;
-    let mut ok =
-        (rho2_raw >= -l.tol_across) & (s2_raw >= -l.tol_plane) & (d2 >= T::MIN_POSITIVE) & in_range;
-    let mut doubt = false;
+    let mut ok = false;
+    let mut margin = T::ZERO;
+    // The smaller of a and b; b if either is NaN (the comparison of NaN is false). A NaN point
+    // gives NaN throughout: out. A point on the shoulder's axis (d^2 = 0) gives a NaN range and
+    // cones, which give way to the axis' margin of -1: in doubt.
+    let least = |a: T, b: T| if a < b { a } else { b };
     if SINGLE {
-        // Above the reach test's band too: S = sqrt(d^2 - K^2) keeps about eps (d^2 + K^2) /
-        // (2 S^2) relative, which J_theta, the leg's measure and theta1 inherit; beyond
-        // SINGLE_S_BANDS bands that is within the stated error.
-        let unit = T::from_f64(SINGLE_BAND);
+        // Above the reach test's band in d^2 - K^2 too: S = sqrt(d^2 - K^2) keeps about eps
+        // (d^2 + K^2) / (2 S^2) relative, which J_theta, the leg's measure and theta1 inherit;
+        // beyond SINGLE_S_BANDS bands that is within the stated error.
+        let inv_unit = T::from_f64(1.0 / SINGLE_BAND);
         let s2 = s2_raw + l.tol_plane;
-        doubt = ((rho2_raw + l.tol_across).abs() <= l.band)
-            | ((s2 >= -l.band) & (s2 <= T::from_f64(SINGLE_S_BANDS) * l.band))
-            | (d2 <= l.band)
-            | ((range - l.cos_half).abs() <= unit);
+        let across = (rho2_raw + l.tol_across) * l.inv_band;
+        let plane = f(
+            s2,
+            l.inv_s_band,
+            T::from_f64(-(S_BAND_HALF_WIDTH - 1.0) / S_BAND_HALF_WIDTH),
+        );
+        // d^2 >= 0: at worst -1, in doubt (d^2 = 0 is a point on the shoulder's axis).
+        let axis = f(d2, l.inv_band + l.inv_band, -T::ONE);
+        let in_range = (range - l.cos_half) * inv_unit;
+        margin = least(least(across, plane), least(in_range, axis));
+    } else {
+        ok = (rho2_raw >= -l.tol_across)
+            & (s2_raw >= -l.tol_plane)
+            & (d2 >= T::MIN_POSITIVE)
+            & (range >= l.cos_half);
     }
     if CONES {
         let [ae, ay, an] = l.elbow_axis;
@@ -447,11 +476,12 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
             (fx * (ae * cos1 - an * sin1) + y * ay + fz * (ae * sin1 + an * cos1)) * l.inv_b;
         let [px, py, pz] = l.platform_axis;
         let platform = -(fx * px + y * py + fz * pz) * l.inv_b;
-        ok &= (elbow >= l.elbow_cos) & (platform >= l.platform_cos);
         if SINGLE {
-            let unit = T::from_f64(SINGLE_BAND);
-            doubt |=
-                ((elbow - l.elbow_cos).abs() <= unit) | ((platform - l.platform_cos).abs() <= unit);
+            let inv_unit = T::from_f64(1.0 / SINGLE_BAND);
+            let cones = least(elbow - l.elbow_cos, platform - l.platform_cos) * inv_unit;
+            margin = least(cones, margin);
+        } else {
+            ok &= (elbow >= l.elbow_cos) & (platform >= l.platform_cos);
         }
     }
     let u = [
@@ -459,7 +489,7 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
         l.inv_b * f(fz, l.z[1], f(y, l.y[1], fx * l.x[1])),
         l.inv_b * f(fz, l.z[2], f(y, l.y[2], fx * l.x[2])),
     ];
-    (ok, u, l.coef * s, doubt)
+    (ok, u, l.coef * s, margin)
 }
 
 /// Below this 1 + r (see [`extremes`]) the two largest eigenvalues nearly coincide.
@@ -915,7 +945,9 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
     let mut ratio_a = [T::ZERO; C];
     let (mut redo_b, mut redo_a) = ([false; C], [false; C]);
     let (mut sig, mut ik, mut legmin) = ([T::ZERO; C], [T::ZERO; C], [T::ZERO; C]);
-    let (mut doubt, mut reject) = ([false; C], [false; C]);
+    let mut doubt = [false; C];
+    // Single precision: the legs' margins (see lean_leg_point).
+    let mut margin = [[T::ZERO; C]; 3];
     let mut start = 0;
     while start < n {
         let m = C.min(n - start);
@@ -935,29 +967,43 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
         // In stages, each a short loop over the chunk's lanes: the processor overlaps the
         // lanes of a short loop body, not those of one long chain of square roots and divisions.
         let mut ok = [true; C];
-        if SINGLE {
-            doubt = [false; C];
-            reject = [false; C];
-        }
+        let mut out = false;
         for (leg, l) in legs.iter().enumerate() {
             for i in 0..C {
-                let (good, v, j, d) =
+                let (good, v, j, leg_margin) =
                     lean_leg_point::<T, CONES, FMA, SINGLE>(l, [px[i], py[i], pz[i]]);
-                ok[i] &= good;
                 if SINGLE {
-                    doubt[i] |= d;
-                    reject[i] |= !good & !d;
+                    margin[leg][i] = leg_margin;
+                } else {
+                    ok[i] &= good;
                 }
                 u[leg][0][i] = v[0];
                 u[leg][1][i] = v[1];
                 u[leg][2][i] = v[2];
                 jt[leg][i] = j;
             }
+            // A chunk no lane of which leg 0 can reach (whatever the rounding, in single
+            // precision) skips the other legs: the stages below add nothing for it.
+            if leg == 0 {
+                out = if SINGLE {
+                    !margin[0].iter().any(|&v| v >= -T::ONE)
+                } else {
+                    !ok.iter().any(|&o| o)
+                };
+                if out {
+                    break;
+                }
+            }
         }
         if SINGLE {
-            // A point one of whose legs fails clearly is out whatever the others' doubts.
+            // Reached whatever the rounding, or in doubt (redone in double); a point one of
+            // whose legs is out whatever the rounding is out, whatever the others' doubts.
+            // (The smallest margin, NaN if leg 0's is: all three are NaN or none.)
             for i in 0..C {
-                doubt[i] &= !reject[i];
+                let least = |a: T, b: T| if a < b { a } else { b };
+                let v = least(least(margin[2][i], margin[1][i]), margin[0][i]);
+                ok[i] = (v > T::ONE) & !out;
+                doubt[i] = (v >= -T::ONE) & !ok[i] & !out;
             }
         }
         'stages: {
@@ -1396,6 +1442,56 @@ mod tests {
         let none = screen_lean(&g, &s, &[], &[], &[]);
         assert_eq!((none.count, none.reachable), (0, 0));
         assert_eq!(none.condition_worst, f64::NEG_INFINITY);
+    }
+
+    /// Points in an order that puts the unreachable ones in whole chunks (by height, from the
+    /// bottom: the first chunks below the reach of every leg), so that both kernels skip chunks
+    /// after leg 0: the counts equal the full analysis' over the four robots, and the sums and
+    /// extrema those of the same points shuffled (double: the same extrema, the sum to
+    /// rounding; single: the same counts as double).
+    #[test]
+    fn chunks_out_of_reach_skip_the_other_legs_without_changing_the_result() {
+        let s = settings();
+        let mut rng = Lcg(13);
+        let n = 3000;
+        let mut q: Vec<[f64; 3]> = (0..n)
+            .map(|_| {
+                [
+                    1.2 * rng.next() - 0.6,
+                    1.2 * rng.next() - 0.6,
+                    -2.0 * rng.next(),
+                ]
+            })
+            .collect();
+        q.sort_by(|a, b| a[2].total_cmp(&b[2]));
+        let split = |q: &[[f64; 3]]| -> [Vec<f64>; 3] {
+            [0, 1, 2].map(|c| q.iter().map(|v| v[c]).collect())
+        };
+        let [x, y, z] = split(&q);
+        // Shuffled by a fixed stride coprime to n.
+        let shuffled: Vec<[f64; 3]> = (0..n).map(|k| q[(k * 1237) % n]).collect();
+        let [xs, ys, zs] = split(&shuffled);
+        for (g, branch) in kernel_cases() {
+            let s = ScreenSettings { branch, ..s };
+            let p: Vec<f64> = q.iter().flatten().copied().collect();
+            let full = screen(&g, &s, &p);
+            let lean = screen_lean(&g, &s, &x, &y, &z);
+            let mixed = screen_lean(&g, &s, &xs, &ys, &zs);
+            let single = screen_lean_single::<false>(&g, &s, &x, &y, &z);
+            // The first chunk is out of reach whole; some points are reached.
+            let first = screen_lean(&g, &s, &x[..LEAN_CHUNK], &y[..LEAN_CHUNK], &z[..LEAN_CHUNK]);
+            assert_eq!(first.reachable, 0);
+            assert!(full.reachable > 50, "{} reached", full.reachable);
+            let counts = |v: &Screen| (v.count, v.reachable, v.usable, v.clear);
+            assert_eq!(counts(&lean), counts(&full));
+            assert_eq!(counts(&mixed), counts(&full));
+            assert_eq!(counts(&single), counts(&full));
+            assert_eq!(lean.condition_worst, mixed.condition_worst);
+            assert_eq!(lean.measure_min, mixed.measure_min);
+            let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+            assert!(rel(lean.inverse_condition_sum, mixed.inverse_condition_sum) <= 1e-12);
+            assert!(rel(lean.inverse_condition_sum, full.inverse_condition_sum) <= 1e-9);
+        }
     }
 
     /// The robots of the kernel tests: the paper's geometry, with actuator ranges, with cones,

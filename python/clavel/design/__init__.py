@@ -12,9 +12,9 @@
 
 from .compare import compare, compare_robot
 from .objectives import (WorkspaceIndices, global_conditioning_index, problem_limits, region_points, robot_of, screen,
-                         workspace_indices, worst_condition)
+                         spatial_order, workspace_indices, worst_condition)
 from .problem import OBJECTIVES, VARIABLES, Problem, ProblemFileError, Region, Variable, load_problem, loads_problem
 
 __all__ = ["compare", "compare_robot", "WorkspaceIndices", "global_conditioning_index", "problem_limits",
-           "region_points", "robot_of", "screen", "workspace_indices", "worst_condition", "OBJECTIVES", "VARIABLES",
-           "Problem", "ProblemFileError", "Region", "Variable", "load_problem", "loads_problem"]
+           "region_points", "robot_of", "screen", "spatial_order", "workspace_indices", "worst_condition", "OBJECTIVES",
+           "VARIABLES", "Problem", "ProblemFileError", "Region", "Variable", "load_problem", "loads_problem"]
