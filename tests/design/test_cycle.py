@@ -3,6 +3,8 @@ torque over the cycle and the cycle time, as the optimisers see them."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -10,7 +12,7 @@ from clavel import analysis as an
 from clavel.design.cycle import cycle_params, design_metrics, per_design_metrics
 from clavel.design.objectives import robot_of
 from clavel.design.optimise import Evaluator
-from clavel.design.problem import loads_problem
+from clavel.design.problem import load_problem, loads_problem
 from clavel.design.problem import ProblemFileError
 from clavel.motion import inverse_dynamics
 
@@ -62,14 +64,14 @@ DESIGN = np.array([0.17, 0.04, 0.32, 0.75])
 
 def test_torques_match_the_inverse_dynamics_of_the_cycle() -> None:
     """peak and RMS torque against the inverse dynamics of the same cycle, reduced here."""
-    from clavel.design.cycle import _cycle_path
+    from clavel.design.cycle import cycle_path
     from clavel.motion import JerkLimited, timed
     problem = loads_problem(JOB)
     m = design_metrics(problem, DESIGN, ("peak_torque", "rms_torque"))
     robot = robot_of(problem, DESIGN)
     mo = problem.motion
     assert mo is not None
-    tr = timed(_cycle_path(problem), JerkLimited(mo.speed, mo.acceleration, mo.jerk), 1e-3)
+    tr = timed(cycle_path(problem), JerkLimited(mo.speed, mo.acceleration, mo.jerk), 1e-3)
     d = inverse_dynamics(robot, cycle_params(problem, robot), tr.p, tr.v, tr.a)
     tau = d.torque
     assert m["peak_torque"] == pytest.approx(float(np.abs(tau).max()), rel=1e-12)
@@ -122,3 +124,73 @@ def test_the_optimiser_sees_them_for_the_feasible_designs_only() -> None:
 def test_a_sweep_refuses_per_design_objectives() -> None:
     with pytest.raises(ProblemFileError, match="design by design"):
         loads_problem(JOB.replace('method = "nsga2"', 'method = "sweep"'))
+
+
+def _with_path(tmp_path: Any, name: str, text: str) -> Any:
+    """JOB with its [motion] cycle from the path file ``name`` (written beside the job file)."""
+    (tmp_path / name).write_text(text)
+    job = tmp_path / "job.toml"
+    job.write_text(JOB.replace("[motion]\n", f'[motion]\npath = "{name}"\n'))
+    return load_problem(job)
+
+
+# The 25 / 305 / 25 mm cycle centred in JOB's region (z from -680 to -600 mm: centre -640).
+CYCLE = [(-152.5, -640.0), (-152.5, -615.0), (152.5, -615.0), (152.5, -640.0), (152.5, -615.0), (-152.5, -615.0),
+         (-152.5, -640.0)]
+NAMES = ("peak_torque", "rms_torque", "cycle_time")
+
+
+def test_a_path_file_replaces_the_pick_and_place_cycle(tmp_path: Any) -> None:
+    """The pick-and-place cycle written as CSV waypoints gives the built-in cycle's torques and
+    time (the same lines, one read from a file); so does the motion stage of a run. A G-code
+    program, whose zero is the region's bottom centre, gives what the same moves as waypoints
+    in the base frame give."""
+    from clavel.design.pipeline import motion_check
+    built_in = loads_problem(JOB)
+    csv = "x_mm, y_mm, z_mm\n" + "".join(f"{x}, 0, {z}\n" for x, z in CYCLE)
+    problem = _with_path(tmp_path, "cycle.csv", csv)
+    assert problem.motion is not None and problem.motion.path == str(tmp_path / "cycle.csv")
+    a, b = design_metrics(built_in, DESIGN, NAMES), design_metrics(problem, DESIGN, NAMES)
+    assert all(np.isfinite(a[k]) for k in NAMES)
+    for k in NAMES:
+        assert b[k] == pytest.approx(a[k], rel=1e-12), k
+    robot = robot_of(problem, DESIGN)
+    mine, theirs = motion_check(problem, robot), motion_check(built_in, robot)
+    assert mine["ok"] and (mine["ok"], mine["reason"]) == (theirs["ok"], theirs["reason"])
+    for k in ("cycle_time", "peak_torque", "rms_torque", "motor_peak_torque", "motor_rms_torque"):
+        assert mine[k] == pytest.approx(theirs[k], rel=1e-12), k
+    # G-code from the region's bottom centre (z = -680 mm) at 60 m/min, and the same moves as
+    # waypoints in the base frame.
+    gcode = "G21 G90\n" + "".join(f"G1 X{x} Y0 Z{z + 680.0} F60000\n" for x, z in CYCLE)
+    waypoints = "x_mm, y_mm, z_mm, speed_mm_min\n0, 0, -680, 60000\n" + "".join(
+        f"{x}, 0, {z}, 60000\n" for x, z in CYCLE)
+    g = design_metrics(_with_path(tmp_path, "cycle.gcode", gcode), DESIGN, NAMES)
+    w = design_metrics(_with_path(tmp_path, "moves.csv", waypoints), DESIGN, NAMES)
+    # The two routes' points differ by rounding (1e-16 m: the G-code's zero added), which moves
+    # the jerk-limited law's torques by rounding and can move a point of TOPP-RA's 5 mm grid
+    # across a segment's end (a segment of 25 mm is 5 grid steps): the time within 1e-4.
+    for k in ("peak_torque", "rms_torque"):
+        assert np.isfinite(g[k]) and g[k] == pytest.approx(w[k], rel=1e-12), k
+    assert np.isfinite(g["cycle_time"]) and g["cycle_time"] == pytest.approx(w["cycle_time"], rel=1e-4)
+    assert g["cycle_time"] > a["cycle_time"]  # the move from the zero to the pick point, at 1 m/s
+
+
+@pytest.mark.parametrize("name, text, extra, words", [
+    ("missing.csv", None, "", "cannot read the path file"),
+    ("cycle.txt", "x_mm, y_mm, z_mm\n0, 0, -640\n10, 0, -640\n", "", "neither CSV waypoints"),
+    ("cycle.csv", "x_mm, y_mm, z_mm\n0, 0, -640\n0, 0, -640\n", "", "cycle.csv:3: the waypoint repeats"),
+    ("cycle.csv", "x_mm, y_mm, z_mm\n0, 0, -640\n10, 0, -640\n", "height = 30.0\n", "height does not apply"),
+    ("cycle.gcode", "G1 X10 Y0 Z5 F600\nG5 X0\n", "", "cycle.gcode:2"),
+])
+def test_a_bad_path_file_is_named_with_the_problem_file_line(tmp_path: Any, name: str, text: Any, extra: str,
+                                                          words: str) -> None:
+    if text is not None:
+        (tmp_path / name).write_text(text)
+    job = tmp_path / "job.toml"
+    job.write_text(JOB.replace("[motion]\n", f'[motion]\npath = "{name}"\n{extra}'))
+    with pytest.raises(ProblemFileError, match="motion") as e:
+        load_problem(job)
+    assert words in str(e.value)
+    key = "height" if extra else "path"
+    line = job.read_text().splitlines().index(f"{key} = " + (f'"{name}"' if key == "path" else "30.0")) + 1
+    assert f"job.toml:{line}: motion.{key}:" in str(e.value)

@@ -8,7 +8,8 @@ NaN (the optimisers then rank it by its violation alone).
   (:func:`clavel.analysis.envelope` with the problem's condition bound, singularity margin,
   joint limits and ``slabs`` x ``sectors``; about 1 s per design at 12 x 12 on one core).
 * ``peak_torque``, ``rms_torque`` (N m at the arm, the largest over the three arms): the
-  pick-and-place cycle centred in the region, timed by the jerk-limited law of the problem's
+  motion cycle (:func:`cycle_path`: the pick-and-place cycle centred in the region, or the
+  [motion] table's path file), timed by the jerk-limited law of the problem's
   [motion] bounds, sized by the simplified dynamics (:func:`clavel.motion.sizing.cycle_sizing`;
   the masses of :func:`cycle_params`).
 * ``cycle_time`` (s): with ``motor_peak_torque``, the time-optimal cycle (TOPP-RA,
@@ -31,7 +32,7 @@ from ..robot import Delta
 from .objectives import robot_of
 from .problem import Problem
 
-__all__ = ["PER_DESIGN_OBJECTIVES", "cycle_params", "per_design_metrics", "design_metrics"]
+__all__ = ["PER_DESIGN_OBJECTIVES", "cycle_params", "cycle_path", "per_design_metrics", "design_metrics"]
 
 F64 = NDArray[np.float64]
 
@@ -55,11 +56,21 @@ def cycle_params(problem: Problem, robot: Delta) -> Any:
                          payload_mass=m.payload, gear_ratio=m.gear_ratio)
 
 
-def _cycle_path(problem: Problem) -> Any:
+def cycle_path(problem: Problem) -> Any:
+    """The problem's motion cycle (:class:`clavel.motion.Path`, base frame, m): the [motion]
+    table's path file (:class:`~clavel.design.problem.Motion`), else the pick-and-place cycle of
+    its ``height`` and ``width`` centred in the required region."""
     from ..motion import pick_and_place
+    from ..motion.sources import parse_gcode, parse_waypoints
+    from .problem import gcode_origin, path_kind
     m = problem.motion
-    assert m is not None
+    if m is None:
+        raise ValueError("the problem has no [motion] table")
     reg = problem.region
+    if m.path is not None and m.path_text is not None:
+        if path_kind(m.path) == "gcode":
+            return parse_gcode(m.path_text, m.path, origin=gcode_origin(reg))
+        return parse_waypoints(m.path_text, m.path)
     return pick_and_place(np.array([0.0, 0.0, 0.5 * (reg.z_min + reg.z_max)]), height=m.height, width=m.width)
 
 
@@ -85,7 +96,7 @@ def design_metrics(problem: Problem, design: F64, names: tuple[str, ...], trajec
         from ..motion.sizing import cycle_sizing
         try:
             tr = trajectory if trajectory is not None else timed(
-                _cycle_path(problem), JerkLimited(m.speed, m.acceleration, m.jerk), 1e-3)
+                cycle_path(problem), JerkLimited(m.speed, m.acceleration, m.jerk), 1e-3)
             size = cycle_sizing(robot, cycle_params(problem, robot), tr)
             out["peak_torque"] = float(size.peak_torque.max())
             out["rms_torque"] = float(size.rms_torque.max())
@@ -102,12 +113,12 @@ def cycle_time(problem: Problem, robot: Delta) -> float:
     assert m is not None
     if m.motor_peak_torque is None:
         from ..motion import JerkLimited, timed
-        return float(timed(_cycle_path(problem), JerkLimited(m.speed, m.acceleration, m.jerk), 1e-3).duration)
+        return float(timed(cycle_path(problem), JerkLimited(m.speed, m.acceleration, m.jerk), 1e-3).duration)
     from ..motion.limits import MotionLimits
     from ..motion.topp import time_optimal
     limits = MotionLimits(torque=m.motor_peak_torque * m.gear_ratio, speed=m.speed, acceleration=m.acceleration)
     try:
-        tr, _ = time_optimal(robot, _cycle_path(problem), limits, cycle_params(problem, robot), grid=5e-3)
+        tr, _ = time_optimal(robot, cycle_path(problem), limits, cycle_params(problem, robot), grid=5e-3)
     except ClavelError:
         return math.nan
     return float(tr.duration)
@@ -124,7 +135,7 @@ def per_design_metrics(problem: Problem, designs: F64, feasible: NDArray[np.bool
     m = problem.motion
     if m is not None and ("peak_torque" in names or "rms_torque" in names):
         from ..motion import JerkLimited, timed
-        trajectory = timed(_cycle_path(problem), JerkLimited(m.speed, m.acceleration, m.jerk), 1e-3)
+        trajectory = timed(cycle_path(problem), JerkLimited(m.speed, m.acceleration, m.jerk), 1e-3)
     for k in np.flatnonzero(feasible):
         for n, v in design_metrics(problem, designs[k], names, trajectory).items():
             if n in out:  # peak and RMS torque come together

@@ -16,8 +16,8 @@
    condition bound and singularity margin, its joint limits) must hold the region: in every slab the region's z
    range meets, the largest certified disc about the axis is at least the region's radius (a
    box: its half-diagonal). Conservative, as the envelope is.
-5. **Motion** (a ``[motion]`` table): the pick-and-place cycle centred in the region, timed by
-   the jerk-limited law, sized by the simplified dynamics (docs/DYNAMICS.md) with the
+5. **Motion** (a ``[motion]`` table): the pick-and-place cycle centred in the region (or the
+   table's path file: :func:`clavel.design.cycle.cycle_path`), timed by the jerk-limited law, sized by the simplified dynamics (docs/DYNAMICS.md) with the
    problem's masses: the cycle time must fit the rate and the motor torques the limits.
 
 A design is reported feasible only when it passes every stage.
@@ -149,20 +149,14 @@ def motion_check(problem: Problem, robot: Delta) -> dict[str, Any]:
     at a / 2, inertia m a^2 / 3 about the shoulder), forearm pairs of 2 x ``arm_density`` x b
     (half at each end), the platform and the payload."""
     from ..errors import ClavelError
-    from ..motion import DynamicParams, JerkLimited, pick_and_place, timed
+    from ..motion import JerkLimited, timed
     from ..motion.sizing import cycle_sizing
+    from .cycle import cycle_params, cycle_path
     m = problem.motion
     assert m is not None
-    a, b = robot.upper_arm, robot.forearm
-    ma = m.arm_density * a
-    params = DynamicParams(upper_arm_mass=ma, upper_arm_com=a / 2, upper_arm_inertia=ma * a * a / 3,
-                           forearm_mass=2 * m.arm_density * b, forearm_split=0.5, platform_mass=m.platform_mass,
-                           payload_mass=m.payload, gear_ratio=m.gear_ratio)
-    reg = problem.region
-    centre = np.array([0.0, 0.0, 0.5 * (reg.z_min + reg.z_max)])
+    params = cycle_params(problem, robot)
     try:
-        tr = timed(pick_and_place(centre, height=m.height, width=m.width), JerkLimited(m.speed, m.acceleration, m.jerk),
-                   1e-3)
+        tr = timed(cycle_path(problem), JerkLimited(m.speed, m.acceleration, m.jerk), 1e-3)
         size = cycle_sizing(robot, params, tr)
     except ClavelError as e:
         return {"ok": False, "reason": f"the cycle does not run: {e}", "cycle_time": None, "peak_torque": None,

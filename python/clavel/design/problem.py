@@ -28,8 +28,8 @@ from ..robot import DEFAULT_LEG_ANGLES
 from ..robotfile.scan import key_lines
 
 __all__ = ["ProblemFileError", "Region", "Variable", "Motion", "Search", "Problem", "load_problem",
-           "loads_problem", "VARIABLES", "OBJECTIVES", "SHAPES", "METHODS",
-           "PRECISIONS"]
+           "loads_problem", "gcode_origin", "path_kind", "VARIABLES", "OBJECTIVES", "SHAPES", "METHODS",
+           "PATH_KINDS", "PRECISIONS"]
 
 F64 = NDArray[np.float64]
 PathLike = Union[str, "os.PathLike[str]"]
@@ -131,7 +131,14 @@ class Motion:
     of mass ``platform_mass`` (kg); arms of linear density ``arm_density`` (kg/m, upper arm
     and forearm pair alike) and drives of ``gear_ratio``; limits ``motor_peak_torque`` and
     ``motor_rms_torque`` (N m at the motor, None: no limit). The jerk-limited law's bounds:
-    ``speed`` (m/s), ``acceleration`` (m/s^2), ``jerk`` (m/s^3)."""
+    ``speed`` (m/s), ``acceleration`` (m/s^2), ``jerk`` (m/s^3).
+
+    ``path``: a path file in place of the pick-and-place cycle (the file's name as the problem
+    file gives it, resolved from the problem file's directory): CSV waypoints (``.csv``, the
+    base frame's coordinates) or G-code (``.gcode``, ``.gco``, ``.g``, ``.nc``, ``.ngc``, whose
+    (0, 0, 0) is the required region's bottom centre), the formats of
+    :mod:`clavel.motion.sources`; its text is ``path_text``, read and checked when the problem
+    is loaded (a worker of a remote cluster needs no copy of the file)."""
 
     payload: float = 0.0
     rate: Optional[float] = None
@@ -145,6 +152,19 @@ class Motion:
     speed: float = 2.0
     acceleration: float = 30.0
     jerk: float = 1500.0
+    path: Optional[str] = None
+    path_text: Optional[str] = field(default=None, repr=False)
+
+
+#: The path files a [motion] table's ``path`` may name, by their ending: "waypoints" (CSV) or
+#: "gcode".
+PATH_KINDS = {".csv": "waypoints", ".gcode": "gcode", ".gco": "gcode", ".g": "gcode", ".nc": "gcode",
+              ".ngc": "gcode"}
+
+
+def path_kind(name: str) -> Optional[str]:
+    """The kind of the path file ``name`` by its ending (:data:`PATH_KINDS`), or None."""
+    return PATH_KINDS.get(os.path.splitext(name)[1].lower())
 
 
 @dataclass(frozen=True)
@@ -423,7 +443,8 @@ def loads_problem(text: str, path: str = "<string>") -> Problem:
     motion = None
     if "motion" in doc:
         mt = rd.table(doc, "motion", ("payload", "rate", "height", "width", "platform_mass", "arm_density", "gear_ratio",
-                                      "motor_peak_torque", "motor_rms_torque", "speed", "acceleration", "jerk"))
+                                      "motor_peak_torque", "motor_rms_torque", "speed", "acceleration", "jerk",
+                                      "path"))
         kw: dict[str, Any] = {}
         for key in ("payload", "platform_mass"):
             if key in mt:
@@ -435,6 +456,8 @@ def loads_problem(text: str, path: str = "<string>") -> Problem:
                     "acceleration", "jerk"):
             if key in mt:
                 kw[key] = rd.number(mt[key], "motion", key, positive=True)
+        if "path" in mt:
+            kw.update(_read_path(rd, mt, region))
         motion = Motion(**kw)
 
     # Objectives.
@@ -482,6 +505,43 @@ def loads_problem(text: str, path: str = "<string>") -> Problem:
                    objectives=tuple(names), condition_max=cmax, measure_min=mmin, certified=certified,
                    footprint_max=fmax, margin=margin, leg_angles=(leg_angles[0], leg_angles[1], leg_angles[2]), actuator=actuator,
                    elbow_cone=cones[0], platform_cone=cones[1], motion=motion, search=search, units=(lu, au))
+
+
+def _read_path(rd: _Reader, mt: Mapping[str, Any], region: Region) -> dict[str, Any]:
+    """The [motion] table's ``path`` and its text (see :class:`Motion`), parsed once here so
+    that a bad file is reported with the problem file's line."""
+    from ..errors import InputError
+    from ..motion.sources import parse_gcode, parse_waypoints
+    name = mt["path"]
+    if not isinstance(name, str) or not name.strip():
+        raise rd.fail(f"must be the name of a path file, got {name!r}", "motion", "path")
+    for key in ("height", "width"):
+        if key in mt:
+            raise rd.fail(f"the path file replaces the pick-and-place cycle: {key} does not apply", "motion", key)
+    kind = path_kind(name)
+    if kind is None:
+        raise rd.fail(f"{name!r} is neither CSV waypoints ({', '.join(k for k, v in PATH_KINDS.items() if v == 'waypoints')}) "
+                      f"nor G-code ({', '.join(k for k, v in PATH_KINDS.items() if v == 'gcode')}) by its ending",
+                      "motion", "path")
+    base = os.path.dirname(rd.path) if rd.path not in ("<string>", "-", "<stdin>") else ""
+    full = os.path.normpath(os.path.join(base, os.path.expanduser(name)))
+    try:
+        text = read_text(full, kind="data")
+        if kind == "waypoints":
+            parse_waypoints(text, full)
+        else:
+            parse_gcode(text, full, origin=gcode_origin(region))
+    except OSError as e:
+        raise rd.fail(f"cannot read the path file {full}: {e.strerror or e}", "motion", "path") from None
+    except InputError as e:
+        raise rd.fail(f"the path file: {e}", "motion", "path") from None
+    return {"path": full, "path_text": text}
+
+
+def gcode_origin(region: Region) -> tuple[float, float, float]:
+    """Where a G-code path file's (0, 0, 0) lies in the base frame (m): the region's bottom
+    centre."""
+    return (0.0, 0.0, float(region.z_min))
 
 
 def load_problem(path: PathLike) -> Problem:
