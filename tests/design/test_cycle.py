@@ -152,6 +152,8 @@ def test_a_path_file_replaces_the_pick_and_place_cycle(tmp_path: Any) -> None:
     assert problem.motion is not None and problem.motion.path == str(tmp_path / "cycle.csv")
     a, b = design_metrics(built_in, DESIGN, NAMES), design_metrics(problem, DESIGN, NAMES)
     assert all(np.isfinite(a[k]) for k in NAMES)
+    # The waypoints' points equal the built-in cycle's to rounding (2e-16 m), and so do the
+    # segments' lengths and breaks, bit for bit: TOPP-RA's grid too (see the G-code below).
     for k in NAMES:
         assert b[k] == pytest.approx(a[k], rel=1e-12), k
     robot = robot_of(problem, DESIGN)
@@ -164,7 +166,8 @@ def test_a_path_file_replaces_the_pick_and_place_cycle(tmp_path: Any) -> None:
     gcode = "G21 G90\n" + "".join(f"G1 X{x} Y0 Z{z + 680.0} F60000\n" for x, z in CYCLE)
     waypoints = "x_mm, y_mm, z_mm, speed_mm_min\n0, 0, -680, 60000\n" + "".join(
         f"{x}, 0, {z}, 60000\n" for x, z in CYCLE)
-    g = design_metrics(_with_path(tmp_path, "cycle.gcode", gcode), DESIGN, NAMES)
+    from_gcode = _with_path(tmp_path, "cycle.gcode", gcode)
+    g = design_metrics(from_gcode, DESIGN, NAMES)
     w = design_metrics(_with_path(tmp_path, "moves.csv", waypoints), DESIGN, NAMES)
     # The two routes' points differ by rounding (1e-16 m: the G-code's zero added), which moves
     # the jerk-limited law's torques by rounding and can move a point of TOPP-RA's 5 mm grid
@@ -173,6 +176,14 @@ def test_a_path_file_replaces_the_pick_and_place_cycle(tmp_path: Any) -> None:
         assert np.isfinite(g[k]) and g[k] == pytest.approx(w[k], rel=1e-12), k
     assert np.isfinite(g["cycle_time"]) and g["cycle_time"] == pytest.approx(w["cycle_time"], rel=1e-4)
     assert g["cycle_time"] > a["cycle_time"]  # the move from the zero to the pick point, at 1 m/s
+    # The motion stage runs the file's cycle, not the built-in one.
+    staged = motion_check(from_gcode, robot)
+    assert staged["cycle_time"] > theirs["cycle_time"] * 1.1 and staged["peak_torque"] != theirs["peak_torque"]
+    # A Motion made in code that names the file alone: read when the cycle is built.
+    import dataclasses
+    assert from_gcode.motion is not None
+    bare = dataclasses.replace(from_gcode, motion=dataclasses.replace(from_gcode.motion, path_text=None))
+    assert design_metrics(bare, DESIGN, NAMES) == g
 
 
 @pytest.mark.parametrize("name, text, extra, words", [

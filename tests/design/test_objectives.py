@@ -135,6 +135,9 @@ def test_spatial_order_groups_neighbours_and_leaves_the_screen_alone() -> None:
         return float(np.mean(np.prod(np.ptp(runs, axis=1), axis=1)))
 
     assert mean_box(q[order]) < 0.1 * mean_box(q)
+    assert len(spatial_order(np.zeros((0, 3)))) == 0
+    with pytest.raises(clavel.InputError, match="point 3 is not finite"):
+        spatial_order(np.vstack([q[:3], [[0.0, np.nan, 0.0]]]))
     pts = region_points(prob.region, 1000, seed=4)
     np.testing.assert_array_equal(spatial_order(pts), np.arange(len(pts)))
     d = np.column_stack([rng.uniform(0.1, 0.3, 300), rng.uniform(0.02, 0.08, 300), rng.uniform(0.2, 0.4, 300),

@@ -295,7 +295,7 @@ struct LeanLeg<T> {
 }
 
 /// The values of one leg in double precision (see [`LeanLeg`]), and the leg's size for
-/// [`LeanLeg::band`]: |offset| + a + b.
+/// [`LeanLeg::inv_band`]: |offset| + a + b.
 fn lean_leg(g: &Geometry, leg: usize, branch: Branch) -> (LeanLeg<f64>, f64) {
     let f = g.frame(leg);
     let c = g.checks();
@@ -415,10 +415,12 @@ const SINGLE_MID_FLOOR: f64 = 1e-6;
 /// band within which rounding in `f32` could decide it: 1 or more, every test passes whatever
 /// the rounding; -1 or less (or NaN, a NaN point), one test fails whatever the rounding (the
 /// leg is out, whatever its other tests); between, the point is in doubt, and redone in
-/// double. The bands: [`LeanLeg::band`] around the reach test across the leg plane (b^2 - y^2)
-/// and below d^2 = 0; [-1, [`SINGLE_S_BANDS`]] bands around the reach test in the leg plane
-/// (d^2 - K^2, where S loses digits above it); [`SINGLE_BAND`] around the range's and the cones'
-/// cosines.
+/// double. The bands ([`LeanLeg::inv_band`]): one band around the reach test across the leg
+/// plane (b^2 - y^2) and below d^2 = 0; [-1, [`SINGLE_S_BANDS`]] bands around the reach test in
+/// the leg plane (d^2 - K^2, where S loses digits above it); [`SINGLE_BAND`] around the
+/// range's and the cones' cosines. The range and the cones are taken from theta1, which keeps
+/// its digits only where the reach tests are clear: where they are not, an angle test that
+/// seems to fail clearly only puts the point in doubt.
 #[inline(always)]
 fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool>(
     l: &LeanLeg<T>,
@@ -443,10 +445,10 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
     let fz = f(-l.a, sin1, z);
     let range = f(sin1, l.sin_mid, cos1 * l.cos_mid);
     let mut ok = false;
-    let mut margin = T::ZERO;
-    // The smaller of a and b; b if either is NaN (the comparison of NaN is false). A NaN point
-    // gives NaN throughout: out. A point on the shoulder's axis (d^2 = 0) gives a NaN range and
-    // cones, which give way to the axis' margin of -1: in doubt.
+    // Single precision: the reach tests' margin and the angle tests' (the range's and the
+    // cones', from theta1).
+    let (mut reach, mut angle) = (T::ZERO, T::ZERO);
+    // The smaller of a and b; b if either is NaN (the comparison of NaN is false).
     let least = |a: T, b: T| if a < b { a } else { b };
     if SINGLE {
         // Above the reach test's band in d^2 - K^2 too: S = sqrt(d^2 - K^2) keeps about eps
@@ -462,8 +464,8 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
         );
         // d^2 >= 0: at worst -1, in doubt (d^2 = 0 is a point on the shoulder's axis).
         let axis = f(d2, l.inv_band + l.inv_band, -T::ONE);
-        let in_range = (range - l.cos_half) * inv_unit;
-        margin = least(least(across, plane), least(in_range, axis));
+        reach = least(least(across, plane), axis);
+        angle = (range - l.cos_half) * inv_unit;
     } else {
         ok = (rho2_raw >= -l.tol_across)
             & (s2_raw >= -l.tol_plane)
@@ -479,10 +481,24 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
         if SINGLE {
             let inv_unit = T::from_f64(1.0 / SINGLE_BAND);
             let cones = least(elbow - l.elbow_cos, platform - l.platform_cos) * inv_unit;
-            margin = least(cones, margin);
+            angle = least(cones, angle);
         } else {
             ok &= (elbow >= l.elbow_cos) & (platform >= l.platform_cos);
         }
+    }
+    let mut margin = T::ZERO;
+    if SINGLE {
+        // theta1 keeps its digits only where the reach is clear (S, above): an angle test that
+        // fails clearly rejects the leg only then, and is in doubt otherwise. A NaN point gives
+        // NaN throughout: out. A point on the shoulder's axis (d^2 = 0) gives a NaN angle,
+        // which gives way to the axis' margin of -1: in doubt.
+        let reach_clear = reach > T::ONE;
+        let angle = if (angle < -T::ONE) & !reach_clear {
+            -T::ONE
+        } else {
+            angle
+        };
+        margin = least(angle, reach);
     }
     let u = [
         l.inv_b * f(fz, l.z[0], f(y, l.y[0], fx * l.x[0])),
@@ -1478,9 +1494,18 @@ mod tests {
             let lean = screen_lean(&g, &s, &x, &y, &z);
             let mixed = screen_lean(&g, &s, &xs, &ys, &zs);
             let single = screen_lean_single::<false>(&g, &s, &x, &y, &z);
-            // The first chunk is out of reach whole; some points are reached.
-            let first = screen_lean(&g, &s, &x[..LEAN_CHUNK], &y[..LEAN_CHUNK], &z[..LEAN_CHUNK]);
-            assert_eq!(first.reachable, 0);
+            // Leg 0 rejects the first chunk whole, in both precisions (so that both skip the
+            // other legs there); some points are reached.
+            let (leg0, size) = lean_leg(&g, 0, branch);
+            let reach = q.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+            let leg0_single = leg0.single(size, reach);
+            for k in 0..LEAN_CHUNK {
+                let p = [x[k], y[k], z[k]];
+                assert!(!lean_leg_point::<f64, true, false, false>(&leg0, p).0);
+                let single =
+                    lean_leg_point::<f32, true, false, true>(&leg0_single, p.map(|v| v as f32));
+                assert!(single.3 < -1.0, "leg 0's margin {} at {p:?}", single.3);
+            }
             assert!(full.reachable > 50, "{} reached", full.reachable);
             let counts = |v: &Screen| (v.count, v.reachable, v.usable, v.clear);
             assert_eq!(counts(&lean), counts(&full));
@@ -1604,6 +1629,82 @@ mod tests {
         }
         assert!(compared > 1000, "{compared} points compared");
         assert!(worst < 0.5, "{worst}");
+    }
+
+    /// A leg whose actuator range ends where its reach ends: there theta1, which the range test
+    /// takes from S, keeps few digits in `f32`, so a range test that seems to fail clearly must
+    /// not reject a point whose reach is in doubt. Points just inside leg 0's outer reach (up
+    /// to 1e-4 of it) around that angle, which the other legs reach: the single kernel's
+    /// counts equal the double kernel's point by point and over all. (Rejecting on the range
+    /// there lost a tenth of the reached points.)
+    #[test]
+    fn single_kernel_doubts_the_range_where_the_reach_is_in_doubt() {
+        let d2r = core::f64::consts::PI / 180.0;
+        let angles = [0.0, 120.0 * d2r, 240.0 * d2r];
+        let free = Geometry::new(0.15, 0.04, 0.25, 0.60, angles).unwrap();
+        let legs = [0, 1, 2].map(|k| lean_leg(&free, k, Branch::OUT).0);
+        let l = legs[0];
+        let (a, b) = (l.a, l.b2.sqrt());
+        // The leg frame's (d cos phi, y, d sin phi) in the base frame.
+        let point = |d: f64, y: f64, phi: f64| {
+            let q = [
+                d * phi.cos() - l.offset[0],
+                y - l.offset[1],
+                d * phi.sin() - l.offset[2],
+            ];
+            [0, 1, 2].map(|c| l.x[c] * q[0] + l.y[c] * q[1] + l.z[c] * q[2])
+        };
+        let mut rng = Lcg(9);
+        // A point of leg 0's outer reach (its arm and forearm in line: theta1 = phi) that the
+        // other two legs reach.
+        let (y0, phi0) = (0..100_000)
+            .map(|_| {
+                let y = b * (1.8 * rng.next() - 0.9);
+                (
+                    y,
+                    core::f64::consts::TAU * rng.next() - core::f64::consts::PI,
+                )
+            })
+            .find(|&(y, phi)| {
+                let p = point(a + (b * b - y * y).sqrt(), y, phi);
+                legs[1..]
+                    .iter()
+                    .all(|leg| lean_leg_point::<f64, false, false, false>(leg, p).0)
+            })
+            .expect("a point of leg 0's reach that legs 1 and 2 reach");
+        let mut limits = Limits::NONE;
+        limits.actuator = [[phi0 - 1.0, phi0], [-4.0, 4.0], [-4.0, 4.0]];
+        let g = free.with_limits(limits).unwrap();
+        let s = settings();
+        let n = 20_000;
+        let (mut x, mut y, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut reached = 0;
+        for k in 0..n {
+            let yk = y0 + 0.02 * (2.0 * rng.next() - 1.0);
+            let phi = phi0 + 0.002 * (2.0 * rng.next() - 1.0);
+            let d = (a + (b * b - yk * yk).sqrt()) * (1.0 - 1e-4 * rng.next().powi(4));
+            [x[k], y[k], z[k]] = point(d, yk, phi);
+            let one = |v: &[f64]| [v[k]];
+            let double = screen_lean(&g, &s, &one(&x), &one(&y), &one(&z));
+            let single = screen_lean_single::<false>(&g, &s, &one(&x), &one(&y), &one(&z));
+            assert_eq!(
+                single.reachable,
+                double.reachable,
+                "at {:?}",
+                [x[k], y[k], z[k]]
+            );
+            reached += double.reachable;
+        }
+        assert!(
+            reached > 1000 && reached < n as u64 - 1000,
+            "{reached} reached"
+        );
+        let double = screen_lean(&g, &s, &x, &y, &z);
+        let single = screen_lean_single::<false>(&g, &s, &x, &y, &z);
+        assert_eq!(
+            (single.reachable, single.usable, single.clear),
+            (double.reachable, double.usable, double.clear)
+        );
     }
 
     /// The single-precision kernel against the double one, point by point (each point screened

@@ -67,10 +67,13 @@ def cycle_path(problem: Problem) -> Any:
     if m is None:
         raise ValueError("the problem has no [motion] table")
     reg = problem.region
-    if m.path is not None and m.path_text is not None:
+    if m.path is not None:
+        # (A Motion built in code may name the file alone: it is read here.)
+        from .._files import read_text
+        text = m.path_text if m.path_text is not None else read_text(m.path, kind="data")
         if path_kind(m.path) == "gcode":
-            return parse_gcode(m.path_text, m.path, origin=gcode_origin(reg))
-        return parse_waypoints(m.path_text, m.path)
+            return parse_gcode(text, m.path, origin=gcode_origin(reg))
+        return parse_waypoints(text, m.path)
     return pick_and_place(np.array([0.0, 0.0, 0.5 * (reg.z_min + reg.z_max)]), height=m.height, width=m.width)
 
 

@@ -161,9 +161,14 @@ def spatial_order(points: F64) -> np.ndarray:
     bits per axis (ties kept in their order): neighbours in space become neighbours in the
     array. The screening kernel works in chunks of 64 points and skips a chunk that one leg
     cannot reach at all; in this order the unreachable part of a region fills whole chunks
-    (on the pick-and-place job's sweep, 5-7 % less time than in Sobol order). Returns the
-    indices (n,)."""
+    (on the pick-and-place job's designs, 4-5 % less time than in Sobol order). Returns the
+    indices (n,); an error names a point that is not finite."""
     p = np.asarray(points, dtype=float).reshape(-1, 3)
+    if len(p) == 0:
+        return np.zeros(0, dtype=np.intp)
+    bad = np.flatnonzero(~np.isfinite(p).all(axis=1))
+    if len(bad):
+        raise InputError(f"point {int(bad[0])} is not finite: {p[bad[0]].tolist()}")
     lo, span = p.min(axis=0), np.ptp(p, axis=0)
     q = np.floor((p - lo) / np.where(span > 0, span, 1.0) * 1023.0).astype(np.uint64)
     code = np.zeros(len(p), dtype=np.uint64)

@@ -17,8 +17,9 @@
    range meets, the largest certified disc about the axis is at least the region's radius (a
    box: its half-diagonal). Conservative, as the envelope is.
 5. **Motion** (a ``[motion]`` table): the pick-and-place cycle centred in the region (or the
-   table's path file: :func:`clavel.design.cycle.cycle_path`), timed by the jerk-limited law, sized by the simplified dynamics (docs/DYNAMICS.md) with the
-   problem's masses: the cycle time must fit the rate and the motor torques the limits.
+   table's path file: :func:`clavel.design.cycle.cycle_path`), timed by the jerk-limited law,
+   sized by the simplified dynamics (docs/DYNAMICS.md) with the problem's masses: the cycle
+   time must fit the rate and the motor torques the limits.
 
 A design is reported feasible only when it passes every stage.
 """
