@@ -31,7 +31,6 @@ import argparse
 import json
 import os
 import pathlib
-import platform
 import sys
 import time
 from typing import Any, Callable
@@ -45,16 +44,7 @@ import clavel  # noqa: E402
 from clavel import _core  # noqa: E402
 from clavel.design import load_problem, region_points, screen  # noqa: E402
 from clavel.design.engine import same_results as engine_same  # noqa: E402
-
-
-def processor() -> str:
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+from machine import processor  # noqa: E402
 
 
 def best(f: Callable[[], Any], reps: int) -> float:

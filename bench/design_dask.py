@@ -22,7 +22,6 @@ import argparse
 import json
 import os
 import pathlib
-import platform
 import sys
 import tempfile
 import time
@@ -33,16 +32,7 @@ sys.path.insert(0, str(ROOT / "python"))
 
 from clavel.design import engine  # noqa: E402
 from clavel.design.problem import load_problem  # noqa: E402
-
-
-def processor() -> str:
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+from machine import processor  # noqa: E402
 
 
 def _cpu() -> float:

@@ -24,7 +24,6 @@ import argparse
 import json
 import math
 import pathlib
-import platform
 import subprocess
 import sys
 import time
@@ -37,16 +36,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 import clavel  # noqa: E402
 import reference as ref  # noqa: E402
 from clavel.analysis import envelope  # noqa: E402
-
-
-def processor() -> str:
-    try:
-        for line in open("/proc/cpuinfo", encoding="utf-8"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
+from machine import processor  # noqa: E402
 
 
 def main() -> int:

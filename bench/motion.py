@@ -13,7 +13,6 @@ the numbers. Run with clavel importable (pip install . or PYTHONPATH=python).
 from __future__ import annotations
 
 import argparse
-import platform
 import time
 
 import numpy as np
@@ -21,6 +20,7 @@ import numpy as np
 import clavel
 from clavel.motion import inverse_dynamics
 from clavel.motion.params import preset_dynamics
+from machine import processor
 
 
 def wobble(n: int):
@@ -82,7 +82,7 @@ def main() -> None:
     agree = float(np.abs(ours - ref).max())
     t_clavel = best(lambda: inverse_dynamics(robot, params, p, v, a), args.reps)
     t_numpy = best(lambda: numpy_reference(robot, params, p, v, a), max(1, args.reps // 2))
-    print(f"processor: {platform.processor() or platform.machine()}, threads: {clavel.get_num_threads()}")
+    print(f"processor: {processor()}, threads: {clavel.get_num_threads()}")
     print(f"inverse dynamics along a path, {args.n} samples (industrial preset), best of {args.reps}:")
     print(f"  clavel.motion.inverse_dynamics  {t_clavel:.3f} s  ({t_clavel / args.n * 1e9:.0f} ns/sample)")
     print(f"  numpy, whole arrays             {t_numpy:.3f} s  ({t_numpy / args.n * 1e9:.0f} ns/sample)")

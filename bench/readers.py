@@ -35,17 +35,7 @@ sys.path.insert(0, os.path.join(ROOT, "python"))
 
 import clavel  # noqa: E402
 from clavel import limits  # noqa: E402
-
-
-def processor() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
+from machine import processor  # noqa: E402
 
 
 def _example(*parts: str) -> str:

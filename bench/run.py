@@ -39,6 +39,7 @@ import numpy as np
 
 import clavel
 from numpy_ref import NumpyDelta
+from machine import processor
 
 try:
     from numba_ref import NumbaDelta
@@ -114,18 +115,6 @@ def parse_args(argv=None) -> argparse.Namespace:
     return args
 
 
-def cpu_model() -> str:
-    """The CPU's model name."""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def blas_info() -> dict:
     """numpy's BLAS/LAPACK and SIMD, from show_config (no paths), and threadpoolctl if installed."""
     info: dict = {}
@@ -167,7 +156,7 @@ def machine_info(cc: str | None) -> dict:
     env = {k: os.environ.get(k) for k in ("OPENBLAS_CORETYPE", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
                                           "MKL_NUM_THREADS", "RAYON_NUM_THREADS")}
     return {
-        "cpu_model": cpu_model(),
+        "cpu_model": processor(),
         "logical_cpus": os.cpu_count(),
         "usable_cpus": usable,
         "platform": platform.platform(),

@@ -35,7 +35,6 @@ import argparse
 import json
 import math
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -51,6 +50,7 @@ import numpy as np  # noqa: E402
 import clavel  # noqa: E402
 from browser import LAUNCH_ARGS, chromium_path  # noqa: E402
 from clavel.view import Viewer  # noqa: E402
+from machine import processor  # noqa: E402
 
 #: Counts, in the page, the animation frames in which WebGL drew (their draw calls' first and
 #: last times) and the arrival of the web socket's messages (the client's worker hands them to
@@ -101,16 +101,6 @@ _START = {
     "after": ("import time, clavel\nfrom clavel.view import Viewer\n"
               "v = Viewer(clavel.preset('default'), 'default', port=0)\nprint(v.url, flush=True)\ntime.sleep(600)\n"),
 }
-
-
-def _processor() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def _open(browser: Any, url: str, selector: str) -> tuple[Any, dict[str, float]]:
@@ -206,7 +196,7 @@ def main() -> None:
 
     from playwright.sync_api import sync_playwright
 
-    out: dict[str, Any] = {"processor": _processor(), "cpus": os.cpu_count()}
+    out: dict[str, Any] = {"processor": processor(), "cpus": os.cpu_count()}
     views: dict[str, Viewer] = {"light": Viewer(clavel.preset("default"), "default", port=0, background=False),
                                 "full": Viewer(clavel.preset("default"), "default", port=0, background=False,
                                                light_drag=False)}

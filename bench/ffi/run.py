@@ -26,7 +26,6 @@ import argparse
 import json
 import os
 import pathlib
-import platform
 import shutil
 import struct
 import subprocess
@@ -38,20 +37,12 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(ROOT / "python"))
+sys.path.insert(0, str(ROOT / "bench"))  # machine.py
 
 import clavel  # noqa: E402
 from clavel.analysis import envelope  # noqa: E402
 from clavel.firmware import klipper  # noqa: E402
-
-
-def processor() -> str:
-    try:
-        for line in open("/proc/cpuinfo", encoding="utf-8"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
+from machine import processor  # noqa: E402
 
 
 def inside(env: "envelope.Envelope", n: int, rng: np.random.Generator) -> np.ndarray:
