@@ -406,6 +406,17 @@ const SINGLE_BOUND_BAND: [f64; 2] = [2e-3, 4e-6];
 /// double.
 const SINGLE_MID_FLOOR: f64 = 1e-6;
 
+/// The smaller of a and b; b if either is NaN (the comparison of NaN is false), so that a NaN
+/// in the second place carries through.
+#[inline(always)]
+fn least<T: Lane>(a: T, b: T) -> T {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
 /// One leg over one point, branch-free: whether it is reached within the limits, the unit
 /// forearm (row of J_p, base frame), J_theta_ii and, in single precision, the leg's margin in
 /// place of the verdict. Without `CONES` the elbow and platform cones are not tested (for a
@@ -446,15 +457,13 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
     let range = f(sin1, l.sin_mid, cos1 * l.cos_mid);
     let mut ok = false;
     // Single precision: the reach tests' margin and the angle tests' (the range's and the
-    // cones', from theta1).
+    // cones', from theta1), the cosines' margins in units of SINGLE_BAND.
     let (mut reach, mut angle) = (T::ZERO, T::ZERO);
-    // The smaller of a and b; b if either is NaN (the comparison of NaN is false).
-    let least = |a: T, b: T| if a < b { a } else { b };
+    let inv_unit = T::from_f64(1.0 / SINGLE_BAND);
     if SINGLE {
         // Above the reach test's band in d^2 - K^2 too: S = sqrt(d^2 - K^2) keeps about eps
         // (d^2 + K^2) / (2 S^2) relative, which J_theta, the leg's measure and theta1 inherit;
         // beyond SINGLE_S_BANDS bands that is within the stated error.
-        let inv_unit = T::from_f64(1.0 / SINGLE_BAND);
         let s2 = s2_raw + l.tol_plane;
         let across = (rho2_raw + l.tol_across) * l.inv_band;
         let plane = f(
@@ -479,7 +488,6 @@ fn lean_leg_point<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: boo
         let [px, py, pz] = l.platform_axis;
         let platform = -(fx * px + y * py + fz * pz) * l.inv_b;
         if SINGLE {
-            let inv_unit = T::from_f64(1.0 / SINGLE_BAND);
             let cones = least(elbow - l.elbow_cos, platform - l.platform_cos) * inv_unit;
             angle = least(cones, angle);
         } else {
@@ -1016,7 +1024,6 @@ fn lean_points<T: Lane, const CONES: bool, const FMA: bool, const SINGLE: bool, 
             // whose legs is out whatever the rounding is out, whatever the others' doubts.
             // (The smallest margin, NaN if leg 0's is: all three are NaN or none.)
             for i in 0..C {
-                let least = |a: T, b: T| if a < b { a } else { b };
                 let v = least(least(margin[2][i], margin[1][i]), margin[0][i]);
                 ok[i] = (v > T::ONE) & !out;
                 doubt[i] = (v >= -T::ONE) & !ok[i] & !out;

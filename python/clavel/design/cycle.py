@@ -61,8 +61,7 @@ def cycle_path(problem: Problem) -> Any:
     table's path file (:class:`~clavel.design.problem.Motion`), else the pick-and-place cycle of
     its ``height`` and ``width`` centred in the required region."""
     from ..motion import pick_and_place
-    from ..motion.sources import parse_gcode, parse_waypoints
-    from .problem import gcode_origin, path_kind
+    from .problem import parse_path_file
     m = problem.motion
     if m is None:
         raise ValueError("the problem has no [motion] table")
@@ -71,9 +70,7 @@ def cycle_path(problem: Problem) -> Any:
         # (A Motion built in code may name the file alone: it is read here.)
         from .._files import read_text
         text = m.path_text if m.path_text is not None else read_text(m.path, kind="data")
-        if path_kind(m.path) == "gcode":
-            return parse_gcode(text, m.path, origin=gcode_origin(reg))
-        return parse_waypoints(text, m.path)
+        return parse_path_file(m.path, text, reg)
     return pick_and_place(np.array([0.0, 0.0, 0.5 * (reg.z_min + reg.z_max)]), height=m.height, width=m.width)
 
 

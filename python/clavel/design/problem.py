@@ -28,8 +28,8 @@ from ..robot import DEFAULT_LEG_ANGLES
 from ..robotfile.scan import key_lines
 
 __all__ = ["ProblemFileError", "Region", "Variable", "Motion", "Search", "Problem", "load_problem",
-           "loads_problem", "gcode_origin", "path_kind", "VARIABLES", "OBJECTIVES", "SHAPES", "METHODS",
-           "PATH_KINDS", "PRECISIONS"]
+           "loads_problem", "parse_path_file", "VARIABLES", "OBJECTIVES", "SHAPES", "METHODS", "PATH_KINDS",
+           "PRECISIONS"]
 
 F64 = NDArray[np.float64]
 PathLike = Union[str, "os.PathLike[str]"]
@@ -162,9 +162,19 @@ PATH_KINDS = {".csv": "waypoints", ".gcode": "gcode", ".gco": "gcode", ".g": "gc
               ".ngc": "gcode"}
 
 
-def path_kind(name: str) -> Optional[str]:
+def _path_kind(name: str) -> Optional[str]:
     """The kind of the path file ``name`` by its ending (:data:`PATH_KINDS`), or None."""
     return PATH_KINDS.get(os.path.splitext(name)[1].lower())
+
+
+def parse_path_file(name: str, text: str, region: Region) -> Any:
+    """The :class:`clavel.motion.Path` (base frame, m) of the text of the path file ``name``
+    (see :class:`Motion`), by its ending: CSV waypoints, or G-code whose (0, 0, 0) is the
+    region's bottom centre. An :class:`~clavel.errors.InputError` names the file's line."""
+    from ..motion.sources import parse_gcode, parse_waypoints
+    if _path_kind(name) == "gcode":
+        return parse_gcode(text, name, origin=(0.0, 0.0, float(region.z_min)))
+    return parse_waypoints(text, name)
 
 
 @dataclass(frozen=True)
@@ -511,15 +521,13 @@ def _read_path(rd: _Reader, mt: Mapping[str, Any], region: Region) -> dict[str, 
     """The [motion] table's ``path`` and its text (see :class:`Motion`), parsed once here so
     that a bad file is reported with the problem file's line."""
     from ..errors import InputError
-    from ..motion.sources import parse_gcode, parse_waypoints
     name = mt["path"]
     if not isinstance(name, str) or not name.strip():
         raise rd.fail(f"must be the name of a path file, got {name!r}", "motion", "path")
     for key in ("height", "width"):
         if key in mt:
             raise rd.fail(f"the path file replaces the pick-and-place cycle: {key} does not apply", "motion", key)
-    kind = path_kind(name)
-    if kind is None:
+    if _path_kind(name) is None:
         raise rd.fail(f"{name!r} is neither CSV waypoints ({', '.join(k for k, v in PATH_KINDS.items() if v == 'waypoints')}) "
                       f"nor G-code ({', '.join(k for k, v in PATH_KINDS.items() if v == 'gcode')}) by its ending",
                       "motion", "path")
@@ -527,21 +535,12 @@ def _read_path(rd: _Reader, mt: Mapping[str, Any], region: Region) -> dict[str, 
     full = os.path.normpath(os.path.join(base, os.path.expanduser(name)))
     try:
         text = read_text(full, kind="data")
-        if kind == "waypoints":
-            parse_waypoints(text, full)
-        else:
-            parse_gcode(text, full, origin=gcode_origin(region))
+        parse_path_file(full, text, region)
     except OSError as e:
         raise rd.fail(f"cannot read the path file {full}: {e.strerror or e}", "motion", "path") from None
     except InputError as e:
         raise rd.fail(f"the path file: {e}", "motion", "path") from None
     return {"path": full, "path_text": text}
-
-
-def gcode_origin(region: Region) -> tuple[float, float, float]:
-    """Where a G-code path file's (0, 0, 0) lies in the base frame (m): the region's bottom
-    centre."""
-    return (0.0, 0.0, float(region.z_min))
 
 
 def load_problem(path: PathLike) -> Problem:
